@@ -1,0 +1,248 @@
+//! `loading` (the load schedule) and `time` (the creep march's integrator and step control).
+
+use serde::{Deserialize, Serialize};
+
+use super::boundary::{BoundaryCondition, BoundaryKind};
+use super::material::Material;
+use super::Ctx;
+use crate::error::SceneError;
+
+#[derive(Debug, Default, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct SegmentRaw {
+    pub load: Option<LoadRaw>,
+    pub hold: Option<HoldRaw>,
+    pub unload: Option<UnloadRaw>,
+    pub cycles: Option<CyclesRaw>,
+}
+
+#[derive(Debug, Default, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct LoadRaw {
+    pub factor: Option<f64>,
+    pub ramp: Option<f64>,
+}
+
+#[derive(Debug, Default, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct HoldRaw {
+    pub duration: Option<f64>,
+    pub control: Option<String>,
+}
+
+#[derive(Debug, Default, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct UnloadRaw {
+    pub ramp: Option<f64>,
+}
+
+#[derive(Debug, Default, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct CyclesRaw {
+    pub count: Option<u64>,
+    pub segments: Option<Vec<SegmentRaw>>,
+}
+
+#[derive(Debug, Default, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct TimeRaw {
+    pub integrator: Option<String>,
+    pub tolerance: Option<f64>,
+    pub creep_ratio: Option<f64>,
+    pub first_step: Option<f64>,
+    pub max_step: Option<f64>,
+    pub min_step: Option<f64>,
+    pub max_steps: Option<u64>,
+}
+
+/// What a hold keeps constant.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Hash)]
+#[serde(rename_all = "lowercase")]
+pub enum HoldControl {
+    /// The load factor (creep at constant load).
+    Load,
+    /// The work-conjugate displacement of the traction edges (stress relaxation): the
+    /// tractions keep their shape and their magnitude follows from the held displacement.
+    Displacement,
+}
+
+/// A segment of the load schedule. The load factor scales every traction condition.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Segment {
+    /// Change the load factor to `factor`, linearly over `ramp` hours (0: a step).
+    Load { factor: f64, ramp: f64 },
+    /// Hold for `duration` hours.
+    Hold { duration: f64, control: HoldControl },
+    /// Change the load factor to 0 over `ramp` hours.
+    Unload { ramp: f64 },
+    /// Repeat `segments` `count` times.
+    Cycles { count: u64, segments: Vec<Segment> },
+}
+
+/// Time integrator of the creep units.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Hash)]
+#[serde(rename_all = "lowercase")]
+pub enum Integrator {
+    /// Forward Euler with the stress frozen over the step (the paper).
+    Euler,
+    /// Exact update of each unit at the frozen stress of the step's start.
+    Exponential,
+    /// Backward Euler of every unit with the global equilibrium iterated at constant stiffness.
+    Implicit,
+}
+
+/// Validated `time` section.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct TimeSpec {
+    pub integrator: Integrator,
+    /// Local error tolerance of a step, relative to the creep strain scale, in (0, 0.1]; default 1e-3.
+    pub tolerance: f64,
+    /// Largest equivalent creep-strain increment per step over the equivalent elastic strain, in (0, 10]; default 0.1.
+    pub creep_ratio: f64,
+    /// First step (h), > 0; default 1e-3.
+    pub first_step: f64,
+    /// Largest step (h), ≥ first_step; default 100.
+    pub max_step: f64,
+    /// Smallest step (h) before the run stops as collapsed, > 0; default 1e-9.
+    pub min_step: f64,
+    /// Largest number of accepted steps, ≥ 1; default 10000000.
+    pub max_steps: u64,
+}
+
+/// Total duration of a schedule (h).
+pub fn schedule_end(segments: &[Segment]) -> f64 {
+    segments
+        .iter()
+        .map(|s| match s {
+            Segment::Load { ramp, .. } | Segment::Unload { ramp } => *ramp,
+            Segment::Hold { duration, .. } => *duration,
+            Segment::Cycles { count, segments } => *count as f64 * schedule_end(segments),
+        })
+        .sum()
+}
+
+fn segment(ctx: &Ctx, raw: &SegmentRaw, depth: usize) -> Result<Segment, SceneError> {
+    let n = [raw.load.is_some(), raw.hold.is_some(), raw.unload.is_some(), raw.cycles.is_some()].iter().filter(|b| **b).count();
+    if n != 1 {
+        return Err(ctx.err("expected exactly one of `load`, `hold`, `unload`, `cycles`"));
+    }
+    if let Some(l) = &raw.load {
+        let c = ctx.key("load");
+        let factor = c.number("factor", l.factor, Some(1.0), -1e3, 1e3, false, false, "")?;
+        let ramp = c.number("ramp", l.ramp, Some(0.0), 0.0, f64::INFINITY, false, true, "h")?;
+        return Ok(Segment::Load { factor, ramp });
+    }
+    if let Some(h) = &raw.hold {
+        let c = ctx.key("hold");
+        let duration = c.positive("duration", h.duration, None, "h")?;
+        let control = match h.control.as_deref() {
+            None | Some("load") => HoldControl::Load,
+            Some("displacement") => HoldControl::Displacement,
+            Some(o) => return Err(c.err_at("control", format!("expected `load` or `displacement`, got {o:?}"))),
+        };
+        return Ok(Segment::Hold { duration, control });
+    }
+    if let Some(u) = &raw.unload {
+        let c = ctx.key("unload");
+        let ramp = c.number("ramp", u.ramp, Some(0.0), 0.0, f64::INFINITY, false, true, "h")?;
+        return Ok(Segment::Unload { ramp });
+    }
+    let cy = raw.cycles.as_ref().expect("checked");
+    let c = ctx.key("cycles");
+    if depth > 0 {
+        return Err(c.err("cycles cannot be nested"));
+    }
+    let count = c.required("count", &cy.count, "a number of cycles ≥ 1")?;
+    if count == 0 || count > 1_000_000 {
+        return Err(c.err_at("count", format!("expected an integer in [1, 1000000], got {count}")));
+    }
+    let list = c.required("segments", &cy.segments, "a list of segments")?;
+    if list.is_empty() {
+        return Err(c.err_at("segments", "expected at least one segment"));
+    }
+    let segments =
+        list.iter().enumerate().map(|(i, s)| segment(&c.key("segments").index(i), s, depth + 1)).collect::<Result<Vec<_>, _>>()?;
+    Ok(Segment::Cycles { count, segments })
+}
+
+pub fn validate(
+    ctx: &Ctx,
+    raw: Option<&[SegmentRaw]>,
+    time: Option<&TimeRaw>,
+    material: &Material,
+    boundary: &[BoundaryCondition],
+) -> Result<(Vec<Segment>, Option<TimeSpec>), SceneError> {
+    let has_creep = material.creep.is_some();
+    if !has_creep {
+        if raw.is_some_and(|r| !r.is_empty()) {
+            return Err(ctx.err_at("loading", "a load schedule needs a creep law (material.creep)"));
+        }
+        if time.is_some() {
+            return Err(ctx.err_at("time", "the `time` section needs a creep law (material.creep)"));
+        }
+        return Ok((Vec::new(), None));
+    }
+    let c = ctx.key("loading");
+    let list = raw.filter(|r| !r.is_empty()).ok_or_else(|| c.err("missing: a creep scene needs a load schedule (a list of segments)"))?;
+    let segments = list.iter().enumerate().map(|(i, s)| segment(&c.index(i), s, 0)).collect::<Result<Vec<_>, _>>()?;
+    match segments.first() {
+        Some(Segment::Load { ramp, .. }) if *ramp == 0.0 => {}
+        _ => {
+            return Err(c.index(0).err(
+                "the schedule must start with a step load (`load: {factor: f}` with ramp 0): it is the elastic preload",
+            ))
+        }
+    }
+    let has_traction = boundary.iter().any(|b| matches!(b.kind, BoundaryKind::Traction(_)));
+    let mut any_disp_hold = false;
+    visit(&segments, &mut |s| {
+        if let Segment::Hold { control: HoldControl::Displacement, .. } = s {
+            any_disp_hold = true;
+        }
+    });
+    if any_disp_hold && !has_traction {
+        return Err(c.err("a hold with `control: displacement` needs a traction condition whose displacement it holds"));
+    }
+    if schedule_end(&segments) <= 0.0 {
+        return Err(c.err("the schedule has zero duration: add a `hold`"));
+    }
+    let t = time.cloned().unwrap_or_default();
+    let tc = ctx.key("time");
+    let integrator = match t.integrator.as_deref() {
+        None | Some("exponential") => Integrator::Exponential,
+        Some("euler") => Integrator::Euler,
+        Some("implicit") => Integrator::Implicit,
+        Some(o) => return Err(tc.err_at("integrator", format!("expected `euler`, `exponential` or `implicit`, got {o:?}"))),
+    };
+    let tolerance = tc.number("tolerance", t.tolerance, Some(1e-3), 0.0, 0.1, true, false, "")?;
+    let creep_ratio = tc.number("creep_ratio", t.creep_ratio, Some(0.1), 0.0, 10.0, true, false, "")?;
+    let first_step = tc.positive("first_step", t.first_step, Some(1e-3), "h")?;
+    let max_step = tc.positive("max_step", t.max_step, Some(100.0), "h")?;
+    if max_step < first_step {
+        return Err(tc.err_at("max_step", format!("expected max_step ≥ first_step ({first_step} h), got {max_step}")));
+    }
+    let min_step = tc.positive("min_step", t.min_step, Some(1e-9), "h")?;
+    if min_step > first_step {
+        return Err(tc.err_at("min_step", format!("expected min_step ≤ first_step ({first_step} h), got {min_step}")));
+    }
+    let max_steps = t.max_steps.unwrap_or(10_000_000);
+    if max_steps == 0 {
+        return Err(tc.err_at("max_steps", "expected an integer ≥ 1"));
+    }
+    Ok((segments, Some(TimeSpec { integrator, tolerance, creep_ratio, first_step, max_step, min_step, max_steps })))
+}
+
+/// Calls `f` on every segment, cycles included (not expanded).
+pub fn visit(segments: &[Segment], f: &mut impl FnMut(&Segment)) {
+    for s in segments {
+        f(s);
+        if let Segment::Cycles { segments, .. } = s {
+            visit(segments, f);
+        }
+    }
+}
+
+pub use Segment as LoadSegment;
+/// A load schedule.
+pub type Schedule = Vec<Segment>;

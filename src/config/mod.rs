@@ -1,0 +1,368 @@
+//! Scene file, version 1: two layers.
+//!
+//! 1. **Raw layer** (`*Raw` structs): exactly what the YAML holds, `serde(deny_unknown_fields)`,
+//!    every field optional so that a missing key is reported by the validator with its default
+//!    or as required. Type errors and unknown keys come with their key path
+//!    (`serde_path_to_error`).
+//! 2. **Validated layer** ([`Scene`] and its sections): types that cannot hold a bad value.
+//!    Every number is checked for range and unit; every default is filled in. The validated
+//!    scene serialises back to YAML in the same key layout (the *resolved scene* stored in every
+//!    result file), and re-parsing that text gives the same scene.
+//!
+//! Every key is documented in `docs/scene.md` (default, range, unit). Units: length m,
+//! stress MPa, time h, temperature °C.
+
+pub mod boundary;
+pub mod creep;
+pub mod geometry;
+pub mod kernel;
+pub mod loading;
+pub mod material;
+pub mod output;
+pub mod particles;
+pub mod solver;
+
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::SceneError;
+
+pub use boundary::{BoundaryCondition, BoundaryKind, EdgeSelector, Traction};
+pub use geometry::Shape;
+pub use kernel::{KernelSpec, SchemeKind};
+pub use loading::{Schedule, Segment, TimeSpec};
+pub use material::{Material, PlaneMode};
+pub use output::{Field, OutputSpec};
+pub use particles::{Lattice, ParticleSpec};
+pub use solver::{LinearMethod, SolverSpec};
+
+/// The scene file version this build reads.
+pub const SCENE_VERSION: u32 = 1;
+
+/// Raw scene: the top level of the YAML file.
+#[derive(Debug, Default, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct SceneRaw {
+    pub version: Option<u32>,
+    pub title: Option<String>,
+    pub geometry: Option<geometry::ShapeRaw>,
+    pub particles: Option<particles::ParticlesRaw>,
+    pub kernel: Option<kernel::KernelRaw>,
+    pub material: Option<material::MaterialRaw>,
+    pub boundary: Option<Vec<boundary::BoundaryRaw>>,
+    pub loading: Option<Vec<loading::SegmentRaw>>,
+    pub time: Option<loading::TimeRaw>,
+    pub solver: Option<solver::SolverRaw>,
+    pub output: Option<output::OutputRaw>,
+}
+
+/// A validated scene. Built only by [`Scene::from_yaml`] / [`load_scene`].
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Scene {
+    pub version: u32,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub title: Option<String>,
+    pub geometry: Shape,
+    pub particles: ParticleSpec,
+    pub kernel: KernelSpec,
+    pub material: Material,
+    pub boundary: Vec<BoundaryCondition>,
+    /// Load schedule; empty when the scene has no creep section (preload at factor 1).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub loading: Vec<Segment>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub time: Option<TimeSpec>,
+    pub solver: SolverSpec,
+    pub output: OutputSpec,
+    /// The file the scene was read from (not part of the YAML).
+    #[serde(skip)]
+    pub source: PathBuf,
+}
+
+/// Validation context: the file and the current key path, so that every error names both.
+#[derive(Debug, Clone)]
+pub struct Ctx<'a> {
+    file: &'a Path,
+    path: String,
+}
+
+impl<'a> Ctx<'a> {
+    /// A context at the top level of `file`.
+    pub fn new(file: &'a Path) -> Self {
+        Ctx { file, path: String::new() }
+    }
+
+    /// The context of a sub-key (`material` → `material.E`).
+    pub fn key(&self, key: &str) -> Ctx<'a> {
+        let path = if self.path.is_empty() { key.to_string() } else { format!("{}.{key}", self.path) };
+        Ctx { file: self.file, path }
+    }
+
+    /// The context of a list element (`boundary` → `boundary[2]`).
+    pub fn index(&self, i: usize) -> Ctx<'a> {
+        Ctx { file: self.file, path: format!("{}[{i}]", self.path) }
+    }
+
+    /// The dotted path of this context.
+    pub fn path(&self) -> &str {
+        &self.path
+    }
+
+    /// The scene file.
+    pub fn file(&self) -> &Path {
+        self.file
+    }
+
+    /// An error at this key.
+    pub fn err(&self, message: impl Into<String>) -> SceneError {
+        SceneError { file: self.file.to_path_buf(), key: self.path.clone(), message: message.into() }
+    }
+
+    /// An error at a sub-key of this one.
+    pub fn err_at(&self, key: &str, message: impl Into<String>) -> SceneError {
+        self.key(key).err(message)
+    }
+
+    /// A required value.
+    pub fn required<T: Clone>(&self, key: &str, v: &Option<T>, what: &str) -> Result<T, SceneError> {
+        v.clone().ok_or_else(|| self.err_at(key, format!("missing: expected {what}")))
+    }
+
+    /// A finite number in `[lo, hi]` (either end open with `open_lo`/`open_hi`), or the default.
+    #[allow(clippy::too_many_arguments)]
+    pub fn number(
+        &self,
+        key: &str,
+        v: Option<f64>,
+        default: Option<f64>,
+        lo: f64,
+        hi: f64,
+        open_lo: bool,
+        open_hi: bool,
+        unit: &str,
+    ) -> Result<f64, SceneError> {
+        let range = range_text(lo, hi, open_lo, open_hi, unit);
+        let x = match (v, default) {
+            (Some(x), _) => x,
+            (None, Some(d)) => return Ok(d),
+            (None, None) => return Err(self.err_at(key, format!("missing: expected a number {range}"))),
+        };
+        let ok_lo = if open_lo { x > lo } else { x >= lo };
+        let ok_hi = if open_hi { x < hi } else { x <= hi };
+        if !x.is_finite() || !ok_lo || !ok_hi {
+            return Err(self.err_at(key, format!("expected a number {range}, got {x}")));
+        }
+        Ok(x)
+    }
+
+    /// A finite number > 0.
+    pub fn positive(&self, key: &str, v: Option<f64>, default: Option<f64>, unit: &str) -> Result<f64, SceneError> {
+        self.number(key, v, default, 0.0, f64::INFINITY, true, true, unit)
+    }
+
+    /// A finite number (any sign).
+    pub fn finite(&self, key: &str, v: Option<f64>, default: Option<f64>, unit: &str) -> Result<f64, SceneError> {
+        self.number(key, v, default, f64::NEG_INFINITY, f64::INFINITY, true, true, unit)
+    }
+
+    /// A finite 2-vector.
+    pub fn vec2(&self, key: &str, v: Option<[f64; 2]>, unit: &str) -> Result<[f64; 2], SceneError> {
+        let x = self.required(key, &v, &format!("a pair [x, y] ({unit})"))?;
+        if !x[0].is_finite() || !x[1].is_finite() {
+            return Err(self.err_at(key, format!("expected finite numbers ({unit}), got {x:?}")));
+        }
+        Ok(x)
+    }
+}
+
+fn range_text(lo: f64, hi: f64, open_lo: bool, open_hi: bool, unit: &str) -> String {
+    let unit = if unit.is_empty() { String::new() } else { format!(" ({unit})") };
+    match (lo.is_finite(), hi.is_finite()) {
+        (false, false) => format!("(finite){unit}"),
+        (true, false) => format!("{} {lo}{unit}", if open_lo { ">" } else { ">=" }),
+        (false, true) => format!("{} {hi}{unit}", if open_hi { "<" } else { "<=" }),
+        (true, true) => format!(
+            "in {}{lo}, {hi}{}{unit}",
+            if open_lo { "(" } else { "[" },
+            if open_hi { ")" } else { "]" }
+        ),
+    }
+}
+
+/// Checks that a name can be used as a group name, a dataset name and a file name.
+pub fn check_name(ctx: &Ctx, name: &str) -> Result<(), SceneError> {
+    let ok = !name.is_empty()
+        && name.len() <= 40
+        && name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-')
+        && name.chars().next().is_some_and(|c| c.is_ascii_alphabetic());
+    if ok {
+        Ok(())
+    } else {
+        Err(ctx.err(format!(
+            "expected a name of letters, digits, '_' or '-' starting with a letter (at most 40), got {name:?}"
+        )))
+    }
+}
+
+/// Applies one `--set key.path=value` override to a YAML tree. The value is parsed as YAML
+/// (so `2.5`, `hex`, `[0, 1]` all work). Intermediate maps are created when missing; list
+/// elements are addressed as `boundary.0.traction` or `boundary[0].traction`.
+pub fn apply_override(root: &mut serde_yaml::Value, assignment: &str) -> Result<(), SceneError> {
+    let set_file = Path::new("<--set>");
+    let (key, value) = assignment.split_once('=').ok_or_else(|| SceneError {
+        file: set_file.into(),
+        key: assignment.to_string(),
+        message: "expected key.path=value".into(),
+    })?;
+    let key = key.trim();
+    let value: serde_yaml::Value = serde_yaml::from_str(value).map_err(|e| SceneError {
+        file: set_file.into(),
+        key: key.to_string(),
+        message: format!("value is not valid YAML: {e}"),
+    })?;
+    let parts: Vec<String> = key
+        .replace('[', ".")
+        .replace(']', "")
+        .split('.')
+        .filter(|s| !s.is_empty())
+        .map(str::to_string)
+        .collect();
+    if parts.is_empty() {
+        return Err(SceneError { file: set_file.into(), key: key.into(), message: "empty key".into() });
+    }
+    let mut node = root;
+    for (k, part) in parts.iter().enumerate() {
+        let last = k + 1 == parts.len();
+        if node.is_null() {
+            *node = serde_yaml::Value::Mapping(Default::default());
+        }
+        node = match node {
+            serde_yaml::Value::Mapping(map) => {
+                let kv = serde_yaml::Value::String(part.clone());
+                if !map.contains_key(&kv) {
+                    map.insert(kv.clone(), serde_yaml::Value::Null);
+                }
+                map.get_mut(&kv).expect("just inserted")
+            }
+            serde_yaml::Value::Sequence(seq) => {
+                let i: usize = part.parse().map_err(|_| SceneError {
+                    file: set_file.into(),
+                    key: key.into(),
+                    message: format!("'{part}' must be a list index here"),
+                })?;
+                let len = seq.len();
+                seq.get_mut(i).ok_or_else(|| SceneError {
+                    file: set_file.into(),
+                    key: key.into(),
+                    message: format!("index {i} is out of range (the list has {len} entries)"),
+                })?
+            }
+            _ => {
+                return Err(SceneError {
+                    file: set_file.into(),
+                    key: key.into(),
+                    message: format!("'{}' is a value, not a section", parts[..k].join(".")),
+                })
+            }
+        };
+        if last {
+            *node = value.clone();
+        }
+    }
+    Ok(())
+}
+
+/// Reads, overrides and validates a scene file.
+pub fn load_scene(path: &Path, overrides: &[String]) -> Result<Scene, SceneError> {
+    let text = std::fs::read_to_string(path).map_err(|e| SceneError {
+        file: path.to_path_buf(),
+        key: "(file)".into(),
+        message: format!("cannot read the scene file: {e}"),
+    })?;
+    Scene::from_yaml(&text, path, overrides)
+}
+
+impl Scene {
+    /// Parses YAML text (as if read from `file`), applies `--set` overrides and validates.
+    pub fn from_yaml(text: &str, file: &Path, overrides: &[String]) -> Result<Scene, SceneError> {
+        let mut value: serde_yaml::Value = serde_yaml::from_str(text).map_err(|e| SceneError {
+            file: file.to_path_buf(),
+            key: "(yaml)".into(),
+            message: format!("not valid YAML: {e}"),
+        })?;
+        if value.is_null() {
+            value = serde_yaml::Value::Mapping(Default::default());
+        }
+        if !value.is_mapping() {
+            return Err(SceneError {
+                file: file.to_path_buf(),
+                key: "(top level)".into(),
+                message: "expected a map of sections (version, geometry, particles, ...)".into(),
+            });
+        }
+        for o in overrides {
+            apply_override(&mut value, o)?;
+        }
+        let raw: SceneRaw = serde_path_to_error::deserialize(value).map_err(|e| {
+            let key = e.path().to_string();
+            let inner = e.into_inner().to_string();
+            SceneError {
+                file: file.to_path_buf(),
+                key: if key == "." || key.is_empty() { "(top level)".into() } else { key },
+                message: inner,
+            }
+        })?;
+        Scene::validate(raw, file)
+    }
+
+    /// Validates a raw scene.
+    pub fn validate(raw: SceneRaw, file: &Path) -> Result<Scene, SceneError> {
+        let ctx = Ctx::new(file);
+        let version = ctx.required("version", &raw.version, "the scene format version (1)")?;
+        if version != SCENE_VERSION {
+            return Err(ctx.err_at(
+                "version",
+                format!("this build reads scene version {SCENE_VERSION}, the file is version {version}"),
+            ));
+        }
+        let geometry = geometry::validate(
+            &ctx.key("geometry"),
+            raw.geometry.as_ref().ok_or_else(|| ctx.err_at("geometry", "missing: expected a shape"))?,
+        )?;
+        let particles = particles::validate(&ctx.key("particles"), raw.particles.as_ref(), &geometry)?;
+        let kernel = kernel::validate(&ctx.key("kernel"), raw.kernel.as_ref())?;
+        let material = material::validate(&ctx.key("material"), raw.material.as_ref())?;
+        let boundary = boundary::validate(&ctx.key("boundary"), raw.boundary.as_deref(), &geometry, &particles)?;
+        let (loading, time) =
+            loading::validate(&ctx, raw.loading.as_deref(), raw.time.as_ref(), &material, &boundary)?;
+        let solver = solver::validate(&ctx.key("solver"), raw.solver.as_ref())?;
+        let output = output::validate(&ctx.key("output"), raw.output.as_ref(), file, &boundary, &particles, &loading)?;
+        Ok(Scene {
+            version,
+            title: raw.title,
+            geometry,
+            particles,
+            kernel,
+            material,
+            boundary,
+            loading,
+            time,
+            solver,
+            output,
+            source: file.to_path_buf(),
+        })
+    }
+
+    /// The resolved scene as YAML text, all defaults filled in.
+    pub fn to_yaml(&self) -> String {
+        serde_yaml::to_string(self).expect("a validated scene always serialises")
+    }
+
+    /// Group names in bit order: one per boundary condition, then the named particle groups.
+    pub fn group_names(&self) -> Vec<String> {
+        let mut names: Vec<String> = self.boundary.iter().map(|b| b.name.clone()).collect();
+        names.extend(self.particles.groups.iter().map(|g| g.name.clone()));
+        names
+    }
+}

@@ -1,0 +1,103 @@
+//! `particles`: spacing, lattice, jitter and named particle groups.
+
+use serde::{Deserialize, Serialize};
+
+use super::geometry::{self as geo_cfg, ShapeRaw};
+use super::{check_name, Ctx};
+use crate::error::SceneError;
+use crate::geometry::Shape;
+
+#[derive(Debug, Default, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct ParticlesRaw {
+    pub spacing: Option<f64>,
+    pub lattice: Option<String>,
+    pub jitter: Option<f64>,
+    pub seed: Option<u64>,
+    pub anchor: Option<[f64; 2]>,
+    pub groups: Option<Vec<GroupRaw>>,
+}
+
+#[derive(Debug, Default, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct GroupRaw {
+    pub name: Option<String>,
+    pub region: Option<ShapeRaw>,
+}
+
+/// Lattice of the particle arrangement.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Hash)]
+#[serde(rename_all = "lowercase")]
+pub enum Lattice {
+    /// Square lattice, spacing l0, cell area l0².
+    Square,
+    /// Hexagonal (triangular) lattice, rows √3/2·l0 apart, cell area √3/2·l0².
+    Hex,
+}
+
+/// A named group of particles: those of the body inside `region`.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Group {
+    pub name: String,
+    pub region: Shape,
+}
+
+/// Validated `particles` section.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ParticleSpec {
+    /// Lattice spacing l0 (m), > 0.
+    pub spacing: f64,
+    pub lattice: Lattice,
+    /// Random displacement of interior particles, as a fraction of l0, in [0, 0.45).
+    pub jitter: f64,
+    /// Seed of the jitter's random numbers.
+    pub seed: u64,
+    /// A lattice point (m); by default the lattice is cell-centred in the bounding box.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub anchor: Option<[f64; 2]>,
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub groups: Vec<Group>,
+}
+
+pub fn validate(ctx: &Ctx, raw: Option<&ParticlesRaw>, geometry: &Shape) -> Result<ParticleSpec, SceneError> {
+    let raw = raw.ok_or_else(|| ctx.err("missing: expected a section with at least `spacing` (m)"))?;
+    let spacing = ctx.positive("spacing", raw.spacing, None, "m")?;
+    let size = geometry.bbox().size();
+    let smallest = size[0].min(size[1]);
+    if spacing > smallest / 2.0 {
+        return Err(ctx.err_at(
+            "spacing",
+            format!("expected a spacing of at most half the body's smaller extent ({:.6} m), got {spacing}", smallest / 2.0),
+        ));
+    }
+    let cells = size[0] * size[1] / (spacing * spacing);
+    if cells > 5.0e7 {
+        return Err(ctx.err_at(
+            "spacing",
+            format!("{spacing} m gives about {cells:.2e} particles; more than 5e7 is refused"),
+        ));
+    }
+    let lattice = match raw.lattice.as_deref() {
+        None | Some("square") => Lattice::Square,
+        Some("hex") => Lattice::Hex,
+        Some(other) => return Err(ctx.err_at("lattice", format!("expected `square` or `hex`, got {other:?}"))),
+    };
+    let jitter = ctx.number("jitter", raw.jitter, Some(0.0), 0.0, 0.45, false, true, "fraction of the spacing")?;
+    let seed = raw.seed.unwrap_or(0);
+    let anchor = match raw.anchor {
+        None => None,
+        Some(a) => Some(ctx.vec2("anchor", Some(a), "m")?),
+    };
+    let mut groups = Vec::new();
+    for (i, g) in raw.groups.iter().flatten().enumerate() {
+        let c = ctx.key("groups").index(i);
+        let name = c.required("name", &g.name, "a group name")?;
+        check_name(&c.key("name"), &name)?;
+        if groups.iter().any(|h: &Group| h.name == name) {
+            return Err(c.err_at("name", format!("the group name {name:?} is used twice")));
+        }
+        let region = geo_cfg::validate(&c.key("region"), g.region.as_ref().ok_or_else(|| c.err_at("region", "missing: expected a shape"))?)?;
+        groups.push(Group { name, region });
+    }
+    Ok(ParticleSpec { spacing, lattice, jitter, seed, anchor, groups })
+}

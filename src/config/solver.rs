@@ -1,0 +1,54 @@
+//! `solver`: the linear solver of the preload and creep stages.
+
+use serde::{Deserialize, Serialize};
+
+use super::Ctx;
+use crate::error::SceneError;
+
+#[derive(Debug, Default, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct SolverRaw {
+    pub linear: Option<String>,
+    pub residual_tolerance: Option<f64>,
+    pub iterative_tolerance: Option<f64>,
+    pub max_iterations: Option<u64>,
+}
+
+/// Linear solver.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Hash)]
+#[serde(rename_all = "lowercase")]
+pub enum LinearMethod {
+    /// Sparse LU (`paper`, `consistent`) or sparse Cholesky (`variational`), faer.
+    Direct,
+    /// Preconditioned Krylov iteration (BiCGSTAB with ILU(0); CG with IC(0) for `variational`).
+    Iterative,
+}
+
+/// Validated `solver` section.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SolverSpec {
+    pub linear: LinearMethod,
+    /// Largest accepted relative residual ‖K U − f‖ / ‖f‖ of a solve, in (0, 1e-2]; default 1e-8.
+    pub residual_tolerance: f64,
+    /// Stopping tolerance of the iterative solver (relative residual), in (0, 1e-2]; default 1e-10.
+    pub iterative_tolerance: f64,
+    /// Iteration limit of the iterative solver, ≥ 1; default 20000.
+    pub max_iterations: u64,
+}
+
+pub fn validate(ctx: &Ctx, raw: Option<&SolverRaw>) -> Result<SolverSpec, SceneError> {
+    let default = SolverRaw::default();
+    let raw = raw.unwrap_or(&default);
+    let linear = match raw.linear.as_deref() {
+        None | Some("direct") => LinearMethod::Direct,
+        Some("iterative") => LinearMethod::Iterative,
+        Some(o) => return Err(ctx.err_at("linear", format!("expected `direct` or `iterative`, got {o:?}"))),
+    };
+    let residual_tolerance = ctx.number("residual_tolerance", raw.residual_tolerance, Some(1e-8), 0.0, 1e-2, true, false, "")?;
+    let iterative_tolerance = ctx.number("iterative_tolerance", raw.iterative_tolerance, Some(1e-10), 0.0, 1e-2, true, false, "")?;
+    let max_iterations = raw.max_iterations.unwrap_or(20000);
+    if max_iterations == 0 {
+        return Err(ctx.err_at("max_iterations", "expected an integer >= 1"));
+    }
+    Ok(SolverSpec { linear, residual_tolerance, iterative_tolerance, max_iterations })
+}

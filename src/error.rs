@@ -1,0 +1,75 @@
+//! Typed errors of the library (thiserror). Each carries the details a user needs to act:
+//! the file and key of a bad input, the stage and iteration of a numerical failure, the
+//! path of a broken file. `main` maps them to exit codes: [`Error::exit_code`].
+
+use std::path::PathBuf;
+
+/// A bad scene value: the file, the key path (`material.E`, `boundary[2].edge`) and what was
+/// expected. Printed as one line: `scene.yaml: material.E: expected a number > 0 (MPa), got -5`.
+#[derive(Debug, Clone, thiserror::Error)]
+#[error("{}: {key}: {message}", file.display())]
+pub struct SceneError {
+    /// The scene file (or `<--set>` for a command-line override).
+    pub file: PathBuf,
+    /// Dotted key path, with list indices in brackets.
+    pub key: String,
+    /// What was expected and what was found.
+    pub message: String,
+}
+
+/// Every error the library returns.
+#[derive(Debug, thiserror::Error)]
+pub enum Error {
+    /// Bad scene file or command-line override (exit code 2).
+    #[error(transparent)]
+    Scene(#[from] SceneError),
+
+    /// Bad usage or unusable input that is not a scene key (exit code 2): a missing file, a
+    /// run directory of another schema, an HDF5 file that is not ours.
+    #[error("{0}")]
+    Input(String),
+
+    /// The physical model is not well posed (exit code 2): no support, a particle without
+    /// neighbours. Carries what is missing and where.
+    #[error("{0}")]
+    Model(String),
+
+    /// A linear solve failed or its residual is too large (exit code 1).
+    #[error("{stage}: linear solver ({method}) failed: {message}")]
+    Solver {
+        stage: &'static str,
+        method: String,
+        message: String,
+    },
+
+    /// The numerics broke down during a march (exit code 1): NaN/Inf, a collapsing step.
+    #[error("{stage}: {message} (at t = {time_h} h, step {step})")]
+    Numerics {
+        stage: &'static str,
+        message: String,
+        time_h: f64,
+        step: u64,
+    },
+
+    /// A checkpoint or result file could not be read or written (exit code 1).
+    #[error("{}: {message}", path.display())]
+    Io { path: PathBuf, message: String },
+}
+
+impl Error {
+    /// Exit code of the command line: 2 for bad input or usage, 1 for a failed run.
+    pub fn exit_code(&self) -> i32 {
+        match self {
+            Error::Scene(_) | Error::Input(_) | Error::Model(_) => 2,
+            Error::Solver { .. } | Error::Numerics { .. } | Error::Io { .. } => 1,
+        }
+    }
+
+    /// Shorthand for an I/O error on a path.
+    pub fn io(path: impl Into<PathBuf>, message: impl std::fmt::Display) -> Self {
+        Error::Io { path: path.into(), message: message.to_string() }
+    }
+}
+
+/// Result type of the library.
+pub type Result<T, E = Error> = std::result::Result<T, E>;
