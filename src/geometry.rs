@@ -294,6 +294,41 @@ impl Curve {
         }
     }
 
+    /// Whether the foot of the perpendicular from `p` falls on the curve, within `tol` (m)
+    /// of its ends: `p` lies in the strip (or annular sector) directly in front of or behind it.
+    pub fn covers(&self, p: [f64; 2], tol: f64) -> bool {
+        match *self {
+            Curve::Segment { a, b } => {
+                let d = [b[0] - a[0], b[1] - a[1]];
+                let l = (d[0] * d[0] + d[1] * d[1]).sqrt();
+                let s = ((p[0] - a[0]) * d[0] + (p[1] - a[1]) * d[1]) / l;
+                s >= -tol && s <= l + tol
+            }
+            Curve::Arc { center, radius, start, end } => {
+                if end - start >= 2.0 * std::f64::consts::PI - 1e-12 {
+                    return true;
+                }
+                let v = [p[0] - center[0], p[1] - center[1]];
+                let two_pi = 2.0 * std::f64::consts::PI;
+                let mut th = v[1].atan2(v[0]);
+                while th < start - 1e-12 {
+                    th += two_pi;
+                }
+                while th >= start + two_pi {
+                    th -= two_pi;
+                }
+                let tol_angle = tol / radius;
+                th <= end + tol_angle || th >= start + two_pi - tol_angle
+            }
+        }
+    }
+
+    /// The right-hand unit normal `[t_y, −t_x]` of the traversal direction at arc length `s`.
+    pub fn right_normal(&self, s: f64) -> [f64; 2] {
+        let t = self.tangent_at(s);
+        [t[1], -t[0]]
+    }
+
     /// Distance from `p` to the curve.
     pub fn distance(&self, p: [f64; 2]) -> f64 {
         self.project(p).distance

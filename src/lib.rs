@@ -34,13 +34,23 @@
 //! Units: length m, stress MPa, force MN, time h, temperature °C. Tensors are stored as
 //! `[xx, yy, xy]` tensor components.
 
+pub mod boundary;
 pub mod config;
 pub mod error;
 pub mod fields;
 pub mod geometry;
+pub mod io;
 pub mod kernel;
+pub mod material;
 pub mod math;
 pub mod neighbors;
+pub mod operators;
 pub mod particles;
+pub mod pipeline;
+pub mod report;
+pub mod schemes;
+pub mod solve;
+pub mod stages;
+pub mod system;
 
 pub use error::{Error, Result};

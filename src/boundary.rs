@@ -1,0 +1,200 @@
+//! Boundary conditions applied to a particle set: the prescribed displacement of every fixed
+//! particle and the traction force on every loaded particle (physics.md §4).
+//!
+//! **Tractions.** Two distributions, chosen by the scheme ([`TractionRule`]):
+//! - *deficit* (`consistent`): $\mathbf{f}_i = \frac{2d}{n^0}\lvert\mathbf{m}_i\cdot\mathbf{n}\rvert V_i\,\bar{\mathbf{t}}(s_i)$ on every body particle within
+//!   $r_e$ of the edge, $\mathbf{m}_i$ the deficit vector, $\mathbf{n}$ the outward normal at the
+//!   particle's foot point $s_i$. For a uniform stress σ these are exactly the forces
+//!   $-\frac{2d}{n^0}V_i\,\sigma\mathbf{m}_i$ the discrete operator needs, so the tension patch is exact.
+//!   On a lattice-aligned edge every interior column receives exactly $\bar{\mathbf t}\,l_0 b$; at a corner
+//!   with a *free* edge the deficit is shared with that edge and the resultant falls short by a
+//!   fixed amount per corner (about 0.15 l0 of edge length on the square lattice, r_e = 2.1 l0),
+//!   so the relative shortfall shrinks like l0/L. Corners at symmetry planes or ghost layers
+//!   have none;
+//! - *outer row* (`paper`, `variational`): $\mathbf{f}_i = \bar{\mathbf{t}}(s_i)\,\ell_i\,b$ on the particles within
+//!   half a row spacing (+ l0/4) of the edge, $\ell_i$ the particle's share of the edge length
+//!   (a one-dimensional Voronoi partition of the foot points).
+//!
+//! The outer-row resultant of a uniform traction equals traction × edge length × thickness to
+//! round-off (validation E4); so does the deficit resultant on edges without free corners. A
+//! parabolic profile is scaled to its exact resultant.
+
+use crate::config::boundary::{BoundaryKind, Selection, Traction};
+use crate::config::Scene;
+use crate::error::{Error, Result};
+use crate::geometry::Curve;
+use crate::kernel::row_spacing;
+use crate::math::{self, Vec2};
+use crate::neighbors::NeighborTable;
+use crate::operators::deficit;
+use crate::particles::{Kind, ParticleSet};
+use crate::schemes::TractionRule;
+use crate::stages::generate::edge_normal;
+
+/// The prescribed displacement (m, at load factor 1) of every particle: the value of the first
+/// clamp or displacement condition among its groups, zero for the others.
+pub fn prescribed_displacements(scene: &Scene, particles: &ParticleSet) -> Vec<Vec2> {
+    (0..particles.len())
+        .map(|p| {
+            if particles.kind[p] != Kind::Fixed {
+                return [0.0; 2];
+            }
+            for (k, bc) in scene.boundary.iter().enumerate() {
+                if particles.groups[p] & (1 << k) == 0 {
+                    continue;
+                }
+                match bc.kind {
+                    BoundaryKind::Clamp => return [0.0; 2],
+                    BoundaryKind::Displacement(u) => return u,
+                    _ => {}
+                }
+            }
+            [0.0; 2]
+        })
+        .collect()
+}
+
+/// The loaded particles of one traction condition with their weights (m², summing to the
+/// edge length × thickness) and foot points.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LoadedEdge {
+    pub name: String,
+    pub particles: Vec<u32>,
+    pub weights: Vec<f64>,
+    /// Arc length of each particle's foot point on the edge (m).
+    pub s: Vec<f64>,
+    /// Outward normal at the foot point.
+    pub normal: Vec<Vec2>,
+    pub curve: Curve,
+}
+
+/// The loaded particles and weights of every traction condition.
+pub fn loaded_edges(scene: &Scene, particles: &ParticleSet, table: &NeighborTable, rule: TractionRule) -> Result<Vec<LoadedEdge>> {
+    let l0 = particles.spacing;
+    let thickness = scene.material.thickness;
+    let shape = &scene.geometry;
+    let size = shape.bbox().size();
+    let h = 1e-7 * size[0].max(size[1]);
+    let mut out = Vec::new();
+    for (k, bc) in scene.boundary.iter().enumerate() {
+        let (BoundaryKind::Traction(_), Selection::Edge { curve, .. }) = (&bc.kind, &bc.on) else { continue };
+        let bit = 1u32 << k;
+        let reach = match rule {
+            TractionRule::Deficit => table.re,
+            TractionRule::OuterRow => 0.5 * row_spacing(particles.lattice, l0) + 0.25 * l0,
+        };
+        let fallback = edge_normal(shape, curve);
+        let mut edge = LoadedEdge {
+            name: bc.name.clone(),
+            particles: Vec::new(),
+            weights: Vec::new(),
+            s: Vec::new(),
+            normal: Vec::new(),
+            curve: *curve,
+        };
+        for p in 0..particles.len() {
+            if particles.kind[p] != Kind::Free || particles.groups[p] & bit == 0 {
+                continue;
+            }
+            let pr = curve.project(particles.position[p]);
+            if pr.distance >= reach {
+                continue;
+            }
+            let n = curve.outward_normal(shape, pr.s, h).unwrap_or(fallback);
+            edge.particles.push(p as u32);
+            edge.s.push(pr.s);
+            edge.normal.push(n);
+        }
+        if edge.particles.is_empty() {
+            return Err(Error::Model(format!("traction condition `{}`: no particle lies along its edge", bc.name)));
+        }
+        let length = curve.length();
+        match rule {
+            TractionRule::Deficit => {
+                let d = 2.0;
+                for (k, &p) in edge.particles.iter().enumerate() {
+                    let m = deficit(&particles.position, table, p as usize);
+                    edge.weights.push(2.0 * d / table.n0 * math::dot(m, edge.normal[k]).abs() * particles.volume[p as usize]);
+                }
+                let sum: f64 = edge.weights.iter().sum();
+                if !(sum > 0.0) {
+                    return Err(Error::Model(format!(
+                        "traction condition `{}`: its particles have no neighbour deficit towards the edge (is it a free surface?)",
+                        bc.name
+                    )));
+                }
+            }
+            TractionRule::OuterRow => {
+                let closed = matches!(curve, Curve::Arc { start, end, .. } if end - start >= 2.0 * std::f64::consts::PI - 1e-12);
+                let mut order: Vec<usize> = (0..edge.s.len()).collect();
+                order.sort_by(|&a, &b| edge.s[a].total_cmp(&edge.s[b]).then(a.cmp(&b)));
+                let m = order.len();
+                let mut w = vec![0.0; m];
+                for (r, &k) in order.iter().enumerate() {
+                    let s = edge.s[k];
+                    let lo = if r == 0 {
+                        if closed { 0.5 * (edge.s[order[m - 1]] - length + s) } else { 0.0 }
+                    } else {
+                        0.5 * (edge.s[order[r - 1]] + s)
+                    };
+                    let hi = if r + 1 == m {
+                        if closed { 0.5 * (s + edge.s[order[0]] + length) } else { length }
+                    } else {
+                        0.5 * (s + edge.s[order[r + 1]])
+                    };
+                    w[k] = (hi - lo) * thickness;
+                }
+                edge.weights = w;
+            }
+        }
+        out.push(edge);
+    }
+    Ok(out)
+}
+
+/// The traction forces (MN, at load factor 1) of every loaded edge, aligned with its particles.
+pub fn edge_forces(scene: &Scene, edges: &[LoadedEdge]) -> Vec<Vec<Vec2>> {
+    let mut out = Vec::new();
+    for e in edges {
+        let Some(BoundaryKind::Traction(t)) = scene.boundary.iter().find(|b| b.name == e.name).map(|b| &b.kind) else {
+            out.push(vec![[0.0; 2]; e.particles.len()]);
+            continue;
+        };
+        let length = e.curve.length();
+        let thickness = scene.material.thickness;
+        let value = |k: usize| -> Vec2 {
+            match t {
+                Traction::Uniform(v) => *v,
+                Traction::Normal(p) => math::scale(e.normal[k], *p),
+                Traction::Parabolic { resultant } => {
+                    let s = e.s[k];
+                    let shape = 6.0 * s * (length - s) / (length * length * length * thickness);
+                    math::scale(*resultant, shape)
+                }
+            }
+        };
+        let mut forces: Vec<Vec2> = (0..e.particles.len()).map(|k| math::scale(value(k), e.weights[k])).collect();
+        if let Traction::Parabolic { resultant } = t {
+            let total = forces.iter().fold([0.0; 2], |a, b| math::add(a, *b));
+            let rn = math::norm(*resultant);
+            let tn = math::dot(total, *resultant) / rn.max(1e-300);
+            if rn > 0.0 && tn.abs() > 0.0 {
+                let c = rn / tn;
+                forces.iter_mut().for_each(|v| *v = math::scale(*v, c));
+            }
+        }
+        out.push(forces);
+    }
+    out
+}
+
+/// The traction force (MN, at load factor 1) on every particle: the sum over the edges.
+pub fn traction_forces(particles: &ParticleSet, edges: &[LoadedEdge], forces: &[Vec<Vec2>]) -> Vec<Vec2> {
+    let mut f = vec![[0.0; 2]; particles.len()];
+    for (e, fe) in edges.iter().zip(forces) {
+        for (k, &p) in e.particles.iter().enumerate() {
+            f[p as usize] = math::add(f[p as usize], fe[k]);
+        }
+    }
+    f
+}

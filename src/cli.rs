@@ -1,0 +1,60 @@
+//! The command line (clap derive structs only).
+
+use std::path::PathBuf;
+
+use clap::{Parser, Subcommand, ValueEnum};
+
+/// Elastic and creep analysis of plane structures with the MPS particle method.
+#[derive(Debug, Parser)]
+#[command(name = "mpscreep", version, about, long_about = None)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// A pipeline stage.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum StageArg {
+    Generate,
+    Neighbors,
+    Preload,
+    Creep,
+}
+
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Run the pipeline of a scene (stages with unchanged inputs are skipped).
+    Run {
+        /// The scene file (YAML).
+        #[arg(default_value = "configs/creep_plate_650C.yaml")]
+        scene: PathBuf,
+        /// The run directory (overrides output.dir).
+        #[arg(long, value_name = "DIR")]
+        out: Option<PathBuf>,
+        /// Stop after this stage.
+        #[arg(long, value_name = "STAGE")]
+        until: Option<StageArg>,
+        /// Rerun every stage even when its inputs are unchanged.
+        #[arg(long)]
+        force: bool,
+        /// Worker threads (default: all cores).
+        #[arg(long, value_name = "N")]
+        threads: Option<usize>,
+        /// No progress bars and no stage lines (errors are still printed).
+        #[arg(long, short)]
+        quiet: bool,
+        /// Override a scene value, e.g. `--set particles.spacing=0.0005` (repeatable).
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        set: Vec<String>,
+    },
+    /// Validate a scene and print the numbers derived from it (particles, n0, DOFs, memory).
+    Check {
+        scene: PathBuf,
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        set: Vec<String>,
+    },
+    /// Show what a checkpoint file holds: schema, stage, hashes, datasets.
+    Inspect {
+        file: PathBuf,
+    },
+}

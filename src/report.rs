@@ -1,0 +1,54 @@
+//! Derived numbers of a scene for `mpscreep check`: particles, kernel constants, unknowns and
+//! an estimate of the memory a run needs.
+
+use std::fmt::Write;
+
+use crate::config::{Scene, SchemeKind};
+use crate::error::Result;
+use crate::particles::Kind;
+use crate::stages::{generate, neighbors};
+
+/// The text `mpscreep check` prints. Generates the particles and the neighbour table in
+/// memory (both are fast) and estimates the rest.
+pub fn check(scene: &Scene) -> Result<String> {
+    let p = generate::generate(scene)?;
+    let t = neighbors::build(&p, &scene.kernel)?;
+    let (free, fixed, mirror) = p.counts();
+    let rollers = (0..p.len()).filter(|&i| p.kind[i] == Kind::Free && p.roller[i] != [0.0, 0.0]).count();
+    let dofs = 2 * free - rollers;
+    // Two-ring stencil of an interior particle.
+    let median = {
+        let mut c: Vec<usize> = (0..p.len()).filter(|&i| p.kind[i] == Kind::Free).map(|i| t.of(i).len()).collect();
+        c.sort_unstable();
+        c.get(c.len() / 2).copied().unwrap_or(0)
+    };
+    let ring2 = {
+        let r2 = 2.0 * scene.kernel.radius;
+        (std::f64::consts::PI * r2 * r2 * match p.lattice {
+            crate::config::Lattice::Square => 1.0,
+            crate::config::Lattice::Hex => 2.0 / 3f64.sqrt(),
+        }) as usize
+    };
+    let stencil = match scene.kernel.scheme {
+        SchemeKind::Variational => ring2,
+        _ => ring2,
+    };
+    let nnz = dofs * 2 * stencil;
+    let k_bytes = nnz as f64 * 12.0;
+    let factor_bytes = k_bytes * 8.0;
+    let mut s = String::new();
+    let _ = writeln!(s, "scene: {} (valid)", scene.source.display());
+    let _ = writeln!(s, "particles: {} ({free} body, {fixed} fixed, {mirror} mirror, {rollers} on symmetry planes)", p.len());
+    let _ = writeln!(s, "lattice: {:?}, spacing {} m", p.lattice, p.spacing);
+    let _ = writeln!(s, "kernel: r_e = {} l0 = {:.6e} m, n0 = {:.6}, lambda0 = {:.6e} m^2, {} neighbours (median)", scene.kernel.radius, t.re, t.n0, t.lambda0, median);
+    let _ = writeln!(s, "scheme: {}", scene.kernel.scheme.name());
+    let _ = writeln!(s, "unknowns: {dofs}");
+    let _ = writeln!(s, "matrix: about {nnz} non-zeros ({:.1} MiB)", k_bytes / 1048576.0);
+    let _ = writeln!(s, "memory: about {:.0} MiB with a direct solver (factor estimated at 8x the matrix)", (k_bytes + factor_bytes) / 1048576.0 + p.len() as f64 * 600.0 / 1048576.0);
+    if let Some(c) = &scene.material.creep {
+        let _ = writeln!(s, "creep: law {}, alpha {}, hardening {:?}", c.law_name(), c.alpha, c.hardening);
+        let _ = writeln!(s, "schedule: {} h in {} segments", crate::config::loading::schedule_end(&scene.loading), scene.loading.len());
+    }
+    let _ = writeln!(s, "output: {}", scene.output.dir.display());
+    Ok(s)
+}

@@ -1,0 +1,377 @@
+//! Sparse linear algebra: a CSR matrix, faer's sparse LU and Cholesky (symbolic analysis and
+//! numeric factorisation once, then back-substitutions), and preconditioned Krylov solvers for
+//! very large systems. Parallelism is passed in ([`faer::Par`]), never global.
+
+use faer::dyn_stack::{MemBuffer, MemStack};
+use faer::sparse::linalg::cholesky::{self, CholeskySymbolicParams, SymmetricOrdering, SymbolicCholesky};
+use faer::sparse::linalg::lu::{self, NumericLu, SymbolicLu};
+use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
+use faer::{Conj, MatMut, Par, Side};
+
+/// A square sparse matrix in compressed sparse row form (u32 column indices).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Csr {
+    pub n: usize,
+    pub row_ptr: Vec<usize>,
+    pub col: Vec<u32>,
+    pub val: Vec<f64>,
+}
+
+impl Csr {
+    pub fn nnz(&self) -> usize {
+        self.val.len()
+    }
+
+    /// y = A x.
+    pub fn mul(&self, x: &[f64], y: &mut [f64]) {
+        use rayon::prelude::*;
+        y.par_iter_mut().with_min_len(4096).enumerate().for_each(|(i, yi)| {
+            let mut s = 0.0;
+            for k in self.row_ptr[i]..self.row_ptr[i + 1] {
+                s += self.val[k] * x[self.col[k] as usize];
+            }
+            *yi = s;
+        });
+    }
+
+    /// The transpose, which is this matrix in compressed sparse column form.
+    pub fn transpose(&self) -> Csr {
+        let n = self.n;
+        let mut count = vec![0usize; n + 1];
+        for &c in &self.col {
+            count[c as usize + 1] += 1;
+        }
+        for i in 0..n {
+            count[i + 1] += count[i];
+        }
+        let mut next = count.clone();
+        let mut col = vec![0u32; self.nnz()];
+        let mut val = vec![0.0; self.nnz()];
+        for i in 0..n {
+            for k in self.row_ptr[i]..self.row_ptr[i + 1] {
+                let c = self.col[k] as usize;
+                let dst = next[c];
+                col[dst] = i as u32;
+                val[dst] = self.val[k];
+                next[c] += 1;
+            }
+        }
+        Csr { n, row_ptr: count, col, val }
+    }
+
+    /// max |A − Aᵀ| / max |A|: zero for a symmetric matrix.
+    pub fn asymmetry(&self) -> f64 {
+        let t = self.transpose();
+        let mut amax: f64 = 0.0;
+        let mut dmax: f64 = 0.0;
+        for i in 0..self.n {
+            let (a, b) = (self.row_ptr[i]..self.row_ptr[i + 1], t.row_ptr[i]..t.row_ptr[i + 1]);
+            // both rows are sorted by column
+            let (mut p, mut q) = (a.start, b.start);
+            while p < a.end || q < b.end {
+                let cp = if p < a.end { self.col[p] } else { u32::MAX };
+                let cq = if q < b.end { t.col[q] } else { u32::MAX };
+                let (vp, vq) = if cp == cq {
+                    let r = (self.val[p], t.val[q]);
+                    p += 1;
+                    q += 1;
+                    r
+                } else if cp < cq {
+                    p += 1;
+                    (self.val[p - 1], 0.0)
+                } else {
+                    q += 1;
+                    (0.0, t.val[q - 1])
+                };
+                amax = amax.max(vp.abs());
+                dmax = dmax.max((vp - vq).abs());
+            }
+        }
+        if amax > 0.0 {
+            dmax / amax
+        } else {
+            0.0
+        }
+    }
+
+    /// The diagonal.
+    pub fn diagonal(&self) -> Vec<f64> {
+        (0..self.n)
+            .map(|i| {
+                (self.row_ptr[i]..self.row_ptr[i + 1]).find(|&k| self.col[k] as usize == i).map(|k| self.val[k]).unwrap_or(0.0)
+            })
+            .collect()
+    }
+}
+
+/// Why a factorisation or solve failed.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SolveFailure(pub String);
+
+enum Factor {
+    Lu { symbolic: SymbolicLu<u32>, numeric: NumericLu<u32, f64> },
+    Llt { symbolic: SymbolicCholesky<u32>, values: Vec<f64> },
+}
+
+/// A factorised matrix: every [`Factorization::solve`] is one back-substitution.
+pub struct Factorization {
+    factor: Factor,
+    n: usize,
+    par: Par,
+}
+
+impl std::fmt::Debug for Factorization {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "Factorization({}, n = {})", self.method(), self.n)
+    }
+}
+
+impl Factorization {
+    /// Sparse LU of a general matrix (COLAMD ordering, partial pivoting).
+    pub fn lu(a: &Csr, par: Par) -> Result<Self, SolveFailure> {
+        let csc = a.transpose(); // CSR of Aᵀ = CSC of A
+        let col_ptr: Vec<u32> = csc.row_ptr.iter().map(|&v| v as u32).collect();
+        if csc.nnz() > u32::MAX as usize {
+            return Err(SolveFailure("more than 4e9 non-zeros".into()));
+        }
+        let sym = SymbolicSparseColMatRef::new_checked(a.n, a.n, &col_ptr, None, &csc.col);
+        let mat = SparseColMatRef::new(sym, &csc.val);
+        let symbolic = lu::factorize_symbolic_lu(sym, Default::default()).map_err(|e| SolveFailure(format!("symbolic LU: {e:?}")))?;
+        let mut numeric = NumericLu::new();
+        let mut buf = MemBuffer::try_new(symbolic.factorize_numeric_lu_scratch::<f64>(par, Default::default()))
+            .map_err(|_| SolveFailure("out of memory for the LU workspace".into()))?;
+        symbolic
+            .factorize_numeric_lu(&mut numeric, mat, par, MemStack::new(&mut buf), Default::default())
+            .map_err(|e| SolveFailure(format!("numeric LU: {e:?} (the matrix is singular: is the body supported?)")))?;
+        Ok(Factorization { factor: Factor::Lu { symbolic, numeric }, n: a.n, par })
+    }
+
+    /// Sparse Cholesky of a symmetric positive definite matrix (AMD ordering); reads the lower
+    /// triangle.
+    pub fn cholesky(a: &Csr, par: Par) -> Result<Self, SolveFailure> {
+        // CSC lower triangle = CSR upper triangle of the symmetric matrix.
+        let mut col_ptr = Vec::with_capacity(a.n + 1);
+        let mut rows = Vec::new();
+        let mut vals = Vec::new();
+        col_ptr.push(0u32);
+        for i in 0..a.n {
+            for k in a.row_ptr[i]..a.row_ptr[i + 1] {
+                if a.col[k] as usize >= i {
+                    rows.push(a.col[k]);
+                    vals.push(a.val[k]);
+                }
+            }
+            col_ptr.push(rows.len() as u32);
+        }
+        let sym = SymbolicSparseColMatRef::new_checked(a.n, a.n, &col_ptr, None, &rows);
+        let mat = SparseColMatRef::new(sym, &vals);
+        let symbolic = cholesky::factorize_symbolic_cholesky(sym, Side::Lower, SymmetricOrdering::Amd, CholeskySymbolicParams::default())
+            .map_err(|e| SolveFailure(format!("symbolic Cholesky: {e:?}")))?;
+        let mut values = vec![0.0; symbolic.len_val()];
+        let mut buf = MemBuffer::try_new(symbolic.factorize_numeric_llt_scratch::<f64>(par, Default::default()))
+            .map_err(|_| SolveFailure("out of memory for the Cholesky workspace".into()))?;
+        symbolic
+            .factorize_numeric_llt(&mut values, mat, Side::Lower, Default::default(), par, MemStack::new(&mut buf), Default::default())
+            .map_err(|e| SolveFailure(format!("numeric Cholesky: {e:?} (the matrix is not positive definite: is the body supported?)")))?;
+        Ok(Factorization { factor: Factor::Llt { symbolic, values }, n: a.n, par })
+    }
+
+    pub fn method(&self) -> &'static str {
+        match self.factor {
+            Factor::Lu { .. } => "lu",
+            Factor::Llt { .. } => "cholesky",
+        }
+    }
+
+    /// Non-zeros of the factors.
+    pub fn factor_nnz(&self) -> usize {
+        match &self.factor {
+            Factor::Lu { numeric, .. } => {
+                let _ = numeric;
+                0
+            }
+            Factor::Llt { values, .. } => values.len(),
+        }
+    }
+
+    /// Solves A x = b in place (b becomes x).
+    pub fn solve_in_place(&self, b: &mut [f64]) {
+        let n = self.n;
+        let rhs = MatMut::from_column_major_slice_mut(b, n, 1);
+        match &self.factor {
+            Factor::Lu { symbolic, numeric } => {
+                let mut buf = MemBuffer::new(symbolic.solve_in_place_scratch::<f64>(1, self.par));
+                lu::LuRef::new_unchecked(symbolic, numeric).solve_in_place_with_conj(Conj::No, rhs, self.par, MemStack::new(&mut buf));
+            }
+            Factor::Llt { symbolic, values } => {
+                let mut buf = MemBuffer::new(symbolic.solve_in_place_scratch::<f64>(1, self.par));
+                cholesky::LltRef::new(symbolic, values).solve_in_place_with_conj(Conj::No, rhs, self.par, MemStack::new(&mut buf));
+            }
+        }
+    }
+}
+
+/// Relative residual ‖A x − b‖ / ‖b‖ (‖A x‖ when b = 0).
+pub fn relative_residual(a: &Csr, x: &[f64], b: &[f64]) -> f64 {
+    let mut ax = vec![0.0; a.n];
+    a.mul(x, &mut ax);
+    let num: f64 = ax.iter().zip(b).map(|(p, q)| (p - q) * (p - q)).sum::<f64>().sqrt();
+    let den: f64 = b.iter().map(|v| v * v).sum::<f64>().sqrt();
+    if den > 0.0 {
+        num / den
+    } else {
+        num
+    }
+}
+
+/// Incomplete LU with zero fill, ILU(0), on the pattern of A.
+pub struct Ilu0 {
+    a: Csr,
+    diag: Vec<usize>,
+}
+
+impl Ilu0 {
+    pub fn new(a: &Csr) -> Result<Self, SolveFailure> {
+        let mut m = a.clone();
+        let n = m.n;
+        let mut diag = vec![usize::MAX; n];
+        for i in 0..n {
+            for k in m.row_ptr[i]..m.row_ptr[i + 1] {
+                if m.col[k] as usize == i {
+                    diag[i] = k;
+                }
+            }
+            if diag[i] == usize::MAX {
+                return Err(SolveFailure(format!("ILU(0): row {i} has no diagonal entry")));
+            }
+        }
+        let mut pos = vec![usize::MAX; n];
+        for i in 0..n {
+            let (s, e) = (m.row_ptr[i], m.row_ptr[i + 1]);
+            for k in s..e {
+                pos[m.col[k] as usize] = k;
+            }
+            for k in s..e {
+                let j = m.col[k] as usize;
+                if j >= i {
+                    break;
+                }
+                let piv = m.val[diag[j]];
+                if piv == 0.0 {
+                    return Err(SolveFailure(format!("ILU(0): zero pivot at row {j}")));
+                }
+                let l = m.val[k] / piv;
+                m.val[k] = l;
+                for kk in diag[j] + 1..m.row_ptr[j + 1] {
+                    let c = m.col[kk] as usize;
+                    let p = pos[c];
+                    if p != usize::MAX {
+                        m.val[p] -= l * m.val[kk];
+                    }
+                }
+            }
+            for k in s..e {
+                pos[m.col[k] as usize] = usize::MAX;
+            }
+            if m.val[diag[i]] == 0.0 || !m.val[diag[i]].is_finite() {
+                return Err(SolveFailure(format!("ILU(0): zero or non-finite pivot at row {i}")));
+            }
+        }
+        Ok(Ilu0 { a: m, diag })
+    }
+
+    /// z = (LU)⁻¹ r.
+    pub fn apply(&self, r: &[f64], z: &mut [f64]) {
+        let m = &self.a;
+        for i in 0..m.n {
+            let mut s = r[i];
+            for k in m.row_ptr[i]..self.diag[i] {
+                s -= m.val[k] * z[m.col[k] as usize];
+            }
+            z[i] = s;
+        }
+        for i in (0..m.n).rev() {
+            let mut s = z[i];
+            for k in self.diag[i] + 1..m.row_ptr[i + 1] {
+                s -= m.val[k] * z[m.col[k] as usize];
+            }
+            z[i] = s / m.val[self.diag[i]];
+        }
+    }
+}
+
+/// Outcome of an iterative solve.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct IterativeResult {
+    pub iterations: u64,
+    pub residual: f64,
+}
+
+fn dotp(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
+}
+
+/// Right-preconditioned BiCGSTAB with ILU(0): solves A x = b from the initial guess in `x`.
+pub fn bicgstab(a: &Csr, m: &Ilu0, b: &[f64], x: &mut [f64], tol: f64, max_iter: u64) -> Result<IterativeResult, SolveFailure> {
+    let n = a.n;
+    let bnorm = dotp(b, b).sqrt();
+    if bnorm == 0.0 {
+        x.iter_mut().for_each(|v| *v = 0.0);
+        return Ok(IterativeResult { iterations: 0, residual: 0.0 });
+    }
+    let mut r = vec![0.0; n];
+    a.mul(x, &mut r);
+    for i in 0..n {
+        r[i] = b[i] - r[i];
+    }
+    let r0 = r.clone();
+    let (mut rho, mut alpha, mut omega) = (1.0, 1.0, 1.0);
+    let mut v = vec![0.0; n];
+    let mut p = vec![0.0; n];
+    let mut phat = vec![0.0; n];
+    let mut s = vec![0.0; n];
+    let mut shat = vec![0.0; n];
+    let mut t = vec![0.0; n];
+    for it in 1..=max_iter {
+        let rho_new = dotp(&r0, &r);
+        if rho_new == 0.0 || !rho_new.is_finite() {
+            return Err(SolveFailure(format!("BiCGSTAB broke down at iteration {it} (rho = {rho_new:e})")));
+        }
+        let beta = (rho_new / rho) * (alpha / omega);
+        rho = rho_new;
+        for i in 0..n {
+            p[i] = r[i] + beta * (p[i] - omega * v[i]);
+        }
+        m.apply(&p, &mut phat);
+        a.mul(&phat, &mut v);
+        alpha = rho / dotp(&r0, &v);
+        for i in 0..n {
+            s[i] = r[i] - alpha * v[i];
+        }
+        let snorm = dotp(&s, &s).sqrt();
+        if snorm / bnorm < tol {
+            for i in 0..n {
+                x[i] += alpha * phat[i];
+            }
+            return Ok(IterativeResult { iterations: it, residual: snorm / bnorm });
+        }
+        m.apply(&s, &mut shat);
+        a.mul(&shat, &mut t);
+        omega = dotp(&t, &s) / dotp(&t, &t);
+        for i in 0..n {
+            x[i] += alpha * phat[i] + omega * shat[i];
+            r[i] = s[i] - omega * t[i];
+        }
+        let rn = dotp(&r, &r).sqrt() / bnorm;
+        if rn < tol {
+            return Ok(IterativeResult { iterations: it, residual: rn });
+        }
+        if !rn.is_finite() || omega == 0.0 {
+            return Err(SolveFailure(format!("BiCGSTAB broke down at iteration {it} (residual {rn:e})")));
+        }
+    }
+    let mut ax = vec![0.0; n];
+    a.mul(x, &mut ax);
+    let res = ax.iter().zip(b).map(|(p, q)| (p - q) * (p - q)).sum::<f64>().sqrt() / bnorm;
+    Err(SolveFailure(format!("BiCGSTAB did not converge in {max_iter} iterations (relative residual {res:.3e})")))
+}

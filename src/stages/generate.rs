@@ -1,0 +1,340 @@
+//! Stage 1, `generate`: lattice points clipped to the geometry, ghost layers behind clamped
+//! and displaced edges, mirror particles behind symmetry planes, named groups, volumes.
+//!
+//! Body particles are the lattice points inside the shape, in row-major lattice order; then
+//! come the ghosts (kind `Fixed`) and the mirrors (kind `Mirror`). Ghost layers reach
+//! $\lceil r_e/l_0 \rceil$ spacings behind their edge; mirrors image every particle within
+//! that depth of a symmetry plane (planes taken in scene order, so corner images of earlier
+//! mirrors are made too). The result is deterministic: same scene, same particles, same order.
+
+use crate::config::boundary::{BoundaryKind, Selection};
+use crate::config::{Lattice, Scene};
+use crate::error::{Error, Result};
+use crate::geometry::{Curve, Shape};
+use crate::kernel::{cell_area, row_spacing};
+use crate::math::{self, Vec2, IDENTITY};
+use crate::particles::{Kind, ParticleSet};
+
+/// A small deterministic generator (SplitMix64), so that jittered particle sets never depend
+/// on a library's version.
+#[derive(Debug, Clone)]
+pub struct SplitMix64(u64);
+
+impl SplitMix64 {
+    pub fn new(seed: u64) -> Self {
+        SplitMix64(seed)
+    }
+    pub fn next_u64(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^ (z >> 31)
+    }
+    /// Uniform in [−1, 1).
+    pub fn symmetric(&mut self) -> f64 {
+        (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+    }
+}
+
+/// The lattice point of index (i, j).
+fn lattice_point(lattice: Lattice, anchor: Vec2, l0: f64, i: i64, j: i64) -> Vec2 {
+    match lattice {
+        Lattice::Square => [anchor[0] + i as f64 * l0, anchor[1] + j as f64 * l0],
+        Lattice::Hex => {
+            let h = row_spacing(lattice, l0);
+            let shift = if j.rem_euclid(2) == 1 { 0.5 } else { 0.0 };
+            [anchor[0] + (i as f64 + shift) * l0, anchor[1] + j as f64 * h]
+        }
+    }
+}
+
+/// Fraction of the brick cell `[x ± l0/2] × [y ± h/2]` of `p` inside the shape (1 for a cell
+/// whose corners and centre are all inside; otherwise a 16 × 16 midpoint rule).
+fn cell_fraction(shape: &Shape, p: Vec2, l0: f64, h: f64) -> f64 {
+    let corners = [[-0.5, -0.5], [0.5, -0.5], [0.5, 0.5], [-0.5, 0.5]];
+    let all_in = corners.iter().all(|c| shape.contains([p[0] + c[0] * l0, p[1] + c[1] * h]));
+    let all_in = all_in
+        && [[0.0, -0.5], [0.5, 0.0], [0.0, 0.5], [-0.5, 0.0]].iter().all(|c| shape.contains([p[0] + c[0] * l0, p[1] + c[1] * h]));
+    if all_in {
+        return 1.0;
+    }
+    let n = 16;
+    let mut count = 0;
+    for a in 0..n {
+        for b in 0..n {
+            let q = [p[0] + ((a as f64 + 0.5) / n as f64 - 0.5) * l0, p[1] + ((b as f64 + 0.5) / n as f64 - 0.5) * h];
+            if shape.contains(q) {
+                count += 1;
+            }
+        }
+    }
+    count as f64 / (n * n) as f64
+}
+
+/// The outward normal of a straight edge of `shape` (or at the middle of a curve).
+pub fn edge_normal(shape: &Shape, curve: &Curve) -> Vec2 {
+    let b = shape.bbox().size();
+    let h = 1e-7 * b[0].max(b[1]);
+    let l = curve.length();
+    curve.outward_normal(shape, 0.5 * l, h).unwrap_or(curve.right_normal(0.5 * l))
+}
+
+/// Whether `q` lies directly behind `curve` (outside the body) within `depth`.
+fn behind(shape: &Shape, curve: &Curve, q: Vec2, depth: f64, tol: f64) -> bool {
+    if !curve.covers(q, tol) {
+        return false;
+    }
+    let pr = curve.project(q);
+    if pr.distance > depth + tol || pr.distance < tol {
+        return false;
+    }
+    let b = shape.bbox().size();
+    let h = 1e-7 * b[0].max(b[1]);
+    match curve.outward_normal(shape, pr.s, h) {
+        Some(n) => math::dot(math::sub(q, pr.point), n) > 0.0,
+        None => false,
+    }
+}
+
+/// The default lattice anchor: cell-centred in the bounding box, so that straight edges on the
+/// box lie half a spacing from the nearest row and column, which makes them mirror lines of the
+/// lattice. Rows of the hexagonal lattice are mirror lines only through their points, so with
+/// a horizontal symmetry plane the hex lattice puts a row on the first such plane.
+pub fn default_anchor(scene: &Scene) -> Vec2 {
+    let l0 = scene.particles.spacing;
+    let lattice = scene.particles.lattice;
+    let h = row_spacing(lattice, l0);
+    let bb = scene.geometry.bbox();
+    let mut anchor = [bb.min[0] + 0.5 * l0, bb.min[1] + 0.5 * h];
+    if lattice == Lattice::Hex {
+        for bc in &scene.boundary {
+            if let (BoundaryKind::Symmetry, Some(Curve::Segment { a, b })) = (&bc.kind, bc.curve()) {
+                if (a[1] - b[1]).abs() <= 1e-12 * (a[0] - b[0]).abs() {
+                    anchor[1] = a[1];
+                    break;
+                }
+            }
+        }
+    }
+    anchor
+}
+
+/// Generates the particle set of a scene.
+pub fn generate(scene: &Scene) -> Result<ParticleSet> {
+    let shape = &scene.geometry;
+    let spec = &scene.particles;
+    let l0 = spec.spacing;
+    let lattice = spec.lattice;
+    let h = row_spacing(lattice, l0);
+    let thickness = scene.material.thickness;
+    let depth = scene.kernel.radius.ceil() * l0;
+    let tol = 1e-9 * l0;
+    let bb = shape.bbox();
+    let anchor = spec.anchor.unwrap_or_else(|| default_anchor(scene));
+
+    // Index range covering the bounding box grown by the ghost depth and one spacing.
+    let margin = depth + 2.0 * l0;
+    let i0 = ((bb.min[0] - margin - anchor[0]) / l0).floor() as i64 - 1;
+    let i1 = ((bb.max[0] + margin - anchor[0]) / l0).ceil() as i64 + 1;
+    let j0 = ((bb.min[1] - margin - anchor[1]) / h).floor() as i64 - 1;
+    let j1 = ((bb.max[1] + margin - anchor[1]) / h).ceil() as i64 + 1;
+
+    let mut position: Vec<Vec2> = Vec::new();
+    let mut volume = Vec::new();
+    let mut outside: Vec<Vec2> = Vec::new();
+    let area = cell_area(lattice, l0);
+    for j in j0..=j1 {
+        for i in i0..=i1 {
+            let p = lattice_point(lattice, anchor, l0, i, j);
+            if shape.contains(p) {
+                let f = cell_fraction(shape, p, l0, h);
+                if f <= 0.0 {
+                    continue;
+                }
+                position.push(p);
+                volume.push(area * f * thickness);
+            } else {
+                outside.push(p);
+            }
+        }
+    }
+    if position.is_empty() {
+        return Err(Error::Model("no lattice point lies inside the geometry: the spacing is too large".into()));
+    }
+    let n_body = position.len();
+
+    // Jitter of interior particles (more than one spacing from the boundary).
+    if spec.jitter > 0.0 {
+        let mut rng = SplitMix64::new(spec.seed);
+        for p in position.iter_mut() {
+            let dx = rng.symmetric() * spec.jitter * l0;
+            let dy = rng.symmetric() * spec.jitter * l0;
+            let deep = (0..8).all(|k| {
+                let a = k as f64 * std::f64::consts::FRAC_PI_4;
+                shape.contains([p[0] + 1.01 * l0 * a.cos(), p[1] + 1.01 * l0 * a.sin()])
+            });
+            if deep {
+                let q = [p[0] + dx, p[1] + dy];
+                if shape.contains(q) {
+                    *p = q;
+                }
+            }
+        }
+    }
+
+    let n_bc = scene.boundary.len();
+    let mut groups = vec![0u32; n_body];
+    let mut kind = vec![Kind::Free; n_body];
+    let mut partner: Vec<u32> = (0..n_body as u32).collect();
+    let mut reflection = vec![IDENTITY; n_body];
+    let mut roller = vec![[0.0; 2]; n_body];
+
+    // Region conditions fix body particles; edge conditions collect ghosts.
+    for (k, bc) in scene.boundary.iter().enumerate() {
+        let bit = 1u32 << k;
+        match (&bc.on, &bc.kind) {
+            (Selection::Region(region), BoundaryKind::Clamp | BoundaryKind::Displacement(_)) => {
+                let mut any = false;
+                for (p, x) in position[..n_body].iter().enumerate() {
+                    if region.contains(*x) {
+                        kind[p] = Kind::Fixed;
+                        groups[p] |= bit;
+                        any = true;
+                    }
+                }
+                if !any {
+                    return Err(Error::Model(format!("boundary condition `{}`: its region contains no particle", bc.name)));
+                }
+            }
+            (Selection::Edge { curve, .. }, BoundaryKind::Traction(_)) => {
+                let re = scene.kernel.radius * l0;
+                for (p, x) in position[..n_body].iter().enumerate() {
+                    if curve.covers(*x, tol) && curve.distance(*x) < re {
+                        groups[p] |= bit;
+                    }
+                }
+            }
+            _ => {}
+        }
+    }
+    let mut claimed: Vec<Option<usize>> = vec![None; outside.len()];
+    for (k, bc) in scene.boundary.iter().enumerate() {
+        if !bc.makes_ghosts() {
+            continue;
+        }
+        let curve = bc.curve().expect("edge condition");
+        let bit = 1u32 << k;
+        let mut count = 0;
+        for (oi, q) in outside.iter().enumerate() {
+            if !behind(shape, curve, *q, depth, tol) {
+                continue;
+            }
+            count += 1;
+            // A point behind two edges (a corner) keeps the first edge's value.
+            if let Some(existing) = claimed[oi] {
+                groups[existing] |= bit;
+                continue;
+            }
+            claimed[oi] = Some(position.len());
+            position.push(*q);
+            volume.push(area * thickness);
+            groups.push(bit);
+            kind.push(Kind::Fixed);
+            partner.push(position.len() as u32 - 1);
+            reflection.push(IDENTITY);
+            roller.push([0.0, 0.0]);
+        }
+        if count == 0 {
+            return Err(Error::Model(format!(
+                "boundary condition `{}`: no lattice point lies behind its edge (is the edge on the outer boundary?)",
+                bc.name
+            )));
+        }
+    }
+
+    // Mirror particles behind symmetry planes.
+    for (k, bc) in scene.boundary.iter().enumerate() {
+        if !matches!(bc.kind, BoundaryKind::Symmetry) {
+            continue;
+        }
+        let bit = 1u32 << k;
+        let curve = bc.curve().expect("symmetry on an edge");
+        let (a, b) = match curve {
+            Curve::Segment { a, b } => (*a, *b),
+            Curve::Arc { .. } => unreachable!("validated: symmetry planes are straight"),
+        };
+        let n = edge_normal(shape, curve);
+        let s = math::reflection(n);
+        let len = math::norm(math::sub(b, a));
+        let t = math::scale(math::sub(b, a), 1.0 / len);
+        let existing = position.len();
+        let mut made = 0;
+        for p in 0..existing {
+            let x = position[p];
+            let d = math::dot(math::sub(x, a), n); // < 0 inside
+            let along = math::dot(math::sub(x, a), t);
+            if along < -depth - tol || along > len + depth + tol {
+                continue;
+            }
+            if d.abs() <= tol {
+                if kind[p] == Kind::Free {
+                    roller[p] = n;
+                    groups[p] |= bit;
+                }
+                continue;
+            }
+            if d > 0.0 || -d > depth + tol {
+                continue;
+            }
+            let m = math::sub(x, math::scale(n, 2.0 * d));
+            let (src, refl) = if kind[p] == Kind::Mirror {
+                (partner[p], math::mat_mul(&s, &reflection[p]))
+            } else {
+                (p as u32, s)
+            };
+            if kind[p] == Kind::Free && -d < depth + tol {
+                groups[p] |= bit;
+            }
+            position.push(m);
+            volume.push(volume[p]);
+            groups.push(bit);
+            kind.push(Kind::Mirror);
+            partner.push(src);
+            reflection.push(refl);
+            roller.push([0.0, 0.0]);
+            made += 1;
+        }
+        if made == 0 {
+            return Err(Error::Model(format!("symmetry condition `{}`: no particle lies within reach of its plane", bc.name)));
+        }
+    }
+
+    // Named particle groups (bits after the boundary conditions).
+    for (g, group) in spec.groups.iter().enumerate() {
+        let bit = 1u32 << (n_bc + g);
+        let mut any = false;
+        for p in 0..n_body {
+            if group.region.contains(position[p]) {
+                groups[p] |= bit;
+                any = true;
+            }
+        }
+        if !any {
+            return Err(Error::Model(format!("particle group `{}`: its region contains no particle", group.name)));
+        }
+    }
+
+    Ok(ParticleSet {
+        position,
+        volume,
+        groups,
+        group_names: scene.group_names(),
+        kind,
+        partner,
+        reflection,
+        roller,
+        spacing: l0,
+        lattice,
+    })
+}

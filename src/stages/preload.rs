@@ -1,0 +1,69 @@
+//! Stage 3, `preload`: the elastic solution at the first load of the schedule (load factor 1
+//! for a scene without a schedule), with R, D, strain, stress and von Mises at every particle.
+
+use crate::boundary::{edge_forces, loaded_edges, prescribed_displacements, traction_forces, LoadedEdge};
+use crate::config::{Scene, Segment};
+use crate::error::Result;
+use crate::fields::{Fields, SolverStats};
+use crate::material::elastic::Elastic;
+use crate::math::{self, Vec2};
+use crate::neighbors::NeighborTable;
+use crate::particles::ParticleSet;
+use crate::schemes::{self, SchemeInput};
+use crate::system::ElasticSystem;
+
+/// The result of the preload stage.
+#[derive(Debug, Clone)]
+pub struct PreloadOutput {
+    pub fields: Fields,
+    pub stats: SolverStats,
+    /// The load factor of the solution.
+    pub load_factor: f64,
+    /// Resultant force of every traction condition at that load factor (MN).
+    pub resultants: Vec<(String, Vec2)>,
+}
+
+/// The load factor of the preload: the first segment's, or 1.
+pub fn preload_factor(scene: &Scene) -> f64 {
+    match scene.loading.first() {
+        Some(Segment::Load { factor, .. }) => *factor,
+        _ => 1.0,
+    }
+}
+
+/// Builds the elastic system of a scene (assembly and factorisation), with its loaded edges.
+pub fn system<'a>(
+    scene: &Scene,
+    particles: &'a ParticleSet,
+    table: &'a NeighborTable,
+    par: faer::Par,
+) -> Result<(ElasticSystem<'a>, Vec<LoadedEdge>, Vec<Vec<Vec2>>)> {
+    let elastic = Elastic::from_material(&scene.material);
+    let input = SchemeInput { particles, table, elastic, stabilization: scene.kernel.stabilization };
+    let scheme = schemes::build(scene.kernel.scheme, input);
+    let edges = loaded_edges(scene, particles, table, scheme.traction_rule())?;
+    let per_edge = edge_forces(scene, &edges);
+    let traction = traction_forces(particles, &edges, &per_edge);
+    let prescribed = prescribed_displacements(scene, particles);
+    let sys = ElasticSystem::new(particles, table, scheme, elastic, &prescribed, traction, &scene.solver, par)?;
+    Ok((sys, edges, per_edge))
+}
+
+/// Solves the elastic preload.
+pub fn preload(scene: &Scene, particles: &ParticleSet, table: &NeighborTable, par: faer::Par) -> Result<PreloadOutput> {
+    let (sys, edges, per_edge) = system(scene, particles, table, par)?;
+    let lambda = preload_factor(scene);
+    let t = std::time::Instant::now();
+    let sol = sys.solve(lambda, None)?;
+    let mut stats = sys.stats.clone();
+    stats.solve_seconds = t.elapsed().as_secs_f64();
+    stats.residual = sol.residual;
+    stats.iterations = sol.iterations;
+    let resultants = edges
+        .iter()
+        .zip(&per_edge)
+        .map(|(e, f)| (e.name.clone(), math::scale(f.iter().fold([0.0; 2], |r, v| math::add(r, *v)), lambda)))
+        .collect();
+    let fields = sys.fields(sol.u, None);
+    Ok(PreloadOutput { fields, stats, load_factor: lambda, resultants })
+}

@@ -1,0 +1,7 @@
+//! Unit tests of the library modules, one file per module under `tests/unit/`.
+
+#[path = "unit/hdf5_io.rs"]
+mod hdf5_io;
+
+#[path = "unit/creep_laws.rs"]
+mod creep_laws;
