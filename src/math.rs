@@ -101,3 +101,9 @@ pub fn sym_transform(s: &Mat2, a: Sym2) -> Sym2 {
 pub fn reflection(n: Vec2) -> Mat2 {
     [[1.0 - 2.0 * n[0] * n[0], -2.0 * n[0] * n[1]], [-2.0 * n[1] * n[0], 1.0 - 2.0 * n[1] * n[1]]]
 }
+
+/// a − b for symmetric tensors.
+#[inline]
+pub fn sub3(a: Sym2, b: Sym2) -> Sym2 {
+    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+}

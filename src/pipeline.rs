@@ -94,7 +94,7 @@ fn sha256_hex(bytes: &[u8]) -> String {
 }
 
 fn hash_of(parts: &impl Serialize, upstream: &str) -> String {
-    let text = serde_yaml::to_string(parts).expect("stage inputs serialise");
+    let text = crate::config::to_yaml_text(parts);
     sha256_hex(format!("{upstream}\n{text}").as_bytes())
 }
 
@@ -290,9 +290,6 @@ fn run_in_pool(scene: &Scene, dir: &Path, opts: &Options, log: &mut (dyn FnMut(&
         if stage > last {
             break;
         }
-        if stage == Stage::Creep {
-            return Err(Error::Input("the creep stage is not available in this build".into()));
-        }
         let k = stage as usize;
         let file = path(stage);
         let Some(reason) = rerun_reason(&file, &hashes[k], opts.force, ran) else {
@@ -360,7 +357,11 @@ fn run_in_pool(scene: &Scene, dir: &Path, opts: &Options, log: &mut (dyn FnMut(&
                     res.join(", ")
                 )
             }
-            Stage::Creep => unreachable!(),
+            Stage::Creep => {
+                let p = particles.as_ref().expect("loaded above");
+                let t = table.as_ref().expect("loaded above");
+                run_creep(scene, dir, &meta, p, t, par, opts.progress)?
+            }
         };
         if let Some(pb) = pb {
             pb.finish_and_clear();
@@ -376,6 +377,92 @@ fn run_in_pool(scene: &Scene, dir: &Path, opts: &Options, log: &mut (dyn FnMut(&
         ran = Some(stage);
     }
     Ok(reports)
+}
+
+/// Writes creep.h5 (through a partial file renamed at the end, so that a failed run never
+/// replaces an earlier good result), history.csv and the progress bar.
+struct CreepFiles {
+    writer: h5::CreepWriter,
+    rows: Vec<(f64, Vec<f64>)>,
+    bar: Option<indicatif::ProgressBar>,
+}
+
+impl crate::stages::creep::Observer for CreepFiles {
+    fn output(&mut self, time: f64, fields: &crate::fields::Fields, creep: &crate::fields::CreepStrains) -> Result<()> {
+        self.writer.append_output(time, fields, creep)
+    }
+    fn history(&mut self, time: f64, values: &[f64]) -> Result<()> {
+        self.rows.push((time, values.to_vec()));
+        self.writer.append_history(time, values)
+    }
+    fn checkpoint(&mut self, _state: &crate::stages::creep::MarchState, _reason: crate::stages::creep::CheckpointReason) -> Result<()> {
+        self.writer.flush()
+    }
+    fn progress(&mut self, time: f64, end: f64, state: &crate::stages::creep::MarchState) {
+        if let Some(pb) = &self.bar {
+            pb.set_position((time / end.max(1e-300) * 1e6) as u64);
+            pb.set_message(format!("t = {time:.4} / {end} h, {} steps, {} rejected", state.accepted, state.rejected));
+        }
+    }
+}
+
+/// Writes history rows as CSV.
+pub fn write_history_csv(path: &Path, names: &[&str], rows: &[(f64, Vec<f64>)]) -> Result<()> {
+    use std::fmt::Write as _;
+    let mut s = String::from("time_h");
+    for n in names {
+        s.push(',');
+        s.push_str(n);
+    }
+    s.push('\n');
+    for (t, v) in rows {
+        let _ = write!(s, "{t:.17e}");
+        for x in v {
+            let _ = write!(s, ",{x:.17e}");
+        }
+        s.push('\n');
+    }
+    let tmp = path.with_extension("csv.tmp");
+    std::fs::write(&tmp, s).map_err(|e| Error::io(&tmp, e))?;
+    std::fs::rename(&tmp, path).map_err(|e| Error::io(path, e))
+}
+
+fn run_creep(scene: &Scene, dir: &Path, meta: &FileMeta, p: &ParticleSet, t: &NeighborTable, par: faer::Par, progress: bool) -> Result<String> {
+    use crate::stages::creep::{March, HISTORY_NAMES};
+    let t0 = Instant::now();
+    let march = March::new(scene, p, t, par)?;
+    let partial = dir.join("creep.partial.h5");
+    let names: Vec<String> = HISTORY_NAMES.iter().map(|s| s.to_string()).collect();
+    let writer = h5::CreepWriter::create(&partial, meta, p.len(), &scene.output.fields, &names)?;
+    let bar = progress.then(|| {
+        let pb = indicatif::ProgressBar::new(1_000_000);
+        pb.set_style(
+            indicatif::ProgressStyle::with_template("creep [{bar:40}] {msg} (ETA {eta})").expect("valid template").progress_chars("=> "),
+        );
+        pb
+    });
+    let mut files = CreepFiles { writer, rows: Vec::new(), bar };
+    let state = march.initial_state()?;
+    let summary = march.run(state, &mut files)?;
+    files.writer.flush()?;
+    if let Some(pb) = &files.bar {
+        pb.finish_and_clear();
+    }
+    drop(files.writer);
+    let target = dir.join(Stage::Creep.file());
+    std::fs::rename(&partial, &target).map_err(|e| Error::io(&target, e))?;
+    write_history_csv(&dir.join("history.csv"), &HISTORY_NAMES, &files.rows)?;
+    Ok(format!(
+        "{} accepted steps, {} rejected, {:.6} h simulated (steps {:.3e} to {:.3e} h), max creep ratio {:.3}, {} output times, {:.2} s wall",
+        summary.accepted,
+        summary.rejected,
+        summary.hours,
+        summary.min_step,
+        summary.max_step,
+        summary.max_creep_ratio,
+        summary.outputs,
+        t0.elapsed().as_secs_f64()
+    ))
 }
 
 /// Writes the resolved scene (`scene.yaml`) into the run directory, atomically.

@@ -5,3 +5,6 @@ mod hdf5_io;
 
 #[path = "unit/creep_laws.rs"]
 mod creep_laws;
+
+#[path = "unit/kernel_operators.rs"]
+mod kernel_operators;

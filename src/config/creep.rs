@@ -32,37 +32,59 @@ pub const LAW_NAMES: [&str; 4] = ["ornl-304h", "blackburn", "norton", "norton-ba
 #[derive(Debug, Default, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct CreepRaw {
+    /// `law`: `ornl-304h`, `blackburn`, `norton` or `norton-bailey` (required).
     pub law: Option<String>,
+    /// `alpha`: rate factor $\alpha$ in $(0, 1000]$, default 1.
     pub alpha: Option<f64>,
+    /// `hardening`: `units`, `time` or `strain`.
     pub hardening: Option<String>,
     /// `blackburn` only: `sinh` or `table`.
     pub form: Option<String>,
+    /// `A`: $A$ of the sinh form (strain_unit/h), of Norton (1/h per MPa$^n$), of Norton–Bailey (1/(MPa$^n$ h$^m$)).
     #[serde(rename = "A")]
     pub a: Option<f64>,
+    /// `B`: $B$ of the sinh form (1/h).
     #[serde(rename = "B")]
     pub b: Option<f64>,
+    /// `C`: $C$ of the sinh form (dimensionless).
     #[serde(rename = "C")]
     pub c: Option<f64>,
+    /// `D`: $D$ of the sinh form (1/h).
     #[serde(rename = "D")]
     pub d: Option<f64>,
+    /// `G`: $G$ of the sinh form (strain_unit).
     #[serde(rename = "G")]
     pub g: Option<f64>,
+    /// `H`: $H$ of the sinh form (strain_unit per stress_unit).
     #[serde(rename = "H")]
     pub h: Option<f64>,
+    /// `beta_r`: $[a_r, b_r]$, $\beta_r = a_r + b_r T$ (1/stress_unit, $T$ in K).
     pub beta_r: Option<[f64; 2]>,
+    /// `n_r`: $n_r$ of the sinh form.
     pub n_r: Option<f64>,
+    /// `beta_e`: $[a_e, b_e]$, $\beta_e = a_e + b_e T$ (1/stress_unit, $T$ in K).
     pub beta_e: Option<[f64; 2]>,
+    /// `n_e`: $n_e$ of the sinh form.
     pub n_e: Option<f64>,
+    /// `Q`: activation energy of the sinh form (unit of `R`·K) or of Norton (J/mol).
     #[serde(rename = "Q")]
     pub q: Option<f64>,
+    /// `R`: gas constant of the sinh form (unit of `Q` per mol K).
     #[serde(rename = "R")]
     pub r: Option<f64>,
+    /// `sigma_crit`: $\sigma_{crit}$ of the sinh form (stress_unit).
     pub sigma_crit: Option<f64>,
+    /// `stress_unit`: `psi` or `MPa` (sinh form).
     pub stress_unit: Option<String>,
+    /// `strain_unit`: `percent` or `fraction` (sinh form).
     pub strain_unit: Option<String>,
+    /// `temperatures`: table temperatures (°C).
     pub temperatures: Option<Vec<f64>>,
+    /// `tables`: one [`TableRaw`] per temperature.
     pub tables: Option<Vec<TableRaw>>,
+    /// `n`: stress exponent $n$ (Norton, Norton–Bailey).
     pub n: Option<f64>,
+    /// `m`: time exponent $m$ (Norton–Bailey).
     pub m: Option<f64>,
 }
 
@@ -70,13 +92,19 @@ pub struct CreepRaw {
 #[derive(Debug, Default, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct TableRaw {
+    /// `stress`: stresses (MPa).
     pub stress: Option<Vec<f64>>,
+    /// `C1`: $C_1$ (fraction), one per stress.
     #[serde(rename = "C1")]
     pub c1: Option<Vec<f64>>,
+    /// `r1`: $r_1$ (1/h), one per stress.
     pub r1: Option<Vec<f64>>,
+    /// `C2`: $C_2$ (fraction), one per stress.
     #[serde(rename = "C2")]
     pub c2: Option<Vec<f64>>,
+    /// `r2`: $r_2$ (1/h), one per stress.
     pub r2: Option<Vec<f64>>,
+    /// `edot_m`: $\dot\varepsilon_m$ (1/h), one per stress.
     pub edot_m: Option<Vec<f64>>,
 }
 

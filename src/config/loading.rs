@@ -53,6 +53,7 @@ pub struct TimeRaw {
     pub max_step: Option<f64>,
     pub min_step: Option<f64>,
     pub max_steps: Option<u64>,
+    pub fixed_step: Option<bool>,
 }
 
 /// What a hold keeps constant.
@@ -96,7 +97,7 @@ pub enum Integrator {
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct TimeSpec {
     pub integrator: Integrator,
-    /// Local error tolerance of a step, relative to the creep strain scale, in (0, 0.1]; default 1e-3.
+    /// Local error tolerance of a step, relative to the largest elastic strain, in (0, 0.1]; default 1e-4.
     pub tolerance: f64,
     /// Largest equivalent creep-strain increment per step over the equivalent elastic strain, in (0, 10]; default 0.1.
     pub creep_ratio: f64,
@@ -108,6 +109,8 @@ pub struct TimeSpec {
     pub min_step: f64,
     /// Largest number of accepted steps, ≥ 1; default 10000000.
     pub max_steps: u64,
+    /// Fixed steps of `max_step` hours with no error control (convergence studies); default false.
+    pub fixed_step: bool,
 }
 
 /// Total duration of a schedule (h).
@@ -215,7 +218,7 @@ pub fn validate(
         Some("implicit") => Integrator::Implicit,
         Some(o) => return Err(tc.err_at("integrator", format!("expected `euler`, `exponential` or `implicit`, got {o:?}"))),
     };
-    let tolerance = tc.number("tolerance", t.tolerance, Some(1e-3), 0.0, 0.1, true, false, "")?;
+    let tolerance = tc.number("tolerance", t.tolerance, Some(1e-4), 0.0, 0.1, true, false, "")?;
     let creep_ratio = tc.number("creep_ratio", t.creep_ratio, Some(0.1), 0.0, 10.0, true, false, "")?;
     let first_step = tc.positive("first_step", t.first_step, Some(1e-3), "h")?;
     let max_step = tc.positive("max_step", t.max_step, Some(100.0), "h")?;
@@ -230,7 +233,8 @@ pub fn validate(
     if max_steps == 0 {
         return Err(tc.err_at("max_steps", "expected an integer ≥ 1"));
     }
-    Ok((segments, Some(TimeSpec { integrator, tolerance, creep_ratio, first_step, max_step, min_step, max_steps })))
+    let fixed_step = t.fixed_step.unwrap_or(false);
+    Ok((segments, Some(TimeSpec { integrator, tolerance, creep_ratio, first_step, max_step, min_step, max_steps, fixed_step })))
 }
 
 /// Calls `f` on every segment, cycles included (not expanded).

@@ -151,7 +151,7 @@ impl<'a> Ctx<'a> {
         let ok_lo = if open_lo { x > lo } else { x >= lo };
         let ok_hi = if open_hi { x < hi } else { x <= hi };
         if !x.is_finite() || !ok_lo || !ok_hi {
-            return Err(self.err_at(key, format!("expected a number {range}, got {x}")));
+            return Err(self.err_at(key, format!("expected a number {range}, got {}", show_number(x))));
         }
         Ok(x)
     }
@@ -176,15 +176,34 @@ impl<'a> Ctx<'a> {
     }
 }
 
+/// YAML text of a value with enums written as one-key maps (`rectangle: {..}`), not tags.
+pub fn to_yaml_text(value: &impl Serialize) -> String {
+    let mut out = Vec::new();
+    let mut ser = serde_yaml::Serializer::new(&mut out);
+    serde_yaml::with::singleton_map_recursive::serialize(value, &mut ser).expect("validated values serialise");
+    String::from_utf8(out).expect("YAML is UTF-8")
+}
+
+/// A number for messages: plain for ordinary magnitudes, scientific otherwise.
+pub fn show_number(x: f64) -> String {
+    if x == 0.0 || !x.is_finite() || (1e-4..1e7).contains(&x.abs()) {
+        format!("{x}")
+    } else {
+        format!("{x:e}")
+    }
+}
+
 fn range_text(lo: f64, hi: f64, open_lo: bool, open_hi: bool, unit: &str) -> String {
     let unit = if unit.is_empty() { String::new() } else { format!(" ({unit})") };
     match (lo.is_finite(), hi.is_finite()) {
         (false, false) => format!("(finite){unit}"),
-        (true, false) => format!("{} {lo}{unit}", if open_lo { ">" } else { ">=" }),
-        (false, true) => format!("{} {hi}{unit}", if open_hi { "<" } else { "<=" }),
+        (true, false) => format!("{} {}{unit}", if open_lo { ">" } else { ">=" }, show_number(lo)),
+        (false, true) => format!("{} {}{unit}", if open_hi { "<" } else { "<=" }, show_number(hi)),
         (true, true) => format!(
-            "in {}{lo}, {hi}{}{unit}",
+            "in {}{}, {}{}{unit}",
             if open_lo { "(" } else { "[" },
+            show_number(lo),
+            show_number(hi),
             if open_hi { ")" } else { "]" }
         ),
     }
@@ -354,9 +373,10 @@ impl Scene {
         })
     }
 
-    /// The resolved scene as YAML text, all defaults filled in.
+    /// The resolved scene as YAML text, all defaults filled in (enums as one-key maps, the
+    /// layout of the scene file, so that the text parses back to the same scene).
     pub fn to_yaml(&self) -> String {
-        serde_yaml::to_string(self).expect("a validated scene always serialises")
+        to_yaml_text(self)
     }
 
     /// Group names in bit order: one per boundary condition, then the named particle groups.

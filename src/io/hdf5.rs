@@ -1440,6 +1440,7 @@ pub fn read_creep_frame(path: &Path, k: usize) -> Result<(f64, Fields, CreepStra
 
 /// The history of `creep.h5`: the series names, the times (h) and one series per name
 /// (`values[j][i]` is series `j` at time `i`).
+#[allow(clippy::type_complexity)] // the signature the pipeline uses
 pub fn read_history(path: &Path) -> Result<(Vec<String>, Vec<f64>, Vec<Vec<f64>>)> {
     let (r, _) = H5In::open(path, STAGE_CREEP, false)?;
     let l = creep_layout(&r)?;

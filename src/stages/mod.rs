@@ -3,4 +3,5 @@
 
 pub mod generate;
 pub mod neighbors;
+pub mod creep;
 pub mod preload;

@@ -11,14 +11,28 @@ use mpscreep::neighbors::NeighborTable;
 use mpscreep::particles::{Kind, ParticleSet};
 use mpscreep::Error;
 
-/// A fresh, empty directory under the system temp dir.
-fn tmpdir(name: &str) -> PathBuf {
+/// A fresh, empty directory under the system temp dir, removed when dropped.
+struct TmpDir(PathBuf);
+
+impl TmpDir {
+    fn join(&self, name: impl AsRef<Path>) -> PathBuf {
+        self.0.join(name)
+    }
+}
+
+impl Drop for TmpDir {
+    fn drop(&mut self) {
+        let _ = fs::remove_dir_all(&self.0);
+    }
+}
+
+fn tmpdir(name: &str) -> TmpDir {
     static COUNTER: AtomicUsize = AtomicUsize::new(0);
     let k = COUNTER.fetch_add(1, Ordering::SeqCst);
     let d = std::env::temp_dir().join(format!("mpscreep-hdf5io-{name}-{}-{k}", std::process::id()));
     let _ = fs::remove_dir_all(&d);
     fs::create_dir_all(&d).unwrap();
-    d
+    TmpDir(d)
 }
 
 /// Deterministic values that exercise every bit of an f64 (signs, tiny and huge exponents).
@@ -359,7 +373,7 @@ fn atomic_write_keeps_the_old_file_on_failure() {
     }));
     assert!(r.is_err());
     assert_eq!(fs::read(&path).unwrap(), before);
-    let names: Vec<_> = fs::read_dir(&dir)
+    let names: Vec<_> = fs::read_dir(&dir.0)
         .unwrap()
         .map(|e| e.unwrap().file_name())
         .collect();

@@ -1,0 +1,155 @@
+# shellcheck shell=bash
+# Installs what mpscreep needs and is missing; sourced by scripts/run and scripts/test.
+#
+#   source scripts/setup.sh && mps_setup
+#
+# Prints one line per thing it installs and nothing when everything is present. Installer
+# output goes to a log file that is shown (its last lines) only when the install fails.
+#
+# What it checks, in order:
+#   1. the system HDF5 library (pkg-config --exists hdf5); else apt-get install libhdf5-dev pkg-config
+#   2. EGL with Mesa's software renderer, for VTK/pyvista off-screen rendering;
+#      else apt-get install libegl1 libegl-mesa0 libgl1-mesa-dri
+#   3. the Rust toolchain (cargo): only checked, rustup is not run from here
+#   4. the Python virtual environment .venv with scripts/requirements.txt installed; it is
+#      (re)installed only when requirements.txt changed (stamp: .venv/.requirements.sha256)
+#
+# Environment it exports: MPS_ROOT (the repository root), MPS_VENV, MPS_PYTHON,
+# MPLBACKEND=Agg, PYVISTA_OFF_SCREEN=true, VTK_DEFAULT_OPENGL_WINDOW=vtkEGLRenderWindow
+# (each only if not already set), and .venv/bin first on PATH.
+
+MPS_ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+MPS_VENV="$MPS_ROOT/.venv"
+MPS_PYTHON="$MPS_VENV/bin/python"
+MPS_REQUIREMENTS="$MPS_ROOT/scripts/requirements.txt"
+MPS_STAMP="$MPS_VENV/.requirements.sha256"
+export MPS_ROOT MPS_VENV MPS_PYTHON
+
+# Headless plotting and rendering: matplotlib without a display, VTK through EGL (Mesa's
+# software renderer) instead of X, which would only print "bad X server connection" first.
+export MPLBACKEND="${MPLBACKEND:-Agg}"
+export PYVISTA_OFF_SCREEN="${PYVISTA_OFF_SCREEN:-true}"
+export VTK_DEFAULT_OPENGL_WINDOW="${VTK_DEFAULT_OPENGL_WINDOW:-vtkEGLRenderWindow}"
+
+_mps_apt_updated=0
+
+mps_say() { printf 'setup: %s\n' "$*" >&2; }
+mps_die() {
+    printf 'setup: error: %s\n' "$*" >&2
+    exit 1
+}
+
+# mps_logged WHAT CMD...: runs CMD with its output in a log file; on failure shows the
+# log's last lines and returns CMD's exit code.
+mps_logged() {
+    local what="$1" log rc=0
+    shift
+    log="$(mktemp "${TMPDIR:-/tmp}/mpscreep-setup.XXXXXX")"
+    "$@" >"$log" 2>&1 </dev/null || rc=$?
+    if [ "$rc" -ne 0 ]; then
+        printf 'setup: error: %s failed (exit %d): %s\n' "$what" "$rc" "$*" >&2
+        printf 'setup: its last lines (full log: %s):\n' "$log" >&2
+        tail -n 25 "$log" | sed 's/^/    /' >&2
+        return "$rc"
+    fi
+    rm -f "$log"
+}
+
+# mps_apt_install WHY PKG...: apt-get update (once) and install PKGs, non-interactively,
+# as root (through sudo when not root).
+mps_apt_install() {
+    local why="$1" root=()
+    shift
+    if ! command -v apt-get >/dev/null 2>&1; then
+        mps_die "apt-get not found; install these (Debian package names) yourself, they are needed $why: $*"
+    fi
+    if [ "$(id -u)" -ne 0 ]; then
+        command -v sudo >/dev/null 2>&1 ||
+            mps_die "installing $* needs root or sudo, and neither is available; install them yourself (apt-get install $*)"
+        root=(sudo)
+    fi
+    mps_say "installing $* (apt-get) $why"
+    local apt=("${root[@]}" env DEBIAN_FRONTEND=noninteractive apt-get -q -o DPkg::Lock::Timeout=300)
+    if [ "$_mps_apt_updated" -eq 0 ]; then
+        mps_logged "apt-get update" "${apt[@]}" update ||
+            mps_die "apt-get update failed; the package lists are needed before installing $*"
+        _mps_apt_updated=1
+    fi
+    mps_logged "apt-get install" "${apt[@]}" install -y --no-install-recommends "$@" ||
+        mps_die "could not install $*; see the log above"
+}
+
+# True when the Debian package is installed (true everywhere when dpkg-query is missing:
+# then the check is left to the user).
+mps_dpkg_has() {
+    command -v dpkg-query >/dev/null 2>&1 || return 0
+    [ "$(dpkg-query -W -f='${Status}' "$1" 2>/dev/null)" = "install ok installed" ]
+}
+
+mps_ensure_hdf5() {
+    if command -v pkg-config >/dev/null 2>&1 && pkg-config --exists hdf5; then
+        return 0
+    fi
+    mps_apt_install "(the Rust hdf5 crate links the system HDF5 library, found by pkg-config)" \
+        libhdf5-dev pkg-config
+    pkg-config --exists hdf5 ||
+        mps_die "libhdf5-dev is installed but 'pkg-config --exists hdf5' still fails"
+}
+
+mps_ensure_egl() {
+    local missing=() p
+    for p in libegl1 libegl-mesa0 libgl1-mesa-dri; do
+        mps_dpkg_has "$p" || missing+=("$p")
+    done
+    [ "${#missing[@]}" -eq 0 ] && return 0
+    mps_apt_install "(EGL and Mesa's software renderer, for off-screen VTK/pyvista rendering)" \
+        "${missing[@]}"
+}
+
+mps_ensure_cargo() {
+    if ! command -v cargo >/dev/null 2>&1; then
+        [ -x "$HOME/.cargo/bin/cargo" ] && PATH="$HOME/.cargo/bin:$PATH" && export PATH
+    fi
+    command -v cargo >/dev/null 2>&1 ||
+        mps_die "cargo not found; install the Rust toolchain (https://rustup.rs) and open a new shell"
+}
+
+mps_requirements_hash() {
+    sha256sum "$MPS_REQUIREMENTS" | cut -d' ' -f1
+}
+
+mps_ensure_venv() {
+    [ -f "$MPS_REQUIREMENTS" ] || mps_die "missing $MPS_REQUIREMENTS"
+    # A venv whose interpreter no longer runs (Python moved or upgraded) is rebuilt.
+    if [ -d "$MPS_VENV" ] && ! "$MPS_PYTHON" -c 'import sys' >/dev/null 2>&1; then
+        mps_say "the virtual environment .venv is broken (its python does not run): recreating it"
+        rm -rf "$MPS_VENV"
+    fi
+    if [ ! -d "$MPS_VENV" ]; then
+        command -v python3 >/dev/null 2>&1 || mps_die "python3 not found; install Python 3.11 or newer (numpy 2.4 needs it)"
+        mps_say "creating the Python virtual environment .venv (python3 -m venv)"
+        mps_logged "python3 -m venv" python3 -m venv "$MPS_VENV" ||
+            mps_die "could not create .venv; on Debian 'apt-get install python3-venv' provides the venv module"
+    fi
+    local want have=""
+    want="$(mps_requirements_hash)"
+    [ -f "$MPS_STAMP" ] && have="$(cat "$MPS_STAMP")"
+    if [ "$want" != "$have" ]; then
+        rm -f "$MPS_STAMP"
+        mps_say "installing the Python packages of scripts/requirements.txt into .venv (pip; takes a minute or two)"
+        mps_logged "pip install" "$MPS_PYTHON" -m pip install --disable-pip-version-check \
+            --no-input -q -r "$MPS_REQUIREMENTS" ||
+            mps_die "could not install the Python packages; see the log above"
+        printf '%s\n' "$want" >"$MPS_STAMP"
+    fi
+}
+
+# Everything the two commands need.
+mps_setup() {
+    mps_ensure_hdf5
+    mps_ensure_egl
+    mps_ensure_cargo
+    mps_ensure_venv
+    PATH="$MPS_VENV/bin:$PATH"
+    export PATH
+}

@@ -1,0 +1,788 @@
+//! Stage 4, `creep`: the creep march by the initial-strain method (physics.md §6).
+//!
+//! The stiffness of the preload is factored once; every step solves
+//! $K\mathbf{x} = \lambda(t)\,\mathbf{f} + \mathbf{g}(\sigma_c)$ by one back-substitution, with
+//! $\sigma_c = C:\varepsilon_c$ the creep stress of the units' total creep strain and
+//! $\mathbf{g}$ the scheme's consistent creep pseudo-force. In a hold with `control:
+//! displacement` the load factor follows from the held work-conjugate displacement
+//! $\delta = \mathbf{f}\cdot\mathbf{x}$: $\mathbf{x} = \lambda\,\mathbf{x}_1 + \mathbf{x}_c$ with $\mathbf{x}_1 = K^{-1}\mathbf{f}$, so
+//! $\lambda = (\delta_0 - \mathbf{f}\cdot\mathbf{x}_c)/(\mathbf{f}\cdot\mathbf{x}_1)$: one more back-substitution at the start.
+//!
+//! **Step control.** A step is accepted when its error estimate is within `time.tolerance`
+//! (relative to the largest elastic strain σ_eq/E) and its largest equivalent creep increment
+//! is at most `time.creep_ratio` times the particle's equivalent elastic strain. The estimate
+//! compares the step's increment with the one the end-of-step stress (and state) would give:
+//! Heun against Euler for `euler`, the frozen-stress update at the end stress for
+//! `exponential`, forward against backward Euler for `implicit`. Steps land exactly on
+//! output times, segment ends and checkpoint times. NaN/Inf, a stress above the law's
+//! range, an unstable fixed explicit step or a collapsing step stop the run with a diagnosis;
+//! nothing is written from a rejected or failed step.
+//!
+//! The stage is a pure function of its inputs; outputs go to an [`Observer`] that the
+//! pipeline implements (files, progress bars).
+
+use crate::config::creep::Hardening;
+use crate::config::loading::Integrator;
+use crate::config::output::Axis;
+use crate::config::{Scene, TimeSpec};
+use crate::error::{Error, Result};
+use crate::fields::{CreepStrains, Fields};
+use crate::integrate::{sum3, CreepModel, UnitState};
+use crate::material::creep::try_build;
+use crate::material::elastic::{equivalent_strain, von_mises};
+use crate::math::{self, Sym2};
+use crate::neighbors::NeighborTable;
+use crate::particles::{Kind, ParticleSet};
+use crate::schedule::{expand, Phase, PhaseKind};
+use crate::system::ElasticSystem;
+use rayon::prelude::*;
+
+/// The history series written at every accepted step (in this order).
+pub const HISTORY_NAMES: [&str; 8] = [
+    "load_factor",
+    "stress_axial_mean",
+    "strain_total_axial_mean",
+    "strain_elastic_axial_mean",
+    "strain_creep_axial_mean",
+    "stress_von_mises_max",
+    "strain_creep_eq_max",
+    "time_step",
+];
+
+/// The complete state of the march: a restart checkpoint holds exactly this.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MarchState {
+    /// Simulated time (h).
+    pub time: f64,
+    /// The step the controller proposes next (h).
+    pub step: f64,
+    /// Whether the last attempt was rejected (the next accepted step then does not grow).
+    pub after_rejection: bool,
+    /// Index of the current phase of the expanded schedule.
+    pub phase: usize,
+    /// Whether the current phase's start (a jump's re-equilibration, a hold's reference) is done.
+    pub phase_started: bool,
+    /// Current load factor.
+    pub load_factor: f64,
+    /// The held work-conjugate displacement of the current displacement hold (MN·m).
+    pub held: f64,
+    /// The factor of the prescribed displacements (the load factor, frozen during a
+    /// displacement hold).
+    pub dirichlet_factor: f64,
+    /// Creep state of every particle (mirrors hold their partner's mirrored state).
+    pub units: Vec<UnitState>,
+    /// Current unknowns.
+    pub x: Vec<f64>,
+    pub accepted: u64,
+    pub rejected: u64,
+    /// Output frames written (the preload state at t = 0 is frame 0).
+    pub outputs: usize,
+    /// History rows written.
+    pub history_rows: usize,
+    /// Index of the next output time in `output.times`.
+    pub next_output: usize,
+    /// Time of the last checkpoint (h) and the accepted-step count then.
+    pub last_checkpoint_time: f64,
+    pub last_checkpoint_step: u64,
+    /// Largest creep ratio and explicit gain of an accepted step.
+    pub max_creep_ratio: f64,
+}
+
+/// Why a checkpoint is written.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum CheckpointReason {
+    Interval,
+    SegmentEnd,
+    Finished,
+}
+
+/// Receives what the march produces. Implemented by the pipeline (files, progress).
+pub trait Observer {
+    fn output(&mut self, time: f64, fields: &Fields, creep: &CreepStrains) -> Result<()>;
+    fn history(&mut self, time: f64, values: &[f64]) -> Result<()>;
+    fn checkpoint(&mut self, state: &MarchState, reason: CheckpointReason) -> Result<()>;
+    fn progress(&mut self, time: f64, end: f64, state: &MarchState);
+}
+
+/// Statistics of a finished march.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CreepSummary {
+    pub accepted: u64,
+    pub rejected: u64,
+    pub hours: f64,
+    pub outputs: usize,
+    pub max_creep_ratio: f64,
+    /// Smallest and largest accepted step (h).
+    pub min_step: f64,
+    pub max_step: f64,
+}
+
+/// Everything fixed during the march.
+pub struct March<'a> {
+    pub scene: &'a Scene,
+    pub particles: &'a ParticleSet,
+    pub sys: ElasticSystem<'a>,
+    pub model: CreepModel,
+    pub time: TimeSpec,
+    pub phases: Vec<Phase>,
+    /// Output times (h), the end included.
+    pub times: Vec<f64>,
+    /// Reduced traction load (the functional of displacement holds) and K⁻¹ of it.
+    f_trac: Vec<f64>,
+    x1: Option<Vec<f64>>,
+    /// Body particles of the history region, and the axial component.
+    region: Vec<usize>,
+    axis: usize,
+    /// Non-mirror particles (those that integrate creep).
+    own: Vec<usize>,
+    pub end: f64,
+}
+
+/// The result of one attempted step.
+struct Trial {
+    units: Vec<UnitState>,
+    x: Vec<f64>,
+    lambda: f64,
+    dirichlet: f64,
+    fields: Fields,
+    err: f64,
+    ratio: f64,
+    gain: f64,
+}
+
+impl<'a> March<'a> {
+    /// Builds the march: the creep law, the factored system and the expanded schedule.
+    pub fn new(scene: &'a Scene, particles: &'a ParticleSet, table: &'a NeighborTable, par: faer::Par) -> Result<March<'a>> {
+        let spec = scene.material.creep.as_ref().ok_or_else(|| Error::Input("the scene has no creep law (material.creep)".into()))?;
+        let temperature = scene.material.temperature.ok_or_else(|| Error::Input("material.temperature is required".into()))?;
+        let law = try_build(spec, temperature).map_err(|e| Error::Input(format!("material.creep: {e}")))?;
+        let time = scene.time.clone().ok_or_else(|| Error::Input("the scene has no time section".into()))?;
+        let (sys, _, _) = crate::stages::preload::system(scene, particles, table, par)?;
+        let model = CreepModel { law, hardening: spec.hardening, elastic: sys.elastic };
+        let phases = expand(&scene.loading);
+        let end = phases.last().map(|p| p.end).unwrap_or(0.0);
+        let f_trac = sys.dofs.reduce(|p| sys.traction[p]);
+        let x1 = if phases.iter().any(|p| p.kind == PhaseKind::HoldDisplacement) {
+            let mut x = f_trac.clone();
+            // the traction part only: prescribed displacements are not scaled in a displacement hold
+            let sol = sys.solve_rhs(&x, 1.0, None)?;
+            x = sol.x;
+            Some(x)
+        } else {
+            None
+        };
+        let axis = match scene.output.history.axis {
+            Axis::X => 0,
+            Axis::Y => 1,
+        };
+        let bit = particles.group_bit(&scene.output.history.region);
+        let region: Vec<usize> =
+            (0..particles.len()).filter(|&p| particles.kind[p] == Kind::Free && bit.is_none_or(|b| particles.groups[p] & b != 0)).collect();
+        let own = (0..particles.len()).filter(|&p| particles.kind[p] != Kind::Mirror).collect();
+        Ok(March { scene, particles, sys, model, time, phases, times: scene.output.times.clone(), f_trac, x1, region, axis, own, end })
+    }
+
+    /// The creep stress of every particle (mirrors carry their partner's mirrored tensor).
+    fn creep_stress(&self, units: &[UnitState]) -> Vec<Sym2> {
+        let p = self.particles;
+        (0..p.len())
+            .into_par_iter()
+            .with_min_len(4096)
+            .map(|i| {
+                let e = units[i].total();
+                self.model.elastic.creep_stress(e)
+            })
+            .collect()
+    }
+
+    /// Copies the mirrored state of every partner into its mirror particles.
+    fn mirror_units(&self, units: &mut [UnitState]) {
+        let p = self.particles;
+        for i in 0..p.len() {
+            if p.kind[i] == Kind::Mirror {
+                let q = p.partner[i] as usize;
+                let s = &p.reflection[i];
+                let src = units[q];
+                units[i] = UnitState { e: src.e.map(|e| math::sym_transform(s, e)), eq: src.eq };
+            }
+        }
+    }
+
+    /// Equilibrium at load factor `lambda` with the creep state; in a displacement hold
+    /// (`held = Some(δ0)`) the traction factor is solved for and the prescribed displacements
+    /// keep the factor `dirichlet`. Returns the unknowns and the traction factor.
+    fn equilibrium(&self, units: &[UnitState], lambda: f64, dirichlet: f64, held: Option<f64>, guess: Option<&[f64]>) -> Result<(Vec<f64>, f64)> {
+        let sc = self.creep_stress(units);
+        let g = self.sys.creep_rhs(&sc);
+        match held {
+            None => {
+                let rhs: Vec<f64> = self.sys.load.iter().zip(&g).map(|(l, g)| lambda * l + g).collect();
+                Ok((self.sys.solve_rhs(&rhs, lambda, guess)?.x, lambda))
+            }
+            Some(delta0) => {
+                let x1 = self.x1.as_ref().expect("built for displacement holds");
+                // Prescribed displacements keep their value at the hold's load factor.
+                let rhs: Vec<f64> = self.sys.load.iter().zip(&self.f_trac).zip(&g).map(|((l, f), g)| dirichlet * (l - f) + g).collect();
+                let xc = self.sys.solve_rhs(&rhs, dirichlet, guess)?.x;
+                let fx1: f64 = self.f_trac.iter().zip(x1).map(|(a, b)| a * b).sum();
+                let fxc: f64 = self.f_trac.iter().zip(&xc).map(|(a, b)| a * b).sum();
+                let lam = (delta0 - fxc) / fx1;
+                Ok((xc.iter().zip(x1).map(|(c, a)| c + lam * a).collect(), lam))
+            }
+        }
+    }
+
+    /// The work-conjugate displacement δ = f · x of the traction edges.
+    fn delta(&self, x: &[f64]) -> f64 {
+        self.f_trac.iter().zip(x).map(|(a, b)| a * b).sum()
+    }
+
+    /// Fields for unknowns x (prescribed displacements at factor `dirichlet`) with creep state `units`.
+    fn fields(&self, x: &[f64], dirichlet: f64, units: &[UnitState]) -> Fields {
+        let u = self.sys.dofs.expand(x, dirichlet);
+        let strains = CreepStrains {
+            eps_c1: units.iter().map(|s| s.e[0]).collect(),
+            eps_c2: units.iter().map(|s| s.e[1]).collect(),
+            eps_c3: units.iter().map(|s| s.e[2]).collect(),
+        };
+        self.sys.fields(u, Some(&strains))
+    }
+
+    pub fn creep_strains(units: &[UnitState]) -> CreepStrains {
+        CreepStrains {
+            eps_c1: units.iter().map(|s| s.e[0]).collect(),
+            eps_c2: units.iter().map(|s| s.e[1]).collect(),
+            eps_c3: units.iter().map(|s| s.e[2]).collect(),
+        }
+    }
+
+    /// The history values of a state.
+    fn history_values(&self, f: &Fields, units: &[UnitState], lambda: f64, dt: f64) -> Vec<f64> {
+        let a = self.axis;
+        let comp = |s: &Sym2| s[a];
+        let (mut v, mut ss, mut st, mut sc) = (0.0, 0.0, 0.0, 0.0);
+        for &p in &self.region {
+            let w = self.particles.volume[p];
+            v += w;
+            ss += w * comp(&f.stress[p]);
+            st += w * comp(&f.strain[p]);
+            sc += w * comp(&units[p].total());
+        }
+        let v = v.max(1e-300);
+        let body = || (0..self.particles.len()).filter(|&p| self.particles.kind[p] == Kind::Free);
+        let vm = body().map(|p| f.von_mises[p]).fold(0.0, f64::max);
+        let ceq = body().map(|p| equivalent_strain(units[p].total())).fold(0.0, f64::max);
+        vec![lambda, ss / v, st / v, (st - sc) / v, sc / v, vm, ceq, dt]
+    }
+
+    /// The initial state: the preload at t = 0 (jump of the first segment).
+    pub fn initial_state(&self) -> Result<MarchState> {
+        let n = self.particles.len();
+        let units = vec![UnitState::default(); n];
+        let lambda = match self.phases.first().map(|p| p.kind) {
+            Some(PhaseKind::Jump { to }) => to,
+            _ => 0.0,
+        };
+        let (x, lambda) = self.equilibrium(&units, lambda, lambda, None, None)?;
+        Ok(MarchState {
+            time: 0.0,
+            step: self.time.first_step,
+            after_rejection: false,
+            phase: 1,
+            phase_started: false,
+            load_factor: lambda,
+            held: 0.0,
+            dirichlet_factor: lambda,
+            units,
+            x,
+            accepted: 0,
+            rejected: 0,
+            outputs: 0,
+            history_rows: 0,
+            next_output: 0,
+            last_checkpoint_time: 0.0,
+            last_checkpoint_step: 0,
+            max_creep_ratio: 0.0,
+        })
+    }
+
+    /// One attempted step from `st` over [t, t_new].
+    fn attempt(&self, st: &MarchState, fields: &Fields, phase: &Phase, t_new: f64) -> Result<Trial> {
+        let t = st.time;
+        let dt = t_new - t;
+        let integ = self.time.integrator;
+        let held = match phase.kind {
+            PhaseKind::HoldDisplacement => Some(st.held),
+            _ => None,
+        };
+        let lambda_new = phase.factor_at(t_new).unwrap_or(st.load_factor);
+        let dir_new = if held.is_some() { st.dirichlet_factor } else { lambda_new };
+        let fail = |m: String| Error::Numerics { stage: "creep", message: m, time_h: t, step: st.accepted };
+        if integ == Integrator::Implicit {
+            return self.attempt_implicit(st, fields, lambda_new, dir_new, held, t_new);
+        }
+        // Explicit increments at the frozen start stress.
+        let incs: Vec<std::result::Result<[Sym2; 3], String>> = self
+            .own
+            .par_iter()
+            .with_min_len(1024)
+            .map(|&p| self.model.increment(integ, &st.units[p], fields.stress[p], fields.stress_zz[p], t, dt).map_err(|e| e.0))
+            .collect();
+        let mut units = st.units.clone();
+        for (k, &p) in self.own.iter().enumerate() {
+            let d = incs[k].as_ref().map_err(|m| fail(format!("particle {p}: {m}")))?;
+            units[p] = st.units[p].plus(d);
+        }
+        self.mirror_units(&mut units);
+        let (x, lambda) = self.equilibrium(&units, lambda_new, dir_new, held, Some(&st.x))?;
+        let f_new = self.fields(&x, dir_new, &units);
+        // Error estimate, creep ratio and (fixed steps) explicit gain.
+        let scale = self.strain_scale(fields);
+        let per: Vec<(f64, f64, f64)> = self
+            .own
+            .par_iter()
+            .enumerate()
+            .with_min_len(1024)
+            .map(|(k, &p)| {
+                let d0 = incs[k].as_ref().expect("checked");
+                let d1 = match integ {
+                    Integrator::Euler => self.model.rates(&units[p], f_new.stress[p], f_new.stress_zz[p], t_new).map(|r| r.map(|v| [v[0] * dt, v[1] * dt, v[2] * dt])),
+                    _ => self.model.increment(integ, &st.units[p], f_new.stress[p], f_new.stress_zz[p], t, dt),
+                };
+                let err = match d1 {
+                    Ok(d1) => {
+                        let (a, b) = (sum3(d0), sum3(&d1));
+                        0.5 * equivalent_strain([b[0] - a[0], b[1] - a[1], b[2] - a[2]])
+                    }
+                    Err(_) => f64::INFINITY,
+                };
+                let inc = equivalent_strain(sum3(d0));
+                let ee = fields.von_mises[p] / self.model.elastic.e;
+                let ratio = inc / ee.max(1e-3 * scale).max(1e-300);
+                let gain = if self.time.fixed_step { self.gain(integ, &st.units[p], fields.stress[p], fields.stress_zz[p], t, dt) } else { 0.0 };
+                (err, ratio, gain)
+            })
+            .collect();
+        let (mut err, mut ratio, mut gain) = (0.0f64, 0.0f64, 0.0f64);
+        for (e, r, g) in per {
+            err = err.max(e);
+            ratio = ratio.max(r);
+            gain = gain.max(g);
+        }
+        Ok(Trial { units, x, lambda, dirichlet: dir_new, fields: f_new, err: err / (self.time.tolerance * scale), ratio, gain })
+    }
+
+    /// The explicit step's amplification of a stress error at one particle:
+    /// $r_{max}\Delta t$ (euler) + $3\mu\,\partial\Delta\varepsilon_{eq}/\partial\sigma_{eq}$; the step is stable below 2.
+    fn gain(&self, integ: Integrator, s: &UnitState, sigma: Sym2, szz: f64, t: f64, dt: f64) -> f64 {
+        let (n, seq) = crate::material::elastic::flow_direction(sigma, szz);
+        if seq <= 0.0 {
+            return 0.0;
+        }
+        let proj = |q: f64| -> f64 {
+            let f = q / seq;
+            match self.model.increment(integ, s, [sigma[0] * f, sigma[1] * f, sigma[2] * f], szz * f, t, dt) {
+                Ok(d) => {
+                    let e = sum3(&d);
+                    let nzz = -(n[0] + n[1]);
+                    let ezz = -(e[0] + e[1]);
+                    (2.0 / 3.0) * (n[0] * e[0] + n[1] * e[1] + nzz * ezz + 2.0 * n[2] * e[2])
+                }
+                Err(_) => f64::NAN,
+            }
+        };
+        let h = 1e-5 * seq;
+        let d = (proj(seq + h) - proj(seq - h)) / (2.0 * h);
+        let internal = match (integ, self.model.hardening, self.model.law.units(seq)) {
+            (Integrator::Euler, Hardening::Units, Some(p)) => p.r1.max(p.r2) * dt,
+            _ => 0.0,
+        };
+        let g = internal + 3.0 * self.model.elastic.mu * d.abs();
+        if g.is_finite() {
+            g
+        } else {
+            f64::INFINITY
+        }
+    }
+
+    /// The strain scale of the error tolerance: the largest elastic strain σ_eq/E of the body.
+    fn strain_scale(&self, f: &Fields) -> f64 {
+        let vm = (0..self.particles.len()).filter(|&p| self.particles.kind[p] == Kind::Free).map(|p| f.von_mises[p]).fold(0.0, f64::max);
+        (vm / self.model.elastic.e).max(1e-12)
+    }
+
+    /// Backward Euler: local implicit updates given the end total strain, global equilibrium
+    /// iterated at constant stiffness with Anderson acceleration.
+    fn attempt_implicit(&self, st: &MarchState, fields: &Fields, lambda_new: f64, dir_new: f64, held: Option<f64>, t_new: f64) -> Result<Trial> {
+        let t = st.time;
+        let dt = t_new - t;
+        let fail = |m: String| Error::Numerics { stage: "creep", message: m, time_h: t, step: st.accepted };
+        let mut x = st.x.clone();
+        let mut lambda = lambda_new;
+        let mut history_x: Vec<Vec<f64>> = Vec::new();
+        let mut history_f: Vec<Vec<f64>> = Vec::new();
+        let norm = |v: &[f64]| v.iter().map(|a| a * a).sum::<f64>().sqrt();
+        let mut units = st.units.clone();
+        let mut converged = false;
+        for _iter in 0..200 {
+            // Local updates at the strains of x.
+            let u = self.sys.dofs.expand(&x, dir_new);
+            let g = self.sys.gradients(&u);
+            let upd: Vec<std::result::Result<[Sym2; 3], String>> = self
+                .own
+                .par_iter()
+                .with_min_len(512)
+                .map(|&p| self.model.implicit_local(&st.units[p], math::sym(&g[p]), t_new, dt).map(|r| r.0).map_err(|e| e.0))
+                .collect();
+            for (k, &p) in self.own.iter().enumerate() {
+                let d = upd[k].as_ref().map_err(|m| fail(format!("particle {p}: {m}")))?;
+                units[p] = st.units[p].plus(d);
+            }
+            self.mirror_units(&mut units);
+            let (gx, lam) = self.equilibrium(&units, lambda_new, dir_new, held, Some(&x))?;
+            lambda = lam;
+            let f: Vec<f64> = gx.iter().zip(&x).map(|(a, b)| a - b).collect();
+            let fnorm = norm(&f);
+            if fnorm <= 1e-12 * norm(&gx).max(1e-300) {
+                x = gx;
+                converged = true;
+                break;
+            }
+            // Anderson acceleration (depth 5) on the fixed point x ↦ g(x).
+            history_x.push(x.clone());
+            history_f.push(f.clone());
+            if history_x.len() > 6 {
+                history_x.remove(0);
+                history_f.remove(0);
+            }
+            let m = history_x.len() - 1;
+            let mut next = gx.clone();
+            if m > 0 {
+                let df: Vec<Vec<f64>> = (0..m).map(|k| history_f[k + 1].iter().zip(&history_f[k]).map(|(a, b)| a - b).collect()).collect();
+                let dg: Vec<Vec<f64>> = (0..m)
+                    .map(|k| {
+                        let gk1: Vec<f64> = history_x[k + 1].iter().zip(&history_f[k + 1]).map(|(a, b)| a + b).collect();
+                        let gk: Vec<f64> = history_x[k].iter().zip(&history_f[k]).map(|(a, b)| a + b).collect();
+                        gk1.iter().zip(&gk).map(|(a, b)| a - b).collect()
+                    })
+                    .collect();
+                // normal equations (DFᵀDF + εI) γ = DFᵀ f
+                let mut a = vec![vec![0.0; m]; m];
+                let mut b = vec![0.0; m];
+                for i in 0..m {
+                    for j in 0..m {
+                        a[i][j] = df[i].iter().zip(&df[j]).map(|(p, q)| p * q).sum();
+                    }
+                    b[i] = df[i].iter().zip(&f).map(|(p, q)| p * q).sum();
+                }
+                let tr: f64 = (0..m).map(|i| a[i][i]).sum::<f64>().max(1e-300);
+                for (i, row) in a.iter_mut().enumerate() {
+                    row[i] += 1e-12 * tr;
+                }
+                if let Some(gamma) = solve_dense(a, b) {
+                    for (k, gk) in gamma.iter().enumerate() {
+                        for (n, d) in next.iter_mut().zip(&dg[k]) {
+                            *n -= gk * d;
+                        }
+                    }
+                }
+            }
+            x = next;
+        }
+        if !converged {
+            return Err(fail(format!("the implicit step of {dt:.4e} h did not reach equilibrium in 200 iterations")));
+        }
+        let f_new = self.fields(&x, dir_new, &units);
+        let scale = self.strain_scale(fields);
+        let (mut err, mut ratio) = (0.0f64, 0.0f64);
+        for &p in &self.own {
+            let d_be = [
+                math::sub3(units[p].e[0], st.units[p].e[0]),
+                math::sub3(units[p].e[1], st.units[p].e[1]),
+                math::sub3(units[p].e[2], st.units[p].e[2]),
+            ];
+            let d_fe = self.model.rates(&st.units[p], fields.stress[p], fields.stress_zz[p], t).map(|r| r.map(|v| [v[0] * dt, v[1] * dt, v[2] * dt]));
+            let e = match d_fe {
+                Ok(d) => {
+                    let (a, b) = (sum3(&d_be), sum3(&d));
+                    0.5 * equivalent_strain([b[0] - a[0], b[1] - a[1], b[2] - a[2]])
+                }
+                Err(_) => 0.0,
+            };
+            err = err.max(e);
+            let ee = f_new.von_mises[p] / self.model.elastic.e;
+            ratio = ratio.max(equivalent_strain(sum3(&d_be)) / ee.max(1e-3 * scale).max(1e-300));
+        }
+        Ok(Trial { units, x, lambda, dirichlet: dir_new, fields: f_new, err: err / (self.time.tolerance * scale), ratio, gain: 0.0 })
+    }
+
+    /// Checks a trial for non-finite values and stresses outside the law's range.
+    fn check(&self, trial: &Trial, t: f64, step: u64) -> Result<()> {
+        let limit = self.model.law.stress_limit();
+        for p in 0..self.particles.len() {
+            let vm = trial.fields.von_mises[p];
+            if !vm.is_finite() || trial.fields.u[p].iter().any(|v| !v.is_finite()) {
+                return Err(Error::Numerics {
+                    stage: "creep",
+                    message: format!("non-finite displacement or stress at particle {p} ({:.6}, {:.6})", self.particles.position[p][0], self.particles.position[p][1]),
+                    time_h: t,
+                    step,
+                });
+            }
+            if self.particles.kind[p] != Kind::Mirror && vm > limit {
+                return Err(Error::Numerics {
+                    stage: "creep",
+                    message: format!(
+                        "von Mises stress {vm:.4} MPa at particle {p} ({:.6}, {:.6}) exceeds the range of the {} law ({limit:.4} MPa)",
+                        self.particles.position[p][0],
+                        self.particles.position[p][1],
+                        self.model.law.name()
+                    ),
+                    time_h: t,
+                    step,
+                });
+            }
+        }
+        Ok(())
+    }
+
+    /// Runs the march from `state` (a fresh [`March::initial_state`] or a restart) to the end.
+    pub fn run(&self, mut st: MarchState, obs: &mut dyn Observer) -> Result<CreepSummary> {
+        let mut fields = self.fields(&st.x, st.dirichlet_factor, &st.units);
+        if st.outputs == 0 && st.history_rows == 0 {
+            obs.output(0.0, &fields, &Self::creep_strains(&st.units))?;
+            st.outputs = 1;
+            obs.history(0.0, &self.history_values(&fields, &st.units, st.load_factor, 0.0))?;
+            st.history_rows = 1;
+        }
+        let (mut min_step, mut max_step) = (f64::INFINITY, 0.0f64);
+        let eps_t = 1e-12 * self.end.max(1.0);
+        while st.phase < self.phases.len() {
+            let phase = self.phases[st.phase];
+            if phase.is_jump() {
+                let to = phase.factor_at(phase.start).unwrap_or(0.0);
+                let (x, lam) = self.equilibrium(&st.units, to, to, None, Some(&st.x))?;
+                st.x = x;
+                st.load_factor = lam;
+                st.dirichlet_factor = to;
+                fields = self.fields(&st.x, to, &st.units);
+                obs.history(st.time, &self.history_values(&fields, &st.units, st.load_factor, 0.0))?;
+                st.history_rows += 1;
+                st.phase += 1;
+                st.phase_started = false;
+                obs.checkpoint(&st, CheckpointReason::SegmentEnd)?;
+                continue;
+            }
+            if !st.phase_started {
+                if phase.kind == PhaseKind::HoldDisplacement {
+                    st.held = self.delta(&st.x);
+                }
+                st.phase_started = true;
+            }
+            if st.time >= phase.end - eps_t {
+                st.phase += 1;
+                st.phase_started = false;
+                obs.checkpoint(&st, CheckpointReason::SegmentEnd)?;
+                continue;
+            }
+            if st.accepted >= self.time.max_steps {
+                return Err(Error::Numerics {
+                    stage: "creep",
+                    message: format!("reached time.max_steps = {} before the end of the schedule ({} h)", self.time.max_steps, self.end),
+                    time_h: st.time,
+                    step: st.accepted,
+                });
+            }
+            // The next event: phase end, output time, checkpoint time.
+            let mut event = phase.end;
+            while st.next_output < self.times.len() && self.times[st.next_output] <= st.time + eps_t {
+                st.next_output += 1;
+            }
+            if let Some(&to) = self.times.get(st.next_output) {
+                event = event.min(to);
+            }
+            if let crate::config::output::CheckpointEvery::Hours(h) = self.scene.output.checkpoint_every {
+                event = event.min(st.last_checkpoint_time + h);
+            }
+            let dt_wanted = if self.time.fixed_step { self.time.max_step } else { st.step.min(self.time.max_step) };
+            let (t_new, landed) = if st.time + dt_wanted >= event - 1e-9 * dt_wanted { (event, true) } else { (st.time + dt_wanted, false) };
+            let dt = t_new - st.time;
+            let trial = self.attempt(&st, &fields, &phase, t_new);
+            let trial = match trial {
+                Ok(tr) => tr,
+                Err(e) if !self.time.fixed_step && matches!(e, Error::Numerics { .. }) => {
+                    st.rejected += 1;
+                    st.after_rejection = true;
+                    st.step = dt * 0.25;
+                    if st.step < self.time.min_step {
+                        return Err(e);
+                    }
+                    continue;
+                }
+                Err(e) => return Err(e),
+            };
+            if self.time.fixed_step {
+                if trial.gain > 2.0 {
+                    return Err(Error::Numerics {
+                        stage: "creep",
+                        message: format!(
+                            "the fixed {:?} step of {dt:.4e} h is unstable: it amplifies stress errors by {:.3} (> 2); \
+                             use a smaller time.max_step, automatic steps (fixed_step: false) or the implicit integrator",
+                            self.time.integrator, trial.gain
+                        ),
+                        time_h: st.time,
+                        step: st.accepted,
+                    });
+                }
+                self.check(&trial, t_new, st.accepted)?;
+            } else {
+                let ok = trial.err <= 1.0 && trial.ratio <= self.time.creep_ratio && self.check(&trial, t_new, st.accepted).is_ok();
+
+                let factor_err = if trial.err > 0.0 { 0.9 / trial.err.sqrt() } else { 4.0 };
+                let factor_ratio = if trial.ratio > 0.0 { 0.9 * self.time.creep_ratio / trial.ratio } else { 4.0 };
+                let factor = factor_err.min(factor_ratio);
+                if !ok {
+                    st.rejected += 1;
+                    st.after_rejection = true;
+                    if !(trial.err.is_finite() && trial.ratio.is_finite()) {
+                        st.step = dt * 0.1;
+                    } else {
+                        st.step = dt * factor.clamp(0.1, 0.5);
+                    }
+                    if st.step < self.time.min_step {
+                        self.check(&trial, t_new, st.accepted)?;
+                        return Err(Error::Numerics {
+                            stage: "creep",
+                            message: format!(
+                                "the step collapsed below time.min_step = {:.1e} h (error estimate {:.3e} of the tolerance, creep ratio {:.3e})",
+                                self.time.min_step, trial.err, trial.ratio
+                            ),
+                            time_h: st.time,
+                            step: st.accepted,
+                        });
+                    }
+                    continue;
+                }
+                // A step shortened to land on an event does not shrink the next proposal; a step
+                // right after a rejection does not grow (Hairer & Wanner's safeguard).
+                let grown = dt * factor.clamp(0.2, if st.after_rejection { 1.0 } else { 2.0 });
+                st.after_rejection = false;
+                st.step = if landed { st.step.max(grown).min(self.time.max_step) } else { grown.min(self.time.max_step) };
+            }
+            // Accept.
+            st.time = if landed { event } else { t_new };
+            st.units = trial.units;
+            st.x = trial.x;
+            st.load_factor = trial.lambda;
+            st.dirichlet_factor = trial.dirichlet;
+            st.accepted += 1;
+            st.max_creep_ratio = st.max_creep_ratio.max(trial.ratio);
+            min_step = min_step.min(dt);
+            max_step = max_step.max(dt);
+            fields = trial.fields;
+            obs.history(st.time, &self.history_values(&fields, &st.units, st.load_factor, dt))?;
+            st.history_rows += 1;
+            if let Some(&to) = self.times.get(st.next_output) {
+                if (st.time - to).abs() <= eps_t {
+                    obs.output(st.time, &fields, &Self::creep_strains(&st.units))?;
+                    st.outputs += 1;
+                    st.next_output += 1;
+                }
+            }
+            let due = match self.scene.output.checkpoint_every {
+                crate::config::output::CheckpointEvery::Steps(n) => st.accepted - st.last_checkpoint_step >= n,
+                crate::config::output::CheckpointEvery::Hours(h) => st.time >= st.last_checkpoint_time + h - eps_t,
+            };
+            if due {
+                st.last_checkpoint_time = st.time;
+                st.last_checkpoint_step = st.accepted;
+                obs.checkpoint(&st, CheckpointReason::Interval)?;
+            }
+            obs.progress(st.time, self.end, &st);
+        }
+        obs.checkpoint(&st, CheckpointReason::Finished)?;
+        Ok(CreepSummary {
+            accepted: st.accepted,
+            rejected: st.rejected,
+            hours: st.time,
+            outputs: st.outputs,
+            max_creep_ratio: st.max_creep_ratio,
+            min_step: if min_step.is_finite() { min_step } else { 0.0 },
+            max_step,
+        })
+    }
+}
+
+fn solve_dense(mut a: Vec<Vec<f64>>, mut b: Vec<f64>) -> Option<Vec<f64>> {
+    let n = b.len();
+    for c in 0..n {
+        let p = (c..n).max_by(|&i, &j| a[i][c].abs().total_cmp(&a[j][c].abs()))?;
+        if !(a[p][c].abs() > 0.0) {
+            return None;
+        }
+        a.swap(c, p);
+        b.swap(c, p);
+        for r in c + 1..n {
+            let f = a[r][c] / a[c][c];
+            for k in c..n {
+                a[r][k] -= f * a[c][k];
+            }
+            b[r] -= f * b[c];
+        }
+    }
+    let mut x = vec![0.0; n];
+    for c in (0..n).rev() {
+        let mut s = b[c];
+        for k in c + 1..n {
+            s -= a[c][k] * x[k];
+        }
+        x[c] = s / a[c][c];
+    }
+    x.iter().all(|v| v.is_finite()).then_some(x)
+}
+
+/// Von Mises of a stress with σ_zz (re-exported for the pipeline's summaries).
+pub fn equivalent(s: Sym2, szz: f64) -> f64 {
+    von_mises(s, szz)
+}
+
+/// An observer that keeps everything in memory (tests, benchmarks, studies).
+#[derive(Debug, Default, Clone)]
+pub struct MemoryObserver {
+    pub outputs: Vec<(f64, Fields, CreepStrains)>,
+    pub history: Vec<(f64, Vec<f64>)>,
+    pub checkpoints: Vec<(MarchState, CheckpointReason)>,
+    /// Keep the march states of checkpoints (memory heavy for big runs).
+    pub keep_checkpoints: bool,
+}
+
+impl MemoryObserver {
+    /// The history series `name` (one of [`HISTORY_NAMES`]) with its times.
+    pub fn series(&self, name: &str) -> Option<(Vec<f64>, Vec<f64>)> {
+        let k = HISTORY_NAMES.iter().position(|n| *n == name)?;
+        Some(self.history.iter().map(|(t, v)| (*t, v[k])).unzip())
+    }
+    /// The value of a history series at exactly time `t` (the last row at that time).
+    pub fn at(&self, name: &str, t: f64) -> Option<f64> {
+        let k = HISTORY_NAMES.iter().position(|n| *n == name)?;
+        self.history.iter().rev().find(|(tt, _)| *tt == t).map(|(_, v)| v[k])
+    }
+}
+
+impl Observer for MemoryObserver {
+    fn output(&mut self, time: f64, fields: &Fields, creep: &CreepStrains) -> Result<()> {
+        self.outputs.push((time, fields.clone(), creep.clone()));
+        Ok(())
+    }
+    fn history(&mut self, time: f64, values: &[f64]) -> Result<()> {
+        self.history.push((time, values.to_vec()));
+        Ok(())
+    }
+    fn checkpoint(&mut self, state: &MarchState, reason: CheckpointReason) -> Result<()> {
+        if self.keep_checkpoints {
+            self.checkpoints.push((state.clone(), reason));
+        }
+        Ok(())
+    }
+    fn progress(&mut self, _time: f64, _end: f64, _state: &MarchState) {}
+}

@@ -1,0 +1,99 @@
+"""The environment that scripts/setup.sh provides: Python packages, headless plotting and
+rendering, and the release binary."""
+
+from __future__ import annotations
+
+import importlib
+import importlib.metadata
+import re
+
+import pytest
+
+# (distribution name in requirements.txt, module to import)
+PACKAGES = [
+    ("numpy", "numpy"),
+    ("scipy", "scipy"),
+    ("h5py", "h5py"),
+    ("matplotlib", "matplotlib"),
+    ("meshio", "meshio"),
+    ("pyvista", "pyvista"),
+    ("vtk", "vtkmodules"),
+    ("scikit-fem", "skfem"),
+    ("pytest", "pytest"),
+]
+
+
+def pinned_versions(repo_root):
+    pins = {}
+    for line in (repo_root / "scripts" / "requirements.txt").read_text().splitlines():
+        line = line.split("#", 1)[0].strip()
+        m = re.fullmatch(r"([A-Za-z0-9_.\-]+)==([^\s;]+)", line)
+        if m:
+            pins[m.group(1).lower()] = m.group(2)
+    return pins
+
+
+@pytest.mark.parametrize("dist,module", PACKAGES, ids=[p[0] for p in PACKAGES])
+def test_package_imports_at_pinned_version(dist, module, repo_root):
+    importlib.import_module(module)
+    pins = pinned_versions(repo_root)
+    assert dist in pins, f"{dist} is not pinned in scripts/requirements.txt"
+    assert importlib.metadata.version(dist) == pins[dist], (
+        f"{dist} {importlib.metadata.version(dist)} is installed but requirements.txt pins "
+        f"{pins[dist]}: rerun scripts/test or scripts/run to reinstall"
+    )
+
+
+def test_h5py_round_trip(tmp_path):
+    import h5py
+    import numpy as np
+
+    a = np.arange(6.0).reshape(3, 2)
+    with h5py.File(tmp_path / "t.h5", "w") as f:
+        f["/particles/position"] = a
+        f.attrs["schema"] = "mpscreep/1"
+    with h5py.File(tmp_path / "t.h5", "r") as f:
+        assert f.attrs["schema"] == "mpscreep/1"
+        np.testing.assert_array_equal(f["/particles/position"][()], a)
+
+
+def test_matplotlib_is_headless(tmp_path):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    assert matplotlib.get_backend().lower() == "agg"
+    fig, ax = plt.subplots(figsize=(2, 2), dpi=50)
+    ax.plot([0, 1], [0, 1])
+    fig.savefig(tmp_path / "plot.png")
+    plt.close(fig)
+    assert (tmp_path / "plot.png").stat().st_size > 0
+
+
+def test_pyvista_renders_off_screen(tmp_path):
+    import numpy as np
+    import pyvista as pv
+
+    rng = np.random.default_rng(0)
+    points = np.zeros((100, 3))
+    points[:, :2] = rng.random((100, 2))
+    cloud = pv.PolyData(points)
+    cloud["value"] = points[:, 0]
+    plotter = pv.Plotter(off_screen=True, window_size=(120, 90))
+    plotter.add_mesh(cloud, scalars="value", point_size=5, show_scalar_bar=False)
+    image = plotter.screenshot(str(tmp_path / "shot.png"), return_img=True)
+    plotter.close()
+    assert image.shape[:2] == (90, 120)
+    # Something was drawn: the picture is not one flat colour.
+    assert len(np.unique(image.reshape(-1, image.shape[-1]), axis=0)) > 2
+    assert (tmp_path / "shot.png").stat().st_size > 0
+
+
+def test_release_binary_answers_version(release_binary, mpscreep, repo_root):
+    assert release_binary.is_file()
+    out = mpscreep("--version")
+    assert out.returncode == 0, out.stderr
+    cargo = (repo_root / "Cargo.toml").read_text()
+    version = re.search(r'^version\s*=\s*"([^"]+)"', cargo, re.M).group(1)
+    assert out.stdout.strip() == f"mpscreep {version}"

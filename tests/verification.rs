@@ -1,0 +1,9 @@
+//! Verification against closed forms (validation.md). One module per family of cases:
+//! `elastic` (E1–E4, stage `preload`); the creep cases (C1–C5) go in another module of this
+//! binary. Long cases are `#[ignore = "release: long verification run"]`: run them with
+//! `cargo test --release --test verification -- --ignored`.
+
+mod common;
+
+#[path = "verification/elastic.rs"]
+mod elastic;
