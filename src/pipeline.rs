@@ -453,9 +453,10 @@ fn run_creep(scene: &Scene, dir: &Path, meta: &FileMeta, p: &ParticleSet, t: &Ne
     std::fs::rename(&partial, &target).map_err(|e| Error::io(&target, e))?;
     write_history_csv(&dir.join("history.csv"), &HISTORY_NAMES, &files.rows)?;
     Ok(format!(
-        "{} accepted steps, {} rejected, {:.6} h simulated (steps {:.3e} to {:.3e} h), max creep ratio {:.3}, {} output times, {:.2} s wall",
+        "{} accepted steps, {} rejected, {} solves, {:.6} h simulated (steps {:.3e} to {:.3e} h), max creep ratio {:.3}, {} output times, {:.2} s wall",
         summary.accepted,
         summary.rejected,
+        summary.solves,
         summary.hours,
         summary.min_step,
         summary.max_step,

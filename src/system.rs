@@ -325,6 +325,8 @@ pub struct ElasticSystem<'a> {
     pub stats: SolverStats,
     pub residual_tolerance: f64,
     gradient: GradientWeight,
+    /// Number of solves (back-substitutions or iterative solves) so far.
+    solves: std::sync::atomic::AtomicU64,
 }
 
 /// The result of one solve.
@@ -405,6 +407,7 @@ impl<'a> ElasticSystem<'a> {
             stats,
             residual_tolerance: solver.residual_tolerance,
             gradient,
+            solves: std::sync::atomic::AtomicU64::new(0),
         })
     }
 
@@ -413,8 +416,14 @@ impl<'a> ElasticSystem<'a> {
         self.dofs.reduce(|p| self.scheme.creep_force(p, sigma_c))
     }
 
+    /// The number of solves so far.
+    pub fn solve_count(&self) -> u64 {
+        self.solves.load(std::sync::atomic::Ordering::Relaxed)
+    }
+
     /// Solves K x = rhs, checks the residual, and expands U at load factor `lambda`.
     pub fn solve_rhs(&self, rhs: &[f64], lambda: f64, guess: Option<&[f64]>) -> Result<Solution> {
+        self.solves.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
         let (x, iterations) = match &self.solver {
             Solver::Direct(f) => {
                 let mut x = rhs.to_vec();

@@ -58,6 +58,9 @@ pub struct MarchState {
     pub step: f64,
     /// Whether the last attempt was rejected (the next accepted step then does not grow).
     pub after_rejection: bool,
+    /// The error estimate (relative to the tolerance) of the last accepted step, for the PI
+    /// step-size controller.
+    pub last_error: f64,
     /// Index of the current phase of the expanded schedule.
     pub phase: usize,
     /// Whether the current phase's start (a jump's re-equilibration, a hold's reference) is done.
@@ -115,6 +118,8 @@ pub struct CreepSummary {
     /// Smallest and largest accepted step (h).
     pub min_step: f64,
     pub max_step: f64,
+    /// Linear solves (back-substitutions) of this run, rejected attempts included.
+    pub solves: u64,
 }
 
 /// Everything fixed during the march.
@@ -288,6 +293,7 @@ impl<'a> March<'a> {
             time: 0.0,
             step: self.time.first_step,
             after_rejection: false,
+            last_error: 1.0,
             phase: 1,
             phase_started: false,
             load_factor: lambda,
@@ -501,13 +507,17 @@ impl<'a> March<'a> {
                 math::sub3(units[p].e[1], st.units[p].e[1]),
                 math::sub3(units[p].e[2], st.units[p].e[2]),
             ];
-            let d_fe = self.model.rates(&st.units[p], fields.stress[p], fields.stress_zz[p], t).map(|r| r.map(|v| [v[0] * dt, v[1] * dt, v[2] * dt]));
-            let e = match d_fe {
-                Ok(d) => {
-                    let (a, b) = (sum3(&d_be), sum3(&d));
-                    0.5 * equivalent_strain([b[0] - a[0], b[1] - a[1], b[2] - a[2]])
+            // The stiff unit dynamics (backward Euler against the exact update at the end
+            // stress) plus the stress variation over the step (exact updates at the end and
+            // at the start stress).
+            let end = self.model.increment(Integrator::Exponential, &st.units[p], f_new.stress[p], f_new.stress_zz[p], t, dt);
+            let start = self.model.increment(Integrator::Exponential, &st.units[p], fields.stress[p], fields.stress_zz[p], t, dt);
+            let e = match (end, start) {
+                (Ok(a), Ok(b)) => {
+                    let (be, ea, eb) = (sum3(&d_be), sum3(&a), sum3(&b));
+                    equivalent_strain(math::sub3(be, ea)) + 0.5 * equivalent_strain(math::sub3(ea, eb))
                 }
-                Err(_) => 0.0,
+                _ => f64::INFINITY,
             };
             err = err.max(e);
             let ee = f_new.von_mises[p] / self.model.elastic.e;
@@ -556,6 +566,7 @@ impl<'a> March<'a> {
             st.history_rows = 1;
         }
         let (mut min_step, mut max_step) = (f64::INFINITY, 0.0f64);
+        let solves0 = self.sys.solve_count();
         let eps_t = 1e-12 * self.end.max(1.0);
         while st.phase < self.phases.len() {
             let phase = self.phases[st.phase];
@@ -638,7 +649,17 @@ impl<'a> March<'a> {
             } else {
                 let ok = trial.err <= 1.0 && trial.ratio <= self.time.creep_ratio && self.check(&trial, t_new, st.accepted).is_ok();
 
-                let factor_err = if trial.err > 0.0 { 0.9 / trial.err.sqrt() } else { 4.0 };
+                // PI control (Gustafsson): the error exponent 0.7/k and the memory exponent 0.4/k
+                // with k = 2 for these first-order methods; plain I control after a rejection.
+                let factor_err = if trial.err > 0.0 {
+                    if ok && !st.after_rejection {
+                        0.9 * trial.err.powf(-0.35) * st.last_error.max(1e-4).powf(0.2)
+                    } else {
+                        0.9 / trial.err.sqrt()
+                    }
+                } else {
+                    4.0
+                };
                 let factor_ratio = if trial.ratio > 0.0 { 0.9 * self.time.creep_ratio / trial.ratio } else { 4.0 };
                 let factor = factor_err.min(factor_ratio);
                 if !ok {
@@ -667,6 +688,7 @@ impl<'a> March<'a> {
                 // right after a rejection does not grow (Hairer & Wanner's safeguard).
                 let grown = dt * factor.clamp(0.2, if st.after_rejection { 1.0 } else { 2.0 });
                 st.after_rejection = false;
+                st.last_error = trial.err.max(1e-4);
                 st.step = if landed { st.step.max(grown).min(self.time.max_step) } else { grown.min(self.time.max_step) };
             }
             // Accept.
@@ -709,6 +731,7 @@ impl<'a> March<'a> {
             max_creep_ratio: st.max_creep_ratio,
             min_step: if min_step.is_finite() { min_step } else { 0.0 },
             max_step,
+            solves: self.sys.solve_count() - solves0,
         })
     }
 }
