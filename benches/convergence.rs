@@ -71,7 +71,7 @@ fn main() {
                 let (ratio, l2, np) = cantilever(scheme, n, exact_ghosts);
                 let wall = t.elapsed().as_secs_f64();
                 println!(
-                    "| {} | {scheme} | {n} | {np} | {ratio:.4} | {l2:.2e} | {wall:.2} |",
+                    "| {} | {scheme} | {n} | {np} | {ratio:.5} | {l2:.2e} | {wall:.2} |",
                     if exact_ghosts { "exact field on ghosts" } else { "U = 0 on ghosts" }
                 );
             }

@@ -11,13 +11,24 @@
 //!   fixed amount per corner (about 0.15 l0 of edge length on the square lattice, r_e = 2.1 l0),
 //!   so the relative shortfall shrinks like l0/L. Corners at symmetry planes or ghost layers
 //!   have none;
-//! - *outer row* (`paper`, `variational`): $\mathbf{f}_i = \bar{\mathbf{t}}(s_i)\,\ell_i\,b$ on the particles within
-//!   half a row spacing (+ l0/4) of the edge, $\ell_i$ the particle's share of the edge length
-//!   (a one-dimensional Voronoi partition of the foot points).
+//! - *outer row* (`variational`): $\mathbf{f}_i = \bar{\mathbf{t}}(s_i)\,\ell_i\,b$ on the outer row of
+//!   particles, $\ell_i$ the particle's share of the edge length (a one-dimensional Voronoi
+//!   partition of the foot points). The outer row is every particle within
+//!   $\max(d_{\min} + h/2,\ h/2 + l_0/4)$ of the edge, $d_{\min}$ the distance of the nearest
+//!   particle and $h$ the row spacing (l0 square, $\tfrac{\sqrt3}{2}l_0$ hex): on the hex lattice the
+//!   outermost row can lie up to one row spacing inside an edge that is not the anchored one;
+//! - *outer-row density* (`paper`): the same particles, with the load taken as a force density
+//!   over a whole outer cell, $\mathbf{f}_i = \frac{V_i}{l_0 h b}\,\bar{\mathbf{t}}(s_i)\,\ell_i\,b$. The paper's
+//!   collocation rows are $V_i$ times a density computed with the full-lattice constants, so a
+//!   clipped outer cell (hex rows near an edge, curved edges) must carry the load density
+//!   $\bar{\mathbf t}/h$, not the nodal force (which overloads it by 1/(cell fraction)).
 //!
 //! The outer-row resultant of a uniform traction equals traction × edge length × thickness to
 //! round-off (validation E4); so does the deficit resultant on edges without free corners. A
-//! parabolic profile is scaled to its exact resultant.
+//! parabolic profile is scaled to its exact resultant. The resultant the run reports is the
+//! integral of the traction over the edge ([`nominal_resultant`]), the load the user applied,
+//! which the deficit and density forces do not sum to on clipped cells (their sum scales with
+//! the rows, so the solution is unaffected).
 
 use crate::config::boundary::{BoundaryKind, Selection, Traction};
 use crate::config::Scene;
@@ -79,9 +90,17 @@ pub fn loaded_edges(scene: &Scene, particles: &ParticleSet, table: &NeighborTabl
     for (k, bc) in scene.boundary.iter().enumerate() {
         let (BoundaryKind::Traction(_), Selection::Edge { curve, .. }) = (&bc.kind, &bc.on) else { continue };
         let bit = 1u32 << k;
+        let in_group = |p: usize| particles.kind[p] == Kind::Free && particles.groups[p] & bit != 0;
+        let row = row_spacing(particles.lattice, l0);
         let reach = match rule {
             TractionRule::Deficit => table.re,
-            TractionRule::OuterRow => 0.5 * row_spacing(particles.lattice, l0) + 0.25 * l0,
+            TractionRule::OuterRow | TractionRule::OuterRowDensity => {
+                let nearest = (0..particles.len())
+                    .filter(|&p| in_group(p))
+                    .map(|p| curve.project(particles.position[p]).distance)
+                    .fold(f64::INFINITY, f64::min);
+                (0.5 * row + 0.25 * l0).max(nearest + 0.5 * row)
+            }
         };
         let fallback = edge_normal(shape, curve);
         let mut edge = LoadedEdge {
@@ -93,7 +112,7 @@ pub fn loaded_edges(scene: &Scene, particles: &ParticleSet, table: &NeighborTabl
             curve: *curve,
         };
         for p in 0..particles.len() {
-            if particles.kind[p] != Kind::Free || particles.groups[p] & bit == 0 {
+            if !in_group(p) {
                 continue;
             }
             let pr = curve.project(particles.position[p]);
@@ -106,7 +125,7 @@ pub fn loaded_edges(scene: &Scene, particles: &ParticleSet, table: &NeighborTabl
             edge.normal.push(n);
         }
         if edge.particles.is_empty() {
-            return Err(Error::Model(format!("traction condition `{}`: no particle lies along its edge", bc.name)));
+            return Err(Error::model(format!("boundary[{k}]"), format!("traction condition `{}`: no particle lies along its edge", bc.name)));
         }
         let length = curve.length();
         match rule {
@@ -118,13 +137,13 @@ pub fn loaded_edges(scene: &Scene, particles: &ParticleSet, table: &NeighborTabl
                 }
                 let sum: f64 = edge.weights.iter().sum();
                 if !(sum > 0.0) {
-                    return Err(Error::Model(format!(
-                        "traction condition `{}`: its particles have no neighbour deficit towards the edge (is it a free surface?)",
-                        bc.name
-                    )));
+                    return Err(Error::model(
+                        format!("boundary[{k}]"),
+                        format!("traction condition `{}`: its particles have no neighbour deficit towards the edge (is it a free surface?)", bc.name),
+                    ));
                 }
             }
-            TractionRule::OuterRow => {
+            TractionRule::OuterRow | TractionRule::OuterRowDensity => {
                 let closed = matches!(curve, Curve::Arc { start, end, .. } if end - start >= 2.0 * std::f64::consts::PI - 1e-12);
                 let mut order: Vec<usize> = (0..edge.s.len()).collect();
                 order.sort_by(|&a, &b| edge.s[a].total_cmp(&edge.s[b]).then(a.cmp(&b)));
@@ -143,6 +162,9 @@ pub fn loaded_edges(scene: &Scene, particles: &ParticleSet, table: &NeighborTabl
                         0.5 * (s + edge.s[order[r + 1]])
                     };
                     w[k] = (hi - lo) * thickness;
+                    if rule == TractionRule::OuterRowDensity {
+                        w[k] *= particles.volume[edge.particles[k] as usize] / (l0 * row * thickness);
+                    }
                 }
                 edge.weights = w;
             }
@@ -186,6 +208,40 @@ pub fn edge_forces(scene: &Scene, edges: &[LoadedEdge]) -> Vec<Vec<Vec2>> {
         out.push(forces);
     }
     out
+}
+
+/// The resultant (MN, at load factor 1) of the traction of an edge as the user applied it,
+/// $\int_{\text{edge}} \bar{\mathbf t}(s)\,b\,ds$: exact for uniform and parabolic tractions, and a
+/// 3-point Gauss quadrature on 256 pieces of the edge for a normal pressure on a curve.
+pub fn nominal_resultant(scene: &Scene, edge: &LoadedEdge) -> Vec2 {
+    let Some(BoundaryKind::Traction(t)) = scene.boundary.iter().find(|b| b.name == edge.name).map(|b| &b.kind) else {
+        return [0.0; 2];
+    };
+    let b = scene.material.thickness;
+    let length = edge.curve.length();
+    match t {
+        Traction::Uniform(v) => math::scale(*v, length * b),
+        Traction::Parabolic { resultant } => *resultant,
+        Traction::Normal(p) => {
+            let shape = &scene.geometry;
+            let size = shape.bbox().size();
+            let h = 1e-7 * size[0].max(size[1]);
+            let fallback = edge_normal(shape, &edge.curve);
+            let pieces = 256;
+            let ds = length / pieces as f64;
+            let gauss = [(-(0.6f64).sqrt(), 5.0 / 9.0), (0.0, 8.0 / 9.0), ((0.6f64).sqrt(), 5.0 / 9.0)];
+            let mut r = [0.0; 2];
+            for k in 0..pieces {
+                let mid = (k as f64 + 0.5) * ds;
+                for (xi, wt) in gauss {
+                    let s = mid + 0.5 * ds * xi;
+                    let n = edge.curve.outward_normal(shape, s, h).unwrap_or(fallback);
+                    r = math::add(r, math::scale(n, p * b * 0.5 * ds * wt));
+                }
+            }
+            r
+        }
+    }
 }
 
 /// The traction force (MN, at load factor 1) on every particle: the sum over the edges.

@@ -46,6 +46,29 @@ pub enum Command {
         /// Override a scene value, e.g. `--set particles.spacing=0.0005` (repeatable).
         #[arg(long = "set", value_name = "KEY=VALUE")]
         set: Vec<String>,
+        /// Stop the creep march at the first step at or after this simulated time (h), leaving a
+        /// run that `mpscreep resume` continues (for batch jobs with time limits).
+        #[arg(long, value_name = "HOURS")]
+        stop_at: Option<f64>,
+    },
+    /// Continue an interrupted or stopped run from its newest checkpoint, with the scene stored
+    /// in the run directory; with `--set` changes of the schedule, extend a finished run.
+    Resume {
+        /// The run directory.
+        dir: PathBuf,
+        /// Change a value of the stored scene (only the load schedule and output times may change).
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        set: Vec<String>,
+        #[arg(long, value_name = "HOURS")]
+        stop_at: Option<f64>,
+        #[arg(long, value_name = "N")]
+        threads: Option<usize>,
+        #[arg(long, short)]
+        quiet: bool,
+    },
+    /// Check a run directory for archiving: schema, checksums, hash chain, completeness.
+    Verify {
+        dir: PathBuf,
     },
     /// Validate a scene and print the numbers derived from it (particles, n0, DOFs, memory).
     Check {

@@ -30,9 +30,10 @@ pub enum Error {
     Input(String),
 
     /// The physical model is not well posed (exit code 2): no support, a particle without
-    /// neighbours. Carries what is missing and where.
-    #[error("{0}")]
-    Model(String),
+    /// neighbours. Carries the scene key it concerns (`boundary`, `particles.groups[1]`) and
+    /// what is wrong; the driver prefixes the scene file.
+    #[error("{key}: {message}")]
+    Model { key: String, message: String },
 
     /// A linear solve failed or its residual is too large (exit code 1).
     #[error("{stage}: linear solver ({method}) failed: {message}")]
@@ -51,6 +52,10 @@ pub enum Error {
         step: u64,
     },
 
+    /// The run was interrupted by a signal before it could checkpoint (exit code 130).
+    #[error("interrupted: {0}")]
+    Interrupted(String),
+
     /// A checkpoint or result file could not be read or written (exit code 1).
     #[error("{}: {message}", path.display())]
     Io { path: PathBuf, message: String },
@@ -60,8 +65,22 @@ impl Error {
     /// Exit code of the command line: 2 for bad input or usage, 1 for a failed run.
     pub fn exit_code(&self) -> i32 {
         match self {
-            Error::Scene(_) | Error::Input(_) | Error::Model(_) => 2,
+            Error::Scene(_) | Error::Input(_) | Error::Model { .. } => 2,
             Error::Solver { .. } | Error::Numerics { .. } | Error::Io { .. } => 1,
+            Error::Interrupted(_) => 130,
+        }
+    }
+
+    /// A model error at a scene key.
+    pub fn model(key: impl Into<String>, message: impl Into<String>) -> Self {
+        Error::Model { key: key.into(), message: message.into() }
+    }
+
+    /// Names the scene file in a model error (turning it into a scene error at its key).
+    pub fn in_scene(self, file: &std::path::Path) -> Self {
+        match self {
+            Error::Model { key, message } => Error::Scene(SceneError { file: file.to_path_buf(), key, message }),
+            e => e,
         }
     }
 

@@ -8,9 +8,12 @@ use std::process::ExitCode;
 
 use clap::Parser;
 
+use std::sync::atomic::AtomicBool;
+use std::sync::Arc;
+
 use cli::{Cli, Command, StageArg};
 use mpscreep::config::load_scene;
-use mpscreep::pipeline::{self, Options, Stage};
+use mpscreep::pipeline::{self, Action, Options, Stage, StopRequest};
 
 fn stage(s: StageArg) -> Stage {
     match s {
@@ -29,9 +32,43 @@ fn threads(n: Option<usize>) -> anyhow::Result<usize> {
     }
 }
 
-fn run(cli: Cli) -> anyhow::Result<()> {
+/// SIGINT and SIGTERM set a flag: the creep march then writes a checkpoint and stops.
+fn stop_flag() -> Arc<AtomicBool> {
+    let flag = Arc::new(AtomicBool::new(false));
+    for sig in [signal_hook::consts::SIGINT, signal_hook::consts::SIGTERM] {
+        // A failed registration only loses the graceful stop; the run itself is unaffected.
+        let _ = signal_hook::flag::register(sig, Arc::clone(&flag));
+    }
+    flag
+}
+
+fn stop_at(h: Option<f64>) -> anyhow::Result<Option<f64>> {
+    match h {
+        Some(h) if !(h.is_finite() && h >= 0.0) => Err(mpscreep::Error::Input(format!("--stop-at must be a time >= 0 (h), got {h}")).into()),
+        h => Ok(h),
+    }
+}
+
+/// Runs the pipeline and reports; exit 130 when a signal stopped the march.
+fn drive(scene: &mpscreep::config::Scene, opts: Options, quiet: bool) -> anyhow::Result<u8> {
+    let flag = opts.stop.flag.clone();
+    let mut log = |line: &str| {
+        if !quiet {
+            println!("{line}");
+        }
+    };
+    let reports = pipeline::run(scene, &opts, &mut log)?;
+    let stopped = reports.iter().any(|r| matches!(r.action, Action::Stopped { .. }));
+    if !quiet && !stopped {
+        println!("results in {}", scene.output.dir.display());
+    }
+    let signalled = flag.is_some_and(|f| f.load(std::sync::atomic::Ordering::Relaxed));
+    Ok(if stopped && signalled { 130 } else { 0 })
+}
+
+fn run(cli: Cli) -> anyhow::Result<u8> {
     match cli.command {
-        Command::Run { scene, out, until, force, threads: t, quiet, mut set } => {
+        Command::Run { scene, out, until, force, threads: t, quiet, mut set, stop_at: sa } => {
             if let Some(dir) = out {
                 set.push(format!("output.dir={}", serde_yaml::to_string(&dir.display().to_string())?.trim()));
             }
@@ -41,26 +78,56 @@ fn run(cli: Cli) -> anyhow::Result<()> {
                 until: until.map(stage),
                 threads: threads(t)?,
                 progress: !quiet && std::io::stderr().is_terminal(),
+                stop: StopRequest { at_hours: stop_at(sa)?, flag: Some(stop_flag()) },
+                resume: false,
             };
-            let mut log = |line: &str| {
-                if !quiet {
-                    println!("{line}");
-                }
-            };
-            pipeline::run(&scene, &opts, &mut log)?;
-            if !quiet {
-                println!("results in {}", scene.output.dir.display());
+            drive(&scene, opts, quiet)
+        }
+        Command::Resume { dir, mut set, stop_at: sa, threads: t, quiet } => {
+            // The scene of the march in progress (or of the finished march, for extensions),
+            // else the directory's scene (a run stopped before its creep stage).
+            let in_progress = dir.join("restart").join("scene.yaml");
+            let path = if in_progress.exists() { in_progress } else { dir.join("scene.yaml") };
+            if !path.exists() {
+                return Err(mpscreep::Error::Input(format!(
+                    "{}: not a run directory with a stored scene (no scene.yaml); start it with `mpscreep run SCENE`",
+                    dir.display()
+                ))
+                .into());
             }
-            Ok(())
+            set.push(format!("output.dir={}", serde_yaml::to_string(&dir.display().to_string())?.trim()));
+            let scene = load_scene(&path, &set)?;
+            let opts = Options {
+                force: false,
+                until: None,
+                threads: threads(t)?,
+                progress: !quiet && std::io::stderr().is_terminal(),
+                stop: StopRequest { at_hours: stop_at(sa)?, flag: Some(stop_flag()) },
+                resume: true,
+            };
+            drive(&scene, opts, quiet)
+        }
+        Command::Verify { dir } => {
+            let v = pipeline::verify::verify(&dir)?;
+            for line in &v.lines {
+                println!("{line}");
+            }
+            if v.problems == 0 {
+                println!("{}: verified", dir.display());
+                Ok(0)
+            } else {
+                println!("{}: {} problem(s)", dir.display(), v.problems);
+                Ok(1)
+            }
         }
         Command::Check { scene, set } => {
             let scene = load_scene(&scene, &set)?;
             print!("{}", mpscreep::report::check(&scene)?);
-            Ok(())
+            Ok(0)
         }
         Command::Inspect { file } => {
             print!("{}", mpscreep::io::hdf5::inspect(&file)?);
-            Ok(())
+            Ok(0)
         }
     }
 }
@@ -68,7 +135,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     match run(cli) {
-        Ok(()) => ExitCode::SUCCESS,
+        Ok(code) => ExitCode::from(code),
         Err(e) => {
             let code = match e.downcast_ref::<mpscreep::Error>() {
                 Some(err) => err.exit_code(),

@@ -59,13 +59,16 @@ pub fn moment_inverses(x: &[Vec2], table: &NeighborTable, gw: GradientWeight) ->
 
 /// The error for a particle whose gradient is undefined.
 pub fn degenerate_particle(x: &[Vec2], table: &NeighborTable, i: usize) -> Error {
-    Error::Model(format!(
-        "particle {i} at ({:.6}, {:.6}) has {} neighbours that do not span the plane: \
-         its gradient is undefined (increase kernel.radius or check the geometry)",
-        x[i][0],
-        x[i][1],
-        table.of(i).len()
-    ))
+    Error::model(
+        "kernel.radius",
+        format!(
+            "particle {i} at ({:.6}, {:.6}) has {} neighbours that do not span the plane: \
+             its gradient is undefined (increase kernel.radius or check the geometry for slivers)",
+            x[i][0],
+            x[i][1],
+            table.of(i).len()
+        ),
+    )
 }
 
 /// The gradient weights $\mathbf{a}_{ij}$ of particle i, in neighbour order.

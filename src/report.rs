@@ -11,7 +11,12 @@ use crate::stages::{generate, neighbors};
 /// The text `mpscreep check` prints. Generates the particles and the neighbour table in
 /// memory (both are fast) and estimates the rest.
 pub fn check(scene: &Scene) -> Result<String> {
+    check_inner(scene).map_err(|e| e.in_scene(&scene.source))
+}
+
+fn check_inner(scene: &Scene) -> Result<String> {
     let p = generate::generate(scene)?;
+    crate::system::DofMap::check_support(&p)?;
     let t = neighbors::build(&p, &scene.kernel)?;
     let (free, fixed, mirror) = p.counts();
     let rollers = (0..p.len()).filter(|&i| p.kind[i] == Kind::Free && p.roller[i] != [0.0, 0.0]).count();
@@ -46,8 +51,11 @@ pub fn check(scene: &Scene) -> Result<String> {
     let _ = writeln!(s, "matrix: about {nnz} non-zeros ({:.1} MiB)", k_bytes / 1048576.0);
     let _ = writeln!(s, "memory: about {:.0} MiB with a direct solver (factor estimated at 8x the matrix)", (k_bytes + factor_bytes) / 1048576.0 + p.len() as f64 * 600.0 / 1048576.0);
     if let Some(c) = &scene.material.creep {
-        let _ = writeln!(s, "creep: law {}, alpha {}, hardening {:?}", c.law_name(), c.alpha, c.hardening);
-        let _ = writeln!(s, "schedule: {} h in {} segments", crate::config::loading::schedule_end(&scene.loading), scene.loading.len());
+        let hardening = crate::config::to_yaml_text(&c.hardening);
+        let _ = writeln!(s, "creep: law {}, alpha {}, hardening {}", c.law_name(), c.alpha, hardening.trim());
+        let phases = crate::schedule::expand(&scene.loading);
+        let end = phases.last().map(|p| p.end).unwrap_or(0.0);
+        let _ = writeln!(s, "schedule: {} h in {} phases ({} segments)", crate::config::show_number(end), phases.len(), scene.loading.len());
     }
     let _ = writeln!(s, "output: {}", scene.output.dir.display());
     Ok(s)

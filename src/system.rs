@@ -189,10 +189,13 @@ impl DofMap {
             } else {
                 format!("a rigid translation along ({:.3}, {:.3})", v[0], v[1])
             };
-            return Err(Error::Model(format!(
-                "the body has no support against {what}: add a clamp or displacement condition, or \
-                 symmetry conditions on two non-parallel edges"
-            )));
+            return Err(Error::model(
+                "boundary",
+                format!(
+                    "the body has no support against {what}: add a clamp or displacement condition, or \
+                     symmetry conditions on two non-parallel edges"
+                ),
+            ));
         }
         Ok(())
     }
@@ -359,7 +362,7 @@ impl<'a> ElasticSystem<'a> {
         let t0 = std::time::Instant::now();
         let dofs = DofMap::new(particles, prescribed, scheme.reduction());
         if dofs.ndof == 0 {
-            return Err(Error::Model("the body has no free particle: every particle is fixed".into()));
+            return Err(Error::model("boundary", "the body has no free particle: every particle is fixed"));
         }
         let (k, dir) = assemble(scheme.as_ref(), &dofs);
         let mut load = dofs.reduce(|p| traction[p]);
@@ -369,7 +372,7 @@ impl<'a> ElasticSystem<'a> {
         let assemble_seconds = t0.elapsed().as_secs_f64();
         let t1 = std::time::Instant::now();
         let symmetric = scheme.reduction() == Reduction::Galerkin;
-        let method_err = |m: &str, e: crate::solve::SolveFailure| Error::Solver { stage: "preload", method: m.into(), message: e.0 };
+        let method_err = |m: &str, e: crate::solve::SolveFailure| Error::Solver { stage: "factorisation", method: m.into(), message: e.0 };
         let (solver_impl, method) = match solver.linear {
             LinearMethod::Direct if symmetric => (Solver::Direct(Factorization::cholesky(&k, par).map_err(|e| method_err("cholesky", e))?), "cholesky"),
             LinearMethod::Direct => (Solver::Direct(Factorization::lu(&k, par).map_err(|e| method_err("lu", e))?), "lu"),
@@ -433,7 +436,7 @@ impl<'a> ElasticSystem<'a> {
             Solver::Iterative { ilu, tol, max_iter } => {
                 let mut x = guess.map(|g| g.to_vec()).unwrap_or_else(|| vec![0.0; rhs.len()]);
                 let r = bicgstab(&self.k, ilu, rhs, &mut x, *tol, *max_iter).map_err(|e| Error::Solver {
-                    stage: "solve",
+                    stage: "linear solve",
                     method: "bicgstab+ilu0".into(),
                     message: e.0,
                 })?;
@@ -443,7 +446,7 @@ impl<'a> ElasticSystem<'a> {
         let residual = relative_residual(&self.k, &x, rhs);
         if !(residual <= self.residual_tolerance) {
             return Err(Error::Solver {
-                stage: "solve",
+                stage: "linear solve",
                 method: self.stats.method.clone(),
                 message: format!(
                     "relative residual {residual:.3e} exceeds solver.residual_tolerance {:.1e}",

@@ -7,3 +7,6 @@ mod common;
 
 #[path = "verification/elastic.rs"]
 mod elastic;
+
+#[path = "verification/creep.rs"]
+mod creep;

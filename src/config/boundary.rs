@@ -406,8 +406,5 @@ pub fn validate(
         };
         out.push(BoundaryCondition { name, on, kind });
     }
-    if out.len() > 32 {
-        return Err(ctx.err(format!("at most 32 conditions and groups together (bitmask), got {}", out.len())));
-    }
     Ok(out)
 }

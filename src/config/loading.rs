@@ -207,8 +207,12 @@ pub fn validate(
     if any_disp_hold && !has_traction {
         return Err(c.err("a hold with `control: displacement` needs a traction condition whose displacement it holds"));
     }
-    if schedule_end(&segments) <= 0.0 {
+    let end = schedule_end(&segments);
+    if end <= 0.0 {
         return Err(c.err("the schedule has zero duration: add a `hold`"));
+    }
+    if !(end <= 1e8) {
+        return Err(c.err(format!("the schedule lasts {} h; more than 1e8 h (11 400 years) is refused", super::show_number(end))));
     }
     let t = time.cloned().unwrap_or_default();
     let tc = ctx.key("time");

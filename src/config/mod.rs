@@ -186,11 +186,24 @@ pub fn to_yaml_text(value: &impl Serialize) -> String {
 
 /// A number for messages: plain for ordinary magnitudes, scientific otherwise.
 pub fn show_number(x: f64) -> String {
+    // Twelve significant digits: 2023.9999999999998 prints as 2024.
+    let x: f64 = format!("{x:.11e}").parse().unwrap_or(x);
     if x == 0.0 || !x.is_finite() || (1e-4..1e7).contains(&x.abs()) {
         format!("{x}")
     } else {
         format!("{x:e}")
     }
+}
+
+/// serde's wording of type errors in the words of the scene file.
+fn plain_words(message: &str) -> String {
+    message
+        .replace("expected f64", "expected a number")
+        .replace("expected u64", "expected a whole number >= 0")
+        .replace("expected u32", "expected a whole number >= 0")
+        .replace("expected a sequence", "expected a list")
+        .replace("expected struct", "expected a map of keys, the section")
+        .replace("expected a string", "expected a word")
 }
 
 fn range_text(lo: f64, hi: f64, open_lo: bool, open_hi: bool, unit: &str) -> String {
@@ -254,6 +267,13 @@ pub fn apply_override(root: &mut serde_yaml::Value, assignment: &str) -> Result<
     for (k, part) in parts.iter().enumerate() {
         let last = k + 1 == parts.len();
         if node.is_null() {
+            if part.parse::<usize>().is_ok() {
+                return Err(SceneError {
+                    file: set_file.into(),
+                    key: key.into(),
+                    message: format!("'{}' is not a list in this scene, so index {part} is out of range", parts[..k].join(".")),
+                });
+            }
             *node = serde_yaml::Value::Mapping(Default::default());
         }
         node = match node {
@@ -325,7 +345,7 @@ impl Scene {
         }
         let raw: SceneRaw = serde_path_to_error::deserialize(value).map_err(|e| {
             let key = e.path().to_string();
-            let inner = e.into_inner().to_string();
+            let inner = plain_words(&e.into_inner().to_string());
             SceneError {
                 file: file.to_path_buf(),
                 key: if key == "." || key.is_empty() { "(top level)".into() } else { key },
@@ -356,6 +376,29 @@ impl Scene {
         let (loading, time) =
             loading::validate(&ctx, raw.loading.as_deref(), raw.time.as_ref(), &material, &boundary)?;
         let solver = solver::validate(&ctx.key("solver"), raw.solver.as_ref())?;
+        // Group names: boundary conditions and particle groups share one namespace (and the
+        // 32 bits of the group mask); `body` is reserved for the whole body.
+        let mut names: Vec<(&str, String)> = Vec::new();
+        for (i, b) in boundary.iter().enumerate() {
+            names.push((b.name.as_str(), format!("boundary[{i}].name")));
+        }
+        for (i, g) in particles.groups.iter().enumerate() {
+            names.push((g.name.as_str(), format!("particles.groups[{i}].name")));
+        }
+        for (k, (name, key)) in names.iter().enumerate() {
+            if *name == "body" {
+                return Err(ctx.err_at(key, "the name `body` is reserved for the whole body"));
+            }
+            if let Some((_, first)) = names[..k].iter().find(|(n, _)| n == name) {
+                return Err(ctx.err_at(key, format!("the name {name:?} is already used by {first}")));
+            }
+        }
+        if names.len() > 32 {
+            return Err(ctx.err_at(
+                "particles.groups",
+                format!("at most 32 boundary conditions and particle groups together (a 32-bit mask), got {}", names.len()),
+            ));
+        }
         let output = output::validate(&ctx.key("output"), raw.output.as_ref(), file, &boundary, &particles, &loading)?;
         Ok(Scene {
             version,

@@ -86,7 +86,29 @@ pub fn validate(ctx: &Ctx, raw: Option<&ParticlesRaw>, geometry: &Shape) -> Resu
     let seed = raw.seed.unwrap_or(0);
     let anchor = match raw.anchor {
         None => None,
-        Some(a) => Some(ctx.vec2("anchor", Some(a), "m")?),
+        Some(a) => {
+            let a = ctx.vec2("anchor", Some(a), "m")?;
+            // Moving the anchor by whole spacings leaves the lattice as it is, so a point far
+            // away only costs precision (and overflows the lattice index range): refuse it.
+            let bb = geometry.bbox();
+            let reach = size[0].max(size[1]);
+            let inside = (0..2).all(|k| a[k] >= bb.min[k] - reach && a[k] <= bb.max[k] + reach);
+            if !inside {
+                return Err(ctx.err_at(
+                    "anchor",
+                    format!(
+                        "expected a point within the body's bounding box enlarged by its size ([{}, {}] to [{}, {}] m), got [{}, {}]",
+                        bb.min[0] - reach,
+                        bb.min[1] - reach,
+                        bb.max[0] + reach,
+                        bb.max[1] + reach,
+                        a[0],
+                        a[1]
+                    ),
+                ));
+            }
+            Some(a)
+        }
     };
     let mut groups = Vec::new();
     for (i, g) in raw.groups.iter().flatten().enumerate() {

@@ -48,6 +48,10 @@ pub const STAGE_NEIGHBORS: &str = "neighbors";
 pub const STAGE_PRELOAD: &str = "preload";
 /// Value of the root attribute `stage` of `creep.h5`.
 pub const STAGE_CREEP: &str = "creep";
+/// Stage attribute of an output frame of a running creep march (`frames/frame-K.h5`).
+pub const STAGE_FRAME: &str = "creep-frame";
+/// Stage attribute of a restart checkpoint (`restart/checkpoint-S.h5`).
+pub const STAGE_CHECKPOINT: &str = "creep-checkpoint";
 
 /// Target size of one chunk (bytes).
 const CHUNK_BYTES: usize = 1 << 20;
@@ -658,6 +662,8 @@ fn what_file(stage: &str) -> &'static str {
         STAGE_NEIGHBORS => "neighbors.h5",
         STAGE_PRELOAD => "preload.h5",
         STAGE_CREEP => "creep.h5",
+        STAGE_FRAME => "an output frame (frames/frame-*.h5)",
+        STAGE_CHECKPOINT => "a restart checkpoint (restart/checkpoint-*.h5)",
         _ => "an unknown file",
     }
 }
@@ -1538,21 +1544,15 @@ fn attr_value_str(attr: &Attribute) -> String {
 }
 
 /// Human-readable summary for `mpscreep inspect`: schema, stage, hashes, code version, every
-/// group's attributes and every dataset with shape, dtype, chunks, filters and unit. Also lists
-/// a file of another schema (saying it is not supported); fails only on a file that is not HDF5
-/// or cannot be read.
+/// group's attributes and every dataset with shape, dtype, chunks, filters and unit. A file of
+/// another schema, or an HDF5 file that is not ours, is refused (`Error::Input`).
 pub fn inspect(path: &Path) -> Result<String> {
     use std::fmt::Write;
     let file = open_h5(path, false)?;
     let fail = |e: ::hdf5::Error| Error::io(path, format!("cannot read the file's structure: {e}"));
     let mut s = String::new();
     let _ = writeln!(s, "{}", path.display());
-    match meta_of(path, &file) {
-        Ok(_) => {}
-        Err(e) => {
-            let _ = writeln!(s, "  warning: {e}");
-        }
-    }
+    meta_of(path, &file)?;
     let root_names = file.attr_names().map_err(fail)?;
     let order = [
         "schema",
@@ -1776,4 +1776,140 @@ pub fn verify_file(path: &Path) -> Result<Vec<String>> {
         }
     }
     Ok(problems)
+}
+
+
+// ---------------------------------------------------------------------------------------------
+// Output frames and restart checkpoints of a running creep march
+// ---------------------------------------------------------------------------------------------
+
+/// Writes one output frame (time and fields of every particle; atomic). The frames of a
+/// running march live in `frames/`; `creep.h5` is assembled from them when the march ends.
+pub fn write_frame(path: &Path, meta: &FileMeta, time_h: f64, f: &Fields, c: &CreepStrains, fields: &[Field]) -> Result<()> {
+    check_stage(path, meta, STAGE_FRAME)?;
+    let cols = columns_for(fields, true);
+    column_rows(path, &cols, f, c, None)?;
+    atomic_write(path, |file| {
+        put_meta(file, meta, STAGE_FRAME)?;
+        put_f64(file, "time", time_h)?;
+        let g = file.create_group("fields")?;
+        for col in &cols {
+            put_ds(&g, col.name(), col.get(f, c).flat(), col.tail(), col.unit())?;
+        }
+        Ok(())
+    })
+}
+
+/// Reads an output frame: its time and fields (empty Vecs for those not written).
+pub fn read_frame(path: &Path) -> Result<(FileMeta, f64, Fields, CreepStrains)> {
+    let (r, meta) = H5In::open(path, STAGE_FRAME, false)?;
+    let time: f64 = attr_num(path, &r.file, "/", "time")?;
+    r.group("fields")?;
+    let mut f = Fields::default();
+    let mut c = CreepStrains::default();
+    let mut rows = Vec::new();
+    for col in COLUMNS {
+        let name = format!("fields/{}", col.name());
+        if r.exists(&name) {
+            let (n, v) = r.read::<f64>(&name, col.tail())?;
+            col.set(&mut f, &mut c, v);
+            rows.push((name, n));
+        }
+    }
+    r.rows_match(&rows)?;
+    Ok((meta, time, f, c))
+}
+
+/// Writes a restart checkpoint (atomic): the complete march state and every history row so
+/// far, so that a resumed run is bit-identical to one never interrupted.
+pub fn write_checkpoint(
+    path: &Path,
+    meta: &FileMeta,
+    st: &crate::stages::creep::MarchState,
+    history_names: &[String],
+    history: &[(f64, Vec<f64>)],
+) -> Result<()> {
+    check_stage(path, meta, STAGE_CHECKPOINT)?;
+    let width = history_names.len();
+    if let Some((t, v)) = history.iter().find(|(_, v)| v.len() != width) {
+        return Err(Error::io(path, format!("history row at t = {t} h has {} values, expected {width}", v.len())));
+    }
+    let units: Vec<f64> = st.units.iter().flat_map(|u| u.e.iter().flatten().copied()).collect();
+    let eq: Vec<f64> = st.units.iter().map(|u| u.eq).collect();
+    let rows: Vec<f64> = history.iter().flat_map(|(t, v)| std::iter::once(*t).chain(v.iter().copied())).collect();
+    atomic_write(path, |file| {
+        put_meta(file, meta, STAGE_CHECKPOINT)?;
+        let g = file.create_group("state")?;
+        put_f64(&g, "time", st.time)?;
+        put_f64(&g, "step", st.step)?;
+        put_u64(&g, "after_rejection", st.after_rejection as u64)?;
+        put_f64(&g, "last_error", st.last_error)?;
+        put_u64(&g, "phase", st.phase as u64)?;
+        put_u64(&g, "phase_started", st.phase_started as u64)?;
+        put_f64(&g, "load_factor", st.load_factor)?;
+        put_f64(&g, "held", st.held)?;
+        put_f64(&g, "dirichlet_factor", st.dirichlet_factor)?;
+        put_u64(&g, "accepted", st.accepted)?;
+        put_u64(&g, "rejected", st.rejected)?;
+        put_u64(&g, "outputs", st.outputs as u64)?;
+        put_u64(&g, "history_rows", st.history_rows as u64)?;
+        put_u64(&g, "next_output", st.next_output as u64)?;
+        put_f64(&g, "max_creep_ratio", st.max_creep_ratio)?;
+        put_ds(&g, "units", &units, &[3, 3], "1")?;
+        put_ds(&g, "eq", &eq, &[], "1")?;
+        put_ds(&g, "x", &st.x, &[], "m")?;
+        let h = file.create_group("history")?;
+        put_strs(&h, "names", history_names)?;
+        put_ds(&h, "rows", &rows, &[width + 1], "1")?;
+        Ok(())
+    })
+}
+
+/// Reads a restart checkpoint: the march state, the history names and rows.
+pub fn read_checkpoint(path: &Path) -> Result<(FileMeta, crate::stages::creep::MarchState, Vec<String>, Vec<(f64, Vec<f64>)>)> {
+    use crate::integrate::UnitState;
+    let (r, meta) = H5In::open(path, STAGE_CHECKPOINT, false)?;
+    let g = r.group("state")?;
+    let o = "/state";
+    let num = |name: &str| -> Result<f64> { attr_num::<f64>(path, &g, o, name) };
+    let int = |name: &str| -> Result<u64> { attr_num::<u64>(path, &g, o, name) };
+    let (n, units) = r.read::<f64>("state/units", &[3, 3])?;
+    let (ne, eq) = r.read::<f64>("state/eq", &[])?;
+    let (_, x) = r.read::<f64>("state/x", &[])?;
+    r.rows_match(&[("state/units".to_string(), n), ("state/eq".to_string(), ne)])?;
+    let units = (0..n)
+        .map(|i| {
+            let b = &units[9 * i..9 * i + 9];
+            UnitState { e: [[b[0], b[1], b[2]], [b[3], b[4], b[5]], [b[6], b[7], b[8]]], eq: eq[i] }
+        })
+        .collect();
+    let h = r.group("history")?;
+    let names = attr_strs(path, &h, "/history", "names")?;
+    let (m, rows) = r.read::<f64>("history/rows", &[names.len() + 1])?;
+    let history = (0..m)
+        .map(|i| {
+            let row = &rows[i * (names.len() + 1)..(i + 1) * (names.len() + 1)];
+            (row[0], row[1..].to_vec())
+        })
+        .collect();
+    let st = crate::stages::creep::MarchState {
+        time: num("time")?,
+        step: num("step")?,
+        after_rejection: int("after_rejection")? != 0,
+        last_error: num("last_error")?,
+        phase: int("phase")? as usize,
+        phase_started: int("phase_started")? != 0,
+        load_factor: num("load_factor")?,
+        held: num("held")?,
+        dirichlet_factor: num("dirichlet_factor")?,
+        units,
+        x,
+        accepted: int("accepted")?,
+        rejected: int("rejected")?,
+        outputs: int("outputs")? as usize,
+        history_rows: int("history_rows")? as usize,
+        next_output: int("next_output")? as usize,
+        max_creep_ratio: num("max_creep_ratio")?,
+    };
+    Ok((meta, st, names, history))
 }

@@ -43,6 +43,9 @@ pub enum TractionRule {
     Deficit,
     /// Nodal forces $\bar{\mathbf{t}}\,\ell_i\, b$ on the outer row ($\ell_i$ the edge length of particle i).
     OuterRow,
+    /// The outer row's load as a force density over a whole outer cell:
+    /// $\frac{V_i}{l_0 h b}\,\bar{\mathbf{t}}\,\ell_i\, b$ ($h$ the row spacing).
+    OuterRowDensity,
 }
 
 /// What every scheme is built from.

@@ -15,5 +15,5 @@ use super::{SchemeInput, TractionRule};
 use crate::config::SchemeKind;
 
 pub fn new(input: SchemeInput<'_>) -> Collocation<'_> {
-    Collocation::new(input, SchemeKind::Paper, LaplacianForm::Lambda0, RotDivForm::N0, TractionRule::OuterRow)
+    Collocation::new(input, SchemeKind::Paper, LaplacianForm::Lambda0, RotDivForm::N0, TractionRule::OuterRowDensity)
 }

@@ -84,10 +84,7 @@ pub struct MarchState {
     pub history_rows: usize,
     /// Index of the next output time in `output.times`.
     pub next_output: usize,
-    /// Time of the last checkpoint (h) and the accepted-step count then.
-    pub last_checkpoint_time: f64,
-    pub last_checkpoint_step: u64,
-    /// Largest creep ratio and explicit gain of an accepted step.
+    /// Largest creep ratio of an accepted step.
     pub max_creep_ratio: f64,
 }
 
@@ -96,6 +93,8 @@ pub struct MarchState {
 pub enum CheckpointReason {
     Interval,
     SegmentEnd,
+    /// A stop was requested (`--stop-at`, a signal): the run can be resumed from here.
+    Stop,
     Finished,
 }
 
@@ -105,6 +104,10 @@ pub trait Observer {
     fn history(&mut self, time: f64, values: &[f64]) -> Result<()>;
     fn checkpoint(&mut self, state: &MarchState, reason: CheckpointReason) -> Result<()>;
     fn progress(&mut self, time: f64, end: f64, state: &MarchState);
+    /// Whether the march should stop after this accepted step (a checkpoint is written first).
+    fn stop_requested(&mut self, _state: &MarchState) -> bool {
+        false
+    }
 }
 
 /// Statistics of a finished march.
@@ -120,6 +123,8 @@ pub struct CreepSummary {
     pub max_step: f64,
     /// Linear solves (back-substitutions) of this run, rejected attempts included.
     pub solves: u64,
+    /// Whether the march stopped on request before the end of the schedule.
+    pub stopped: bool,
 }
 
 /// Everything fixed during the march.
@@ -306,10 +311,24 @@ impl<'a> March<'a> {
             outputs: 0,
             history_rows: 0,
             next_output: 0,
-            last_checkpoint_time: 0.0,
-            last_checkpoint_step: 0,
             max_creep_ratio: 0.0,
         })
+    }
+
+    /// Adapts a state saved under a schedule whose past agrees with this one (a restart, or
+    /// an extension of a finished run: a longer last hold, more cycles): when the last
+    /// completed phase continues past the state's time under this schedule, the march goes on
+    /// inside it.
+    pub fn adopt(&self, mut st: MarchState) -> MarchState {
+        if st.phase > 0 {
+            if let Some(prev) = self.phases.get(st.phase - 1) {
+                if !prev.is_jump() && prev.end > st.time + 1e-12 * self.end.max(1.0) {
+                    st.phase -= 1;
+                    st.phase_started = true;
+                }
+            }
+        }
+        st
     }
 
     /// One attempted step from `st` over [t, t_new].
@@ -567,6 +586,7 @@ impl<'a> March<'a> {
         }
         let (mut min_step, mut max_step) = (f64::INFINITY, 0.0f64);
         let solves0 = self.sys.solve_count();
+        let mut stopped = false;
         let eps_t = 1e-12 * self.end.max(1.0);
         while st.phase < self.phases.len() {
             let phase = self.phases[st.phase];
@@ -611,9 +631,6 @@ impl<'a> March<'a> {
             }
             if let Some(&to) = self.times.get(st.next_output) {
                 event = event.min(to);
-            }
-            if let crate::config::output::CheckpointEvery::Hours(h) = self.scene.output.checkpoint_every {
-                event = event.min(st.last_checkpoint_time + h);
             }
             let dt_wanted = if self.time.fixed_step { self.time.max_step } else { st.step.min(self.time.max_step) };
             let (t_new, landed) = if st.time + dt_wanted >= event - 1e-9 * dt_wanted { (event, true) } else { (st.time + dt_wanted, false) };
@@ -692,6 +709,7 @@ impl<'a> March<'a> {
                 st.step = if landed { st.step.max(grown).min(self.time.max_step) } else { grown.min(self.time.max_step) };
             }
             // Accept.
+            let t_prev = st.time;
             st.time = if landed { event } else { t_new };
             st.units = trial.units;
             st.x = trial.x;
@@ -711,18 +729,24 @@ impl<'a> March<'a> {
                     st.next_output += 1;
                 }
             }
+            // Checkpoints on a fixed grid of steps or hours (they never change the steps).
             let due = match self.scene.output.checkpoint_every {
-                crate::config::output::CheckpointEvery::Steps(n) => st.accepted - st.last_checkpoint_step >= n,
-                crate::config::output::CheckpointEvery::Hours(h) => st.time >= st.last_checkpoint_time + h - eps_t,
+                crate::config::output::CheckpointEvery::Steps(n) => st.accepted % n == 0,
+                crate::config::output::CheckpointEvery::Hours(h) => (st.time / h).floor() > (t_prev / h).floor(),
             };
             if due {
-                st.last_checkpoint_time = st.time;
-                st.last_checkpoint_step = st.accepted;
                 obs.checkpoint(&st, CheckpointReason::Interval)?;
             }
             obs.progress(st.time, self.end, &st);
+            if obs.stop_requested(&st) {
+                obs.checkpoint(&st, CheckpointReason::Stop)?;
+                stopped = true;
+                break;
+            }
         }
-        obs.checkpoint(&st, CheckpointReason::Finished)?;
+        if !stopped {
+            obs.checkpoint(&st, CheckpointReason::Finished)?;
+        }
         Ok(CreepSummary {
             accepted: st.accepted,
             rejected: st.rejected,
@@ -732,6 +756,7 @@ impl<'a> March<'a> {
             min_step: if min_step.is_finite() { min_step } else { 0.0 },
             max_step,
             solves: self.sys.solve_count() - solves0,
+            stopped,
         })
     }
 }

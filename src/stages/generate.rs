@@ -131,7 +131,15 @@ pub fn generate(scene: &Scene) -> Result<ParticleSet> {
     let depth = scene.kernel.radius.ceil() * l0;
     let tol = 1e-9 * l0;
     let bb = shape.bbox();
-    let anchor = spec.anchor.unwrap_or_else(|| default_anchor(scene));
+    // The lattice is periodic: move the anchor by whole periods next to the bounding box.
+    let anchor = {
+        let a = spec.anchor.unwrap_or_else(|| default_anchor(scene));
+        let period_y = match lattice {
+            Lattice::Square => l0,
+            Lattice::Hex => 2.0 * h,
+        };
+        [bb.min[0] + (a[0] - bb.min[0]).rem_euclid(l0), bb.min[1] + (a[1] - bb.min[1]).rem_euclid(period_y)]
+    };
 
     // Index range covering the bounding box grown by the ghost depth and one spacing.
     let margin = depth + 2.0 * l0;
@@ -160,7 +168,7 @@ pub fn generate(scene: &Scene) -> Result<ParticleSet> {
         }
     }
     if position.is_empty() {
-        return Err(Error::Model("no lattice point lies inside the geometry: the spacing is too large".into()));
+        return Err(Error::model("geometry", "no lattice point lies inside the geometry (is it empty, or thinner than the spacing?)"));
     }
     let n_body = position.len();
 
@@ -204,7 +212,7 @@ pub fn generate(scene: &Scene) -> Result<ParticleSet> {
                     }
                 }
                 if !any {
-                    return Err(Error::Model(format!("boundary condition `{}`: its region contains no particle", bc.name)));
+                    return Err(Error::model(format!("boundary[{k}].region"), format!("boundary condition `{}`: its region contains no particle", bc.name)));
                 }
             }
             (Selection::Edge { curve, .. }, BoundaryKind::Traction(_)) => {
@@ -246,10 +254,10 @@ pub fn generate(scene: &Scene) -> Result<ParticleSet> {
             roller.push([0.0, 0.0]);
         }
         if count == 0 {
-            return Err(Error::Model(format!(
-                "boundary condition `{}`: no lattice point lies behind its edge (is the edge on the outer boundary?)",
-                bc.name
-            )));
+            return Err(Error::model(
+                format!("boundary[{k}].edge"),
+                format!("boundary condition `{}`: no lattice point lies behind its edge (is the edge on the outer boundary?)", bc.name),
+            ));
         }
     }
 
@@ -306,7 +314,7 @@ pub fn generate(scene: &Scene) -> Result<ParticleSet> {
             made += 1;
         }
         if made == 0 {
-            return Err(Error::Model(format!("symmetry condition `{}`: no particle lies within reach of its plane", bc.name)));
+            return Err(Error::model(format!("boundary[{k}].edge"), format!("symmetry condition `{}`: no particle lies within reach of its plane", bc.name)));
         }
     }
 
@@ -321,7 +329,7 @@ pub fn generate(scene: &Scene) -> Result<ParticleSet> {
             }
         }
         if !any {
-            return Err(Error::Model(format!("particle group `{}`: its region contains no particle", group.name)));
+            return Err(Error::model(format!("particles.groups[{g}].region"), format!("particle group `{}`: its region contains no particle", group.name)));
         }
     }
 

@@ -1,7 +1,7 @@
 //! Stage 3, `preload`: the elastic solution at the first load of the schedule (load factor 1
 //! for a scene without a schedule), with R, D, strain, stress and von Mises at every particle.
 
-use crate::boundary::{edge_forces, loaded_edges, prescribed_displacements, traction_forces, LoadedEdge};
+use crate::boundary::{edge_forces, nominal_resultant, loaded_edges, prescribed_displacements, traction_forces, LoadedEdge};
 use crate::config::{Scene, Segment};
 use crate::error::Result;
 use crate::fields::{Fields, SolverStats};
@@ -51,7 +51,7 @@ pub fn system<'a>(
 
 /// Solves the elastic preload.
 pub fn preload(scene: &Scene, particles: &ParticleSet, table: &NeighborTable, par: faer::Par) -> Result<PreloadOutput> {
-    let (sys, edges, per_edge) = system(scene, particles, table, par)?;
+    let (sys, edges, _) = system(scene, particles, table, par)?;
     let lambda = preload_factor(scene);
     let t = std::time::Instant::now();
     let sol = sys.solve(lambda, None)?;
@@ -59,11 +59,7 @@ pub fn preload(scene: &Scene, particles: &ParticleSet, table: &NeighborTable, pa
     stats.solve_seconds = t.elapsed().as_secs_f64();
     stats.residual = sol.residual;
     stats.iterations = sol.iterations;
-    let resultants = edges
-        .iter()
-        .zip(&per_edge)
-        .map(|(e, f)| (e.name.clone(), math::scale(f.iter().fold([0.0; 2], |r, v| math::add(r, *v)), lambda)))
-        .collect();
+    let resultants = edges.iter().map(|e| (e.name.clone(), math::scale(nominal_resultant(scene, e), lambda))).collect();
     let fields = sys.fields(sol.u, None);
     Ok(PreloadOutput { fields, stats, load_factor: lambda, resultants })
 }

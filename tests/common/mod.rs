@@ -6,7 +6,9 @@
 //!   scene's clamp values (how the prototypes impose an exact solution on the clamp);
 //! - [`Model::field`] and [`Model::apply`]: a displacement field sampled on the particles and
 //!   the row forces K·U of a scheme applied to it (through `Scheme::row`, no solve);
-//! - closed forms: [`uniaxial`] (tension patch) and [`timoshenko_goodier`] (cantilever).
+//! - closed forms: [`uniaxial`] (tension patch) and [`timoshenko_goodier`] (cantilever);
+//! - scene texts of the two verification problems: [`tension_yaml`], [`cantilever_yaml`], and
+//!   [`fast_solver`] (BiCGSTAB in debug builds, where faer's sparse LU is ~10× slower).
 //!
 //! Everything panics with a readable message on a library error: these are test helpers.
 //! Sign convention of the library: K = −V ∂L/∂U, so for a field U the row force is
@@ -109,6 +111,16 @@ impl Model {
             faer::Par::Seq,
         )?;
         Ok(System { sys, edges, forces })
+    }
+
+    /// The loaded edges and their per-particle forces (MN, at load factor 1) of the scene's
+    /// scheme, without assembling the system.
+    pub fn loads(&self) -> (Vec<LoadedEdge>, Vec<Vec<Vec2>>) {
+        let scheme = self.scheme();
+        let edges = loaded_edges(&self.scene, &self.particles, &self.table, scheme.traction_rule())
+            .unwrap_or_else(|e| panic!("loaded edges failed: {e}"));
+        let forces = edge_forces(&self.scene, &edges);
+        (edges, forces)
     }
 
     /// [`Model::try_system`], panicking on an error.
@@ -254,4 +266,17 @@ pub fn cantilever_yaml(scheme: &str, nh: usize, load: f64) -> String {
          boundary:\n  - {{name: clamp, edge: left, clamp: true}}\n  - {{name: tip, edge: right, traction: {{parabolic: {{resultant: [0.0, {}]}}}}}}\n",
         -load
     )
+}
+
+/// In debug builds, `yaml` with a `solver` section selecting BiCGSTAB + ILU(0) to a relative
+/// residual of 1e-13: unoptimised, faer's sparse LU is about ten times slower. The true
+/// residual is then checked against the default `residual_tolerance` (1e-8), since
+/// BiCGSTAB's recursive residual drifts from the true one (3e-10 measured on the nh = 20
+/// cantilever). Release builds keep the default direct solver.
+pub fn fast_solver(yaml: String) -> String {
+    if cfg!(debug_assertions) {
+        yaml + "solver: {linear: iterative, iterative_tolerance: 1.0e-13}\n"
+    } else {
+        yaml
+    }
 }

@@ -1027,7 +1027,7 @@ fn bad_inputs_name_their_key() {
     assert_err(
         &bad("{law: norton, A: -1.0e-20, n: 5}", t),
         "material.creep.A",
-        &["> 0", "-0.00000000000000000001"],
+        &["> 0", "-1e-20"],
     );
     assert_err(
         &bad(&SINH_PSI.replace("B: 2.518e13", "B: 0"), t),

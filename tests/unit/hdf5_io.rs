@@ -443,8 +443,8 @@ fn other_schema_stage_and_layout_are_refused() {
         other => panic!("{other:?}"),
     }
     assert!(matches!(h5io::verify_file(&old), Err(Error::Input(_))));
-    // inspect still lists it, with a warning.
-    assert!(h5io::inspect(&old).unwrap().contains("not supported"));
+    // inspect refuses it too (it cannot tell what the datasets mean).
+    assert!(matches!(h5io::inspect(&old), Err(Error::Input(m)) if m.contains("not supported")));
 
     // Not ours: HDF5 without a schema attribute.
     let foreign = dir.join("foreign.h5");

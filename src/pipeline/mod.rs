@@ -18,12 +18,17 @@ use std::time::Instant;
 use serde::Serialize;
 use sha2::{Digest, Sha256};
 
-use crate::config::Scene;
+use crate::config::{show_number, Scene};
 use crate::error::{Error, Result};
 use crate::io::hdf5::{self as h5, FileMeta};
 use crate::neighbors::NeighborTable;
 use crate::particles::ParticleSet;
 use crate::stages::{generate, neighbors, preload};
+
+pub mod creep;
+pub mod verify;
+
+pub use creep::StopRequest;
 
 /// A stage of the pipeline.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
@@ -69,6 +74,16 @@ pub struct Options {
     pub threads: usize,
     /// Show progress bars (only on a terminal, never with `--quiet`).
     pub progress: bool,
+    /// Stop the creep march early, leaving a resumable run.
+    pub stop: StopRequest,
+    /// `mpscreep resume`: every stage before `creep` must be up to date (no rerun).
+    pub resume: bool,
+}
+
+impl Default for Options {
+    fn default() -> Self {
+        Options { force: false, until: None, threads: 1, progress: false, stop: StopRequest::default(), resume: false }
+    }
 }
 
 /// What happened to a stage.
@@ -76,6 +91,8 @@ pub struct Options {
 pub enum Action {
     Ran { seconds: f64 },
     Skipped,
+    /// The creep march stopped on request at this simulated time (h).
+    Stopped { hours: f64 },
 }
 
 /// One line of the run's report.
@@ -237,12 +254,12 @@ fn spinner(show: bool, msg: &str) -> Option<indicatif::ProgressBar> {
     Some(pb)
 }
 
-/// faer's parallelism for a thread count.
-pub fn faer_par(threads: usize) -> faer::Par {
-    match std::num::NonZeroUsize::new(threads) {
-        Some(n) if threads > 1 => faer::Par::Rayon(n),
-        _ => faer::Par::Seq,
-    }
+/// faer's parallelism for a thread count: always sequential. faer's parallel sparse LU
+/// changes the rounding with the number of threads (measured: 1e-12 relative differences in
+/// the stress of a 40 000-unknown plate), and results must not depend on `--threads`; the
+/// assembly, the neighbour search and the creep updates use the threads instead.
+pub fn faer_par(_threads: usize) -> faer::Par {
+    faer::Par::Seq
 }
 
 /// Why a stage must run, or `None` when its checkpoint is current.
@@ -271,7 +288,7 @@ pub fn run(scene: &Scene, opts: &Options, log: &mut (dyn FnMut(&str) + Send)) ->
         .num_threads(opts.threads.max(1))
         .build()
         .map_err(|e| Error::Input(format!("cannot start {} worker threads: {e}", opts.threads)))?;
-    pool.install(|| run_in_pool(scene, &dir, opts, log))
+    pool.install(|| run_in_pool(scene, &dir, opts, log)).map_err(|e| e.in_scene(&scene.source))
 }
 
 fn run_in_pool(scene: &Scene, dir: &Path, opts: &Options, log: &mut (dyn FnMut(&str) + Send)) -> Result<Vec<StageReport>> {
@@ -292,12 +309,23 @@ fn run_in_pool(scene: &Scene, dir: &Path, opts: &Options, log: &mut (dyn FnMut(&
         }
         let k = stage as usize;
         let file = path(stage);
+        if opts.stop.flag.as_ref().is_some_and(|f| f.load(std::sync::atomic::Ordering::Relaxed)) {
+            return Err(Error::Interrupted(format!("stopped before the {} stage", stage.name())));
+        }
         let Some(reason) = rerun_reason(&file, &hashes[k], opts.force, ran) else {
             let line = format!("{}: skipped, {} is up to date (inputs {})", stage.name(), stage.file(), &hashes[k][..12]);
             log(&line);
             reports.push(StageReport { stage, action: Action::Skipped, summary: line });
             continue;
         };
+        if opts.resume && stage != Stage::Creep {
+            return Err(Error::Input(format!(
+                "{}: cannot resume: {} must be rerun ({reason}){}; use `mpscreep run` to rerun it",
+                dir.display(),
+                stage.file(),
+                what_changed(&file, &yaml)
+            )));
+        }
         let t0 = Instant::now();
         let pb = spinner(opts.progress, &format!("{}: running ({reason})", stage.name()));
         let meta = file_meta(stage, &hashes[k], &yaml);
@@ -311,6 +339,8 @@ fn run_in_pool(scene: &Scene, dir: &Path, opts: &Options, log: &mut (dyn FnMut(&
         let summary = match stage {
             Stage::Generate => {
                 let p = generate::generate(scene)?;
+                // Refuse an unsupported body before any file is replaced.
+                crate::system::DofMap::check_support(&p)?;
                 h5::write_particles(&file, &meta, &p)?;
                 let (free, fixed, mirror) = p.counts();
                 let s = format!("{} particles ({free} body, {fixed} fixed, {mirror} mirror), spacing {} m, {:?} lattice", p.len(), p.spacing, p.lattice)
@@ -360,7 +390,33 @@ fn run_in_pool(scene: &Scene, dir: &Path, opts: &Options, log: &mut (dyn FnMut(&
             Stage::Creep => {
                 let p = particles.as_ref().expect("loaded above");
                 let t = table.as_ref().expect("loaded above");
-                run_creep(scene, dir, &meta, p, t, par, opts.progress)?
+                // The scene of a march in progress is restart/scene.yaml (written by run_creep,
+                // read by `resume`); scene.yaml follows when the stage has finished, so a failed
+                // march leaves the directory's scene.yaml with its results.
+                let mut notes: Vec<String> = Vec::new();
+                let start = if ran.is_some() { creep::Start::Fresh } else { creep::plan(scene, dir, opts.force, &mut |m| notes.push(m.to_string())) };
+                let notes = if notes.is_empty() { String::new() } else { format!("{}; ", notes.join("; ")) };
+                let how = notes + &match &start {
+                    creep::Start::Fresh => String::new(),
+                    creep::Start::Continue { time, .. } => format!("continued from the checkpoint at t = {} h; ", show_number(*time)),
+                    creep::Start::Extend { time, .. } => {
+                        format!("extended the finished run from its final checkpoint at t = {} h; ", show_number(*time))
+                    }
+                };
+                let out = creep::run_creep(scene, dir, p, t, par, opts.progress, &start, &opts.stop)?;
+                if let Some(hours) = out.stopped {
+                    let seconds = t0.elapsed().as_secs_f64();
+                    let line = format!(
+                        "creep: stopped at t = {} h after {seconds:.2} s ({how}{}); continue with `mpscreep resume {}`",
+                        show_number(hours),
+                        out.summary,
+                        dir.display()
+                    );
+                    log(&line);
+                    reports.push(StageReport { stage, action: Action::Stopped { hours }, summary: line });
+                    return Ok(reports);
+                }
+                format!("{how}{}", out.summary)
             }
         };
         if let Some(pb) = pb {
@@ -377,33 +433,6 @@ fn run_in_pool(scene: &Scene, dir: &Path, opts: &Options, log: &mut (dyn FnMut(&
         ran = Some(stage);
     }
     Ok(reports)
-}
-
-/// Writes creep.h5 (through a partial file renamed at the end, so that a failed run never
-/// replaces an earlier good result), history.csv and the progress bar.
-struct CreepFiles {
-    writer: h5::CreepWriter,
-    rows: Vec<(f64, Vec<f64>)>,
-    bar: Option<indicatif::ProgressBar>,
-}
-
-impl crate::stages::creep::Observer for CreepFiles {
-    fn output(&mut self, time: f64, fields: &crate::fields::Fields, creep: &crate::fields::CreepStrains) -> Result<()> {
-        self.writer.append_output(time, fields, creep)
-    }
-    fn history(&mut self, time: f64, values: &[f64]) -> Result<()> {
-        self.rows.push((time, values.to_vec()));
-        self.writer.append_history(time, values)
-    }
-    fn checkpoint(&mut self, _state: &crate::stages::creep::MarchState, _reason: crate::stages::creep::CheckpointReason) -> Result<()> {
-        self.writer.flush()
-    }
-    fn progress(&mut self, time: f64, end: f64, state: &crate::stages::creep::MarchState) {
-        if let Some(pb) = &self.bar {
-            pb.set_position((time / end.max(1e-300) * 1e6) as u64);
-            pb.set_message(format!("t = {time:.4} / {end} h, {} steps, {} rejected", state.accepted, state.rejected));
-        }
-    }
 }
 
 /// Writes history rows as CSV.
@@ -427,43 +456,53 @@ pub fn write_history_csv(path: &Path, names: &[&str], rows: &[(f64, Vec<f64>)]) 
     std::fs::rename(&tmp, path).map_err(|e| Error::io(path, e))
 }
 
-fn run_creep(scene: &Scene, dir: &Path, meta: &FileMeta, p: &ParticleSet, t: &NeighborTable, par: faer::Par, progress: bool) -> Result<String> {
-    use crate::stages::creep::{March, HISTORY_NAMES};
-    let t0 = Instant::now();
-    let march = March::new(scene, p, t, par)?;
-    let partial = dir.join("creep.partial.h5");
-    let names: Vec<String> = HISTORY_NAMES.iter().map(|s| s.to_string()).collect();
-    let writer = h5::CreepWriter::create(&partial, meta, p.len(), &scene.output.fields, &names)?;
-    let bar = progress.then(|| {
-        let pb = indicatif::ProgressBar::new(1_000_000);
-        pb.set_style(
-            indicatif::ProgressStyle::with_template("creep [{bar:40}] {msg} (ETA {eta})").expect("valid template").progress_chars("=> "),
-        );
-        pb
-    });
-    let mut files = CreepFiles { writer, rows: Vec::new(), bar };
-    let state = march.initial_state()?;
-    let summary = march.run(state, &mut files)?;
-    files.writer.flush()?;
-    if let Some(pb) = &files.bar {
-        pb.finish_and_clear();
+/// The keys whose values differ between the scene stored in `file` and `yaml` (for messages).
+pub fn what_changed(file: &Path, yaml: &str) -> String {
+    let Ok(meta) = h5::read_meta(file) else { return String::new() };
+    let (Ok(a), Ok(b)) = (serde_yaml::from_str::<serde_yaml::Value>(&meta.scene), serde_yaml::from_str::<serde_yaml::Value>(yaml)) else {
+        return String::new();
+    };
+    let mut diffs = Vec::new();
+    diff_values("", &a, &b, &mut diffs);
+    diffs.retain(|d| !d.starts_with("output.dir"));
+    if diffs.is_empty() {
+        String::new()
+    } else {
+        let n = diffs.len();
+        diffs.truncate(5);
+        format!(": {}{}", diffs.join(", "), if n > 5 { format!(" and {} more", n - 5) } else { String::new() })
     }
-    drop(files.writer);
-    let target = dir.join(Stage::Creep.file());
-    std::fs::rename(&partial, &target).map_err(|e| Error::io(&target, e))?;
-    write_history_csv(&dir.join("history.csv"), &HISTORY_NAMES, &files.rows)?;
-    Ok(format!(
-        "{} accepted steps, {} rejected, {} solves, {:.6} h simulated (steps {:.3e} to {:.3e} h), max creep ratio {:.3}, {} output times, {:.2} s wall",
-        summary.accepted,
-        summary.rejected,
-        summary.solves,
-        summary.hours,
-        summary.min_step,
-        summary.max_step,
-        summary.max_creep_ratio,
-        summary.outputs,
-        t0.elapsed().as_secs_f64()
-    ))
+}
+
+fn diff_values(path: &str, a: &serde_yaml::Value, b: &serde_yaml::Value, out: &mut Vec<String>) {
+    use serde_yaml::Value;
+    let show = |v: &Value| crate::config::to_yaml_text(v).trim().replace('\n', " ");
+    match (a, b) {
+        (Value::Mapping(ma), Value::Mapping(mb)) => {
+            for (k, va) in ma {
+                let key = k.as_str().unwrap_or("?");
+                let p = if path.is_empty() { key.to_string() } else { format!("{path}.{key}") };
+                match mb.get(k) {
+                    Some(vb) => diff_values(&p, va, vb, out),
+                    None => out.push(format!("{p} removed")),
+                }
+            }
+            for (k, vb) in mb {
+                if !ma.contains_key(k) {
+                    let key = k.as_str().unwrap_or("?");
+                    let p = if path.is_empty() { key.to_string() } else { format!("{path}.{key}") };
+                    out.push(format!("{p} added ({})", show(vb)));
+                }
+            }
+        }
+        (Value::Sequence(sa), Value::Sequence(sb)) if sa.len() == sb.len() => {
+            for (i, (va, vb)) in sa.iter().zip(sb).enumerate() {
+                diff_values(&format!("{path}[{i}]"), va, vb, out);
+            }
+        }
+        _ if a != b => out.push(format!("{path} changed ({} -> {})", show(a), show(b))),
+        _ => {}
+    }
 }
 
 /// Writes the resolved scene (`scene.yaml`) into the run directory, atomically.

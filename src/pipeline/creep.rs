@@ -1,0 +1,358 @@
+//! The creep stage's driver: output frames and restart checkpoints while the march runs,
+//! continuation after a crash or a stop, extension of a finished run, and the assembly of
+//! `creep.h5` and `history.csv` at the end.
+//!
+//! Layout of a run directory during the march:
+//! - `frames/frame-K.h5`: output frame K (atomic files; frame 0 is the preload state);
+//! - `restart/checkpoint-M.h5`: the complete march state after M history rows (atomic; the
+//!   two newest are kept, and the final one stays after the run for extensions);
+//! - `creep.h5` and `history.csv` appear when the march ends (atomically), and `frames/` is
+//!   removed then.
+//!
+//! A crash at any moment loses at most the steps since the newest complete checkpoint: the
+//! continuation deletes frames written after it and recomputes them bit for bit.
+
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+use std::time::Instant;
+
+use super::{file_meta, stage_hashes, Stage};
+use crate::config::Scene;
+use crate::error::{Error, Result};
+use crate::fields::{CreepStrains, Fields};
+use crate::io::hdf5::{self as h5, FileMeta};
+use crate::neighbors::NeighborTable;
+use crate::particles::ParticleSet;
+use crate::schedule::expand;
+use crate::stages::creep::{CheckpointReason, March, MarchState, Observer, HISTORY_NAMES};
+
+/// How the creep stage starts.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Start {
+    /// From the preload, t = 0.
+    Fresh,
+    /// From a checkpoint of the same inputs (after a crash or a stop).
+    Continue { checkpoint: PathBuf, time: f64 },
+    /// From the final checkpoint of a finished run whose schedule this one extends.
+    Extend { checkpoint: PathBuf, time: f64 },
+}
+
+/// When to stop the march early (leaving a resumable run).
+#[derive(Debug, Clone, Default)]
+pub struct StopRequest {
+    /// Stop at the first accepted step at or after this simulated time (h).
+    pub at_hours: Option<f64>,
+    /// Set by a signal handler (SIGINT, SIGTERM).
+    pub flag: Option<Arc<AtomicBool>>,
+}
+
+fn frames_dir(dir: &Path) -> PathBuf {
+    dir.join("frames")
+}
+fn restart_dir(dir: &Path) -> PathBuf {
+    dir.join("restart")
+}
+fn frame_path(dir: &Path, k: usize) -> PathBuf {
+    frames_dir(dir).join(format!("frame-{k:06}.h5"))
+}
+
+/// Checkpoint files, newest first.
+pub fn checkpoints(dir: &Path) -> Vec<PathBuf> {
+    let mut v: Vec<PathBuf> = std::fs::read_dir(restart_dir(dir))
+        .map(|rd| {
+            rd.filter_map(|e| e.ok().map(|e| e.path()))
+                .filter(|p| {
+                    let n = p.file_name().and_then(|n| n.to_str()).unwrap_or("");
+                    n.starts_with("checkpoint-") && n.ends_with(".h5")
+                })
+                .collect()
+        })
+        .unwrap_or_default();
+    v.sort();
+    v.reverse();
+    v
+}
+
+/// The newest readable checkpoint (an unreadable newer one is skipped and reported).
+pub fn newest_checkpoint(dir: &Path, log: &mut dyn FnMut(&str)) -> Option<(PathBuf, FileMeta, MarchState, Vec<(f64, Vec<f64>)>)> {
+    for path in checkpoints(dir) {
+        match h5::read_checkpoint(&path) {
+            Ok((meta, st, names, rows)) if names.iter().map(String::as_str).eq(HISTORY_NAMES.iter().copied()) => {
+                return Some((path, meta, st, rows))
+            }
+            Ok(_) => log(&format!("ignored {} (other history series)", path.display())),
+            Err(e) => log(&format!("skipped an unreadable checkpoint ({e})")),
+        }
+    }
+    None
+}
+
+/// Whether `new` continues the past of the run made with `old` up to time `t`: the same
+/// inputs except the schedule after t and the output times after t.
+pub fn continues_past(old: &Scene, new: &Scene, t: f64) -> std::result::Result<(), String> {
+    let (ho, hn) = (stage_hashes(old), stage_hashes(new));
+    if ho[2] != hn[2] {
+        return Err("the inputs of an earlier stage changed".into());
+    }
+    let same = |a: &dyn erased::Yaml, b: &dyn erased::Yaml| a.yaml() == b.yaml();
+    if !same(&old.material, &new.material) {
+        return Err("material changed".into());
+    }
+    if !same(&old.time, &new.time) {
+        return Err("the time section changed".into());
+    }
+    if old.output.fields != new.output.fields || old.output.history != new.output.history {
+        return Err("output.fields or output.history changed".into());
+    }
+    let eps = 1e-12 * t.max(1.0);
+    let (po, pn) = (expand(&old.loading), expand(&new.loading));
+    for (k, a) in po.iter().enumerate() {
+        if a.start > t + eps {
+            break;
+        }
+        let Some(b) = pn.get(k) else { return Err("the new schedule is shorter".into()) };
+        let finished = a.end <= t + eps;
+        let ok = a.kind == b.kind
+            && (a.start - b.start).abs() <= eps
+            && if finished && k + 1 < po.len() { (a.end - b.end).abs() <= eps } else { b.end >= t - eps };
+        if !ok {
+            return Err(format!("the schedule differs before t = {t} h (phase {k})"));
+        }
+    }
+    let before = |v: &[f64]| v.iter().copied().filter(|x| *x <= t + eps).collect::<Vec<_>>();
+    if before(&old.output.times) != before(&new.output.times) {
+        return Err(format!("output.times differ before t = {t} h"));
+    }
+    Ok(())
+}
+
+mod erased {
+    pub trait Yaml {
+        fn yaml(&self) -> String;
+    }
+    impl<T: serde::Serialize> Yaml for T {
+        fn yaml(&self) -> String {
+            crate::config::to_yaml_text(self)
+        }
+    }
+}
+
+/// Decides how the creep stage starts in `dir`.
+pub fn plan(scene: &Scene, dir: &Path, force: bool, log: &mut dyn FnMut(&str)) -> Start {
+    if force {
+        return Start::Fresh;
+    }
+    let hash = &stage_hashes(scene)[3];
+    let Some((path, meta, st, _)) = newest_checkpoint(dir, log) else { return Start::Fresh };
+    if &meta.inputs_hash == hash {
+        return Start::Continue { checkpoint: path, time: st.time };
+    }
+    match Scene::from_yaml(&meta.scene, &scene.source, &[]) {
+        Ok(old) => match continues_past(&old, scene, st.time) {
+            Ok(()) => Start::Extend { checkpoint: path, time: st.time },
+            Err(why) => {
+                log(&format!("the checkpoint at t = {} h cannot be continued ({why}), started over", crate::config::show_number(st.time)));
+                Start::Fresh
+            }
+        },
+        Err(_) => Start::Fresh,
+    }
+}
+
+/// Files and progress of a running march.
+struct Files<'a> {
+    dir: &'a Path,
+    frame_meta: FileMeta,
+    checkpoint_meta: FileMeta,
+    fields: Vec<crate::config::Field>,
+    names: Vec<String>,
+    history: Vec<(f64, Vec<f64>)>,
+    next_frame: usize,
+    bar: Option<indicatif::ProgressBar>,
+    stop: &'a StopRequest,
+    /// The checkpoint this run started from (kept until a newer one exists).
+    last_checkpoint: Option<f64>,
+}
+
+impl Observer for Files<'_> {
+    fn output(&mut self, time: f64, fields: &Fields, creep: &CreepStrains) -> Result<()> {
+        h5::write_frame(&frame_path(self.dir, self.next_frame), &self.frame_meta, time, fields, creep, &self.fields)?;
+        self.next_frame += 1;
+        Ok(())
+    }
+    fn history(&mut self, time: f64, values: &[f64]) -> Result<()> {
+        self.history.push((time, values.to_vec()));
+        Ok(())
+    }
+    fn checkpoint(&mut self, st: &MarchState, _reason: CheckpointReason) -> Result<()> {
+        let path = restart_dir(self.dir).join(format!("checkpoint-{:012}.h5", st.history_rows));
+        h5::write_checkpoint(&path, &self.checkpoint_meta, st, &self.names, &self.history[..st.history_rows])?;
+        // Keep the two newest.
+        for old in checkpoints(self.dir).into_iter().skip(2) {
+            let _ = std::fs::remove_file(old);
+        }
+        self.last_checkpoint = Some(st.time);
+        Ok(())
+    }
+    fn progress(&mut self, time: f64, end: f64, state: &MarchState) {
+        if let Some(pb) = &self.bar {
+            pb.set_position((time / end.max(1e-300) * 1e6) as u64);
+            pb.set_message(format!("t = {time:.4} / {} h, {} steps, {} rejected", crate::config::show_number(end), state.accepted, state.rejected));
+        }
+    }
+    fn stop_requested(&mut self, st: &MarchState) -> bool {
+        self.stop.at_hours.is_some_and(|h| st.time >= h) || self.stop.flag.as_ref().is_some_and(|f| f.load(Ordering::Relaxed))
+    }
+}
+
+/// What the creep stage did.
+pub struct CreepOutcome {
+    pub summary: String,
+    pub stopped: Option<f64>,
+}
+
+/// Runs (or continues, or extends) the creep stage.
+#[allow(clippy::too_many_arguments)]
+pub fn run_creep(
+    scene: &Scene,
+    dir: &Path,
+    p: &ParticleSet,
+    t: &NeighborTable,
+    par: faer::Par,
+    progress: bool,
+    start: &Start,
+    stop: &StopRequest,
+) -> Result<CreepOutcome> {
+    let t0 = Instant::now();
+    let hashes = stage_hashes(scene);
+    let yaml = scene.to_yaml();
+    let march = March::new(scene, p, t, par)?;
+    let mut frame_meta = file_meta(Stage::Creep, &hashes[3], &yaml);
+    frame_meta.stage = h5::STAGE_FRAME.into();
+    let mut checkpoint_meta = frame_meta.clone();
+    checkpoint_meta.stage = h5::STAGE_CHECKPOINT.into();
+    for d in [frames_dir(dir), restart_dir(dir)] {
+        std::fs::create_dir_all(&d).map_err(|e| Error::io(&d, e))?;
+    }
+    let (state, history) = match start {
+        Start::Fresh => {
+            for d in [frames_dir(dir), restart_dir(dir)] {
+                let _ = std::fs::remove_dir_all(&d);
+                std::fs::create_dir_all(&d).map_err(|e| Error::io(&d, e))?;
+            }
+            (march.initial_state()?, Vec::new())
+        }
+        Start::Continue { checkpoint, .. } | Start::Extend { checkpoint, .. } => {
+            let (_, st, _, rows) = h5::read_checkpoint(checkpoint)?;
+            if st.units.len() != p.len() || st.x.len() != march.sys.dofs.ndof {
+                return Err(Error::Input(format!(
+                    "{}: the checkpoint holds {} particles and {} unknowns, the scene has {} and {}",
+                    checkpoint.display(),
+                    st.units.len(),
+                    st.x.len(),
+                    p.len(),
+                    march.sys.dofs.ndof
+                )));
+            }
+            // A finished run's frames live in creep.h5: take them back into frames/.
+            let creep_h5 = dir.join(Stage::Creep.file());
+            if matches!(start, Start::Extend { .. }) && creep_h5.exists() {
+                let (times, _) = h5::read_creep_times(&creep_h5)?;
+                for k in 0..times.len().min(st.outputs) {
+                    let (time, f, c) = h5::read_creep_frame(&creep_h5, k)?;
+                    h5::write_frame(&frame_path(dir, k), &frame_meta, time, &f, &c, &scene.output.fields)?;
+                }
+                std::fs::remove_file(&creep_h5).map_err(|e| Error::io(&creep_h5, e))?;
+            }
+            // Frames written after the checkpoint are recomputed.
+            for entry in std::fs::read_dir(frames_dir(dir)).map_err(|e| Error::io(frames_dir(dir), e))?.flatten() {
+                let name = entry.file_name().to_string_lossy().to_string();
+                if let Some(k) = name.strip_prefix("frame-").and_then(|s| s.strip_suffix(".h5")).and_then(|s| s.parse::<usize>().ok()) {
+                    if k >= st.outputs {
+                        let _ = std::fs::remove_file(entry.path());
+                    }
+                }
+            }
+            for k in 0..st.outputs {
+                if !frame_path(dir, k).exists() {
+                    return Err(Error::Input(format!(
+                        "{}: output frame {k} is missing; the run cannot be continued (rerun with --force)",
+                        frames_dir(dir).display()
+                    )));
+                }
+            }
+            (march.adopt(st), rows)
+        }
+    };
+    super::write_scene_file(&restart_dir(dir), &yaml)?;
+    let bar = progress.then(|| {
+        let pb = indicatif::ProgressBar::new(1_000_000);
+        pb.set_style(indicatif::ProgressStyle::with_template("creep [{bar:40}] {msg} (ETA {eta})").expect("valid template").progress_chars("=> "));
+        pb
+    });
+    let next_frame = state.outputs;
+    let mut files = Files {
+        dir,
+        frame_meta,
+        checkpoint_meta,
+        fields: scene.output.fields.clone(),
+        names: HISTORY_NAMES.iter().map(|s| s.to_string()).collect(),
+        history,
+        next_frame,
+        bar,
+        stop,
+        last_checkpoint: None,
+    };
+    let summary = march.run(state, &mut files)?;
+    if let Some(pb) = &files.bar {
+        pb.finish_and_clear();
+    }
+    let line = format!(
+        "{} accepted steps, {} rejected, {} solves, {} h simulated (steps {:.3e} to {:.3e} h), max creep ratio {:.3}, {} output times, {:.2} s wall",
+        summary.accepted,
+        summary.rejected,
+        summary.solves,
+        crate::config::show_number(summary.hours),
+        summary.min_step,
+        summary.max_step,
+        summary.max_creep_ratio,
+        summary.outputs,
+        t0.elapsed().as_secs_f64()
+    );
+    if summary.stopped {
+        return Ok(CreepOutcome { summary: line, stopped: Some(summary.hours) });
+    }
+    assemble(scene, dir, &hashes[3], &yaml, summary.outputs, &files.history)?;
+    Ok(CreepOutcome { summary: line, stopped: None })
+}
+
+/// Writes creep.h5 from the frames and the history (atomically), then history.csv, and
+/// removes the frames.
+pub fn assemble(scene: &Scene, dir: &Path, hash: &str, yaml: &str, outputs: usize, history: &[(f64, Vec<f64>)]) -> Result<()> {
+    let target = dir.join(Stage::Creep.file());
+    let tmp = dir.join(format!(".creep.h5.tmp-{}", std::process::id()));
+    let names: Vec<String> = HISTORY_NAMES.iter().map(|s| s.to_string()).collect();
+    let meta = file_meta(Stage::Creep, hash, yaml);
+    {
+        let first = h5::read_frame(&frame_path(dir, 0))?;
+        let mut w = h5::CreepWriter::create(&tmp, &meta, first.2.u.len(), &scene.output.fields, &names)?;
+        for k in 0..outputs {
+            let (_, time, f, c) = h5::read_frame(&frame_path(dir, k))?;
+            w.append_output(time, &f, &c)?;
+        }
+        for (time, v) in history {
+            w.append_history(*time, v)?;
+        }
+        w.flush()?;
+    }
+    std::fs::File::open(&tmp).and_then(|f| f.sync_all()).map_err(|e| Error::io(&tmp, e))?;
+    std::fs::rename(&tmp, &target).map_err(|e| Error::io(&target, e))?;
+    super::write_history_csv(&dir.join("history.csv"), &HISTORY_NAMES, history)?;
+    let _ = std::fs::remove_dir_all(frames_dir(dir));
+    // Keep only the final checkpoint (for extensions).
+    for old in checkpoints(dir).into_iter().skip(1) {
+        let _ = std::fs::remove_file(old);
+    }
+    Ok(())
+}

@@ -1,0 +1,1132 @@
+//! The pipeline and the command line, through the real binary (validation.md P3 and P5).
+//!
+//! - **P5, bad input**: the corpus `tests/bad_input/` (one broken input per file, listed with
+//!   the command, the exit code and a fragment of the message in `tests/bad_input/cases.yaml`).
+//!   Every case must exit with its code, print one short `error: ` line that names the key and
+//!   what was expected, and never panic, print a backtrace or a libhdf5 error stack.
+//!   Cases marked `fixed:` were library bugs when the corpus was written; they are their
+//!   regression tests now.
+//! - **P5, no earlier result overwritten**: a valid run, then failing runs into the same
+//!   directory (a bad value, a solver failure, a creep failure, a body without support); every
+//!   file of the valid run must be byte-identical afterwards.
+//! - **P3, skipping**: which stages a rerun skips after each kind of change (`--set`).
+//! - **Resolved scene**: `Scene::from_yaml(scene.to_yaml())` is the scene, for every config in
+//!   `configs/` and for scenes that use every variant of every section.
+//!
+//! Runs use a small creep scene (`configs/creep_plate_650C_symmetric.yaml` at spacing 5 mm, a
+//! 10 h hold), `--threads 1`, each in its own directory under the system temp dir, removed at
+//! the end of the test.
+
+use std::collections::BTreeMap;
+use std::fs;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::time::SystemTime;
+
+use mpscreep::config::{load_scene, Scene};
+use serde::Deserialize;
+
+const BIN: &str = env!("CARGO_BIN_EXE_mpscreep");
+
+/// The small creep scene of the pipeline tests: the scene file and its overrides.
+const SMALL_SCENE: &str = "configs/creep_plate_650C_symmetric.yaml";
+const SMALL: [&str; 6] = [
+    "--set",
+    "particles.spacing=0.005",
+    "--set",
+    "loading.1.hold.duration=10",
+    "--set",
+    "output.times=[1,10]",
+];
+
+fn manifest() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+fn corpus_dir() -> PathBuf {
+    manifest().join("tests/bad_input")
+}
+
+/// A fresh, empty directory under the system temp dir, removed when dropped.
+struct TempDir(PathBuf);
+
+impl TempDir {
+    fn new(tag: &str) -> TempDir {
+        static COUNTER: AtomicUsize = AtomicUsize::new(0);
+        let k = COUNTER.fetch_add(1, Ordering::SeqCst);
+        let d = std::env::temp_dir().join(format!(
+            "mpscreep-pipeline-{tag}-{}-{k}",
+            std::process::id()
+        ));
+        let _ = fs::remove_dir_all(&d);
+        fs::create_dir_all(&d).unwrap_or_else(|e| panic!("cannot create {}: {e}", d.display()));
+        TempDir(d)
+    }
+    fn join(&self, name: impl AsRef<Path>) -> PathBuf {
+        self.0.join(name)
+    }
+}
+
+impl Drop for TempDir {
+    fn drop(&mut self) {
+        let _ = fs::remove_dir_all(&self.0);
+    }
+}
+
+/// What one invocation of the binary did.
+#[derive(Debug)]
+struct Outcome {
+    /// `None` when killed by a signal.
+    code: Option<i32>,
+    stdout: String,
+    stderr: String,
+    args: Vec<String>,
+}
+
+impl Outcome {
+    fn describe(&self) -> String {
+        format!(
+            "mpscreep {}\n  exit code: {:?}\n  stdout:\n{}\n  stderr:\n{}",
+            self.args.join(" "),
+            self.code,
+            indent(&self.stdout),
+            indent(&self.stderr)
+        )
+    }
+}
+
+fn indent(s: &str) -> String {
+    s.lines()
+        .map(|l| format!("    | {l}"))
+        .collect::<Vec<_>>()
+        .join("\n")
+}
+
+/// Runs the binary in `cwd`.
+fn mpscreep<S: AsRef<str>>(args: &[S], cwd: &Path) -> Outcome {
+    let args: Vec<String> = args.iter().map(|a| a.as_ref().to_string()).collect();
+    let out = Command::new(BIN)
+        .args(&args)
+        .current_dir(cwd)
+        .env_remove("RUST_BACKTRACE")
+        .env_remove("RUST_LIB_BACKTRACE")
+        .output()
+        .unwrap_or_else(|e| panic!("cannot start {BIN}: {e}"));
+    Outcome {
+        code: out.status.code(),
+        stdout: String::from_utf8_lossy(&out.stdout).into_owned(),
+        stderr: String::from_utf8_lossy(&out.stderr).into_owned(),
+        args,
+    }
+}
+
+/// `mpscreep run` of the small creep scene into `out`, with more arguments.
+fn run_small(out: &Path, extra: &[&str]) -> Outcome {
+    let mut args: Vec<String> = vec![
+        "run".into(),
+        SMALL_SCENE.into(),
+        "--out".into(),
+        out.display().to_string(),
+    ];
+    args.extend(["--threads".to_string(), "1".to_string()]);
+    args.extend(SMALL.iter().map(|s| s.to_string()));
+    args.extend(extra.iter().map(|s| s.to_string()));
+    mpscreep(&args, &manifest())
+}
+
+/// A run that must succeed.
+fn run_small_ok(out: &Path, extra: &[&str]) -> Outcome {
+    let o = run_small(out, extra);
+    assert_eq!(o.code, Some(0), "the run failed:\n{}", o.describe());
+    o
+}
+
+/// The stage lines of a run's stdout, in order: (stage, "ran" | "skipped", the whole line).
+fn stage_actions(o: &Outcome) -> Vec<(String, String, String)> {
+    let mut v = Vec::new();
+    for line in o.stdout.lines() {
+        for stage in ["generate", "neighbors", "preload", "creep"] {
+            if let Some(rest) = line.strip_prefix(&format!("{stage}: ")) {
+                let action = rest
+                    .split(|c: char| !c.is_alphanumeric())
+                    .next()
+                    .unwrap_or("")
+                    .to_string();
+                v.push((stage.to_string(), action, line.to_string()));
+            }
+        }
+    }
+    v
+}
+
+/// Checks which stages ran and which were skipped, in order.
+fn assert_stages(o: &Outcome, expected: &[(&str, &str)]) {
+    let got: Vec<(String, String)> = stage_actions(o)
+        .into_iter()
+        .map(|(s, a, _)| (s, a))
+        .collect();
+    let want: Vec<(String, String)> = expected
+        .iter()
+        .map(|(s, a)| (s.to_string(), a.to_string()))
+        .collect();
+    assert_eq!(
+        got,
+        want,
+        "stage actions differ from the expected ones:\n{}",
+        o.describe()
+    );
+}
+
+/// The line of a stage.
+fn stage_line(o: &Outcome, stage: &str) -> String {
+    stage_actions(o)
+        .into_iter()
+        .find(|(s, _, _)| s == stage)
+        .map(|(_, _, l)| l)
+        .unwrap_or_else(|| panic!("no line for stage {stage}:\n{}", o.describe()))
+}
+
+const ALL_RAN: [(&str, &str); 4] = [
+    ("generate", "ran"),
+    ("neighbors", "ran"),
+    ("preload", "ran"),
+    ("creep", "ran"),
+];
+const ALL_SKIPPED: [(&str, &str); 4] = [
+    ("generate", "skipped"),
+    ("neighbors", "skipped"),
+    ("preload", "skipped"),
+    ("creep", "skipped"),
+];
+
+/// Every file of a directory (not recursive): its bytes and modification time.
+fn snapshot(dir: &Path) -> BTreeMap<String, (Vec<u8>, SystemTime)> {
+    let mut m = BTreeMap::new();
+    for e in fs::read_dir(dir).unwrap_or_else(|e| panic!("cannot list {}: {e}", dir.display())) {
+        let e = e.unwrap();
+        if e.file_type().unwrap().is_file() {
+            let p = e.path();
+            let bytes = fs::read(&p).unwrap();
+            let mtime = e.metadata().unwrap().modified().unwrap();
+            m.insert(e.file_name().to_string_lossy().into_owned(), (bytes, mtime));
+        }
+    }
+    m
+}
+
+/// Every file of `before` is still there with the same bytes and modification time.
+fn assert_unchanged(
+    before: &BTreeMap<String, (Vec<u8>, SystemTime)>,
+    dir: &Path,
+    what: &str,
+    o: &Outcome,
+) {
+    let after = snapshot(dir);
+    let mut problems = Vec::new();
+    for (name, (bytes, mtime)) in before {
+        match after.get(name) {
+            None => problems.push(format!("{name} was removed")),
+            Some((b, m)) => {
+                if b != bytes {
+                    problems.push(format!(
+                        "{name} was overwritten (bytes differ: {} → {} bytes)",
+                        bytes.len(),
+                        b.len()
+                    ));
+                } else if m != mtime {
+                    problems.push(format!(
+                        "{name} was rewritten (same bytes, new modification time)"
+                    ));
+                }
+            }
+        }
+    }
+    assert!(
+        problems.is_empty(),
+        "{what}: the failed run changed earlier results:\n  {}\n{}",
+        problems.join("\n  "),
+        o.describe()
+    );
+}
+
+// ---------------------------------------------------------------------------------------------
+// P5: the bad-input corpus
+// ---------------------------------------------------------------------------------------------
+
+fn yes() -> bool {
+    true
+}
+
+/// One entry of `tests/bad_input/cases.yaml` (the format is described at its top).
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Case {
+    name: Option<String>,
+    file: String,
+    make: Option<String>,
+    command: String,
+    #[serde(default)]
+    args: Vec<String>,
+    exit: i32,
+    message: String,
+    #[serde(default)]
+    also: Vec<String>,
+    #[serde(default = "yes")]
+    names_file: bool,
+    lines: Option<usize>,
+    /// The library bug the case once exposed (documentation only).
+    #[allow(dead_code)]
+    fixed: Option<String>,
+}
+
+impl Case {
+    fn name(&self) -> String {
+        self.name.clone().unwrap_or_else(|| {
+            Path::new(&self.file)
+                .file_stem()
+                .unwrap()
+                .to_string_lossy()
+                .into_owned()
+        })
+    }
+}
+
+fn cases() -> Vec<Case> {
+    let path = corpus_dir().join("cases.yaml");
+    let text =
+        fs::read_to_string(&path).unwrap_or_else(|e| panic!("cannot read {}: {e}", path.display()));
+    serde_yaml::from_str(&text).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+}
+
+/// Builds the input of a `make:` case in `work`; returns its path.
+fn make_input(case: &Case, work: &Path) -> PathBuf {
+    let target = work.join(&case.file);
+    match case.make.as_deref() {
+        Some("truncated-hdf5") => {
+            // A real particles.h5 of a small scene, cut in half.
+            let run = work.join("truncated-source");
+            let o = mpscreep(
+                &[
+                    "run",
+                    "base_valid.yaml",
+                    "--out",
+                    &run.display().to_string(),
+                    "--until",
+                    "generate",
+                    "--threads",
+                    "1",
+                    "--quiet",
+                ],
+                &corpus_dir(),
+            );
+            assert_eq!(
+                o.code,
+                Some(0),
+                "cannot make the truncated file:\n{}",
+                o.describe()
+            );
+            let bytes = fs::read(run.join("particles.h5")).unwrap();
+            assert!(bytes.len() > 1000, "particles.h5 is suspiciously small");
+            fs::write(&target, &bytes[..bytes.len() / 2]).unwrap();
+        }
+        Some("missing") => {
+            let p = corpus_dir().join(&case.file);
+            assert!(
+                !p.exists(),
+                "case {}: {} must not exist",
+                case.name(),
+                p.display()
+            );
+            return PathBuf::from(&case.file);
+        }
+        other => panic!("case {}: unknown `make: {other:?}`", case.name()),
+    }
+    target
+}
+
+/// Runs one case; `Err` says what is wrong.
+fn check_case(case: &Case, work: &Path) -> Result<(), String> {
+    let input = match &case.make {
+        Some(_) => make_input(case, work),
+        None => {
+            let p = corpus_dir().join(&case.file);
+            if !p.exists() {
+                return Err(format!("the corpus file {} does not exist", p.display()));
+            }
+            PathBuf::from(&case.file)
+        }
+    };
+    let mut args = vec![case.command.clone(), input.display().to_string()];
+    if case.command == "run" {
+        args.extend([
+            "--out".to_string(),
+            work.join(format!("run-{}", case.name()))
+                .display()
+                .to_string(),
+        ]);
+        if !case.args.iter().any(|a| a == "--threads") {
+            args.extend(["--threads".to_string(), "1".to_string()]);
+        }
+    }
+    args.extend(case.args.iter().cloned());
+    let o = mpscreep(&args, &corpus_dir());
+    let mut problems = Vec::new();
+    if o.code != Some(case.exit) {
+        problems.push(format!("exit code {:?}, expected {}", o.code, case.exit));
+    }
+    for fragment in std::iter::once(&case.message).chain(&case.also) {
+        if !o.stderr.contains(fragment.as_str()) {
+            problems.push(format!("stderr lacks {fragment:?}"));
+        }
+    }
+    if case.names_file {
+        let name = input.file_name().unwrap().to_string_lossy();
+        if !o.stderr.contains(name.as_ref()) {
+            problems.push(format!("stderr does not name the file {name:?}"));
+        }
+    }
+    if !o.stderr.starts_with("error: ") {
+        problems.push("stderr does not start with `error: `".into());
+    }
+    for bad in [
+        "panicked",
+        "stack backtrace",
+        "RUST_BACKTRACE",
+        "HDF5-DIAG",
+        "#000:",
+    ] {
+        if o.stderr.contains(bad) || o.stdout.contains(bad) {
+            problems.push(format!("the output contains {bad:?}"));
+        }
+    }
+    let default_lines = if case.command == "run" { 4 } else { 1 };
+    let max_lines = case.lines.unwrap_or(default_lines);
+    let stderr_lines = o.stderr.lines().count();
+    if stderr_lines > case.lines.unwrap_or(1) {
+        problems.push(format!("stderr has {stderr_lines} lines, expected one"));
+    }
+    let total_lines = o.stdout.lines().count() + stderr_lines;
+    if total_lines > max_lines {
+        problems.push(format!(
+            "stdout + stderr have {total_lines} lines, at most {max_lines} expected"
+        ));
+    }
+    let bytes = o.stdout.len() + o.stderr.len();
+    if bytes > 2500 {
+        problems.push(format!(
+            "stdout + stderr have {bytes} bytes: a dump, not a message"
+        ));
+    }
+    if problems.is_empty() {
+        Ok(())
+    } else {
+        Err(format!("{}\n{}", problems.join("; "), o.describe()))
+    }
+}
+
+/// Runs the cases and returns the failures.
+fn run_cases(cases: &[Case], work: &TempDir) -> Vec<String> {
+    let mut failures = Vec::new();
+    for case in cases {
+        let dir = work.join(case.name());
+        fs::create_dir_all(&dir).unwrap();
+        if let Err(e) = check_case(case, &dir) {
+            failures.push(format!("case `{}` ({}):\n  {e}", case.name(), case.file));
+        }
+    }
+    failures
+}
+
+#[test]
+fn bad_input_corpus() {
+    let cases = cases();
+    assert!(
+        cases.len() >= 30,
+        "the corpus has only {} cases",
+        cases.len()
+    );
+    let work = TempDir::new("corpus");
+    let failures = run_cases(&cases, &work);
+    assert!(
+        failures.is_empty(),
+        "{} of {} bad-input cases failed:\n\n{}",
+        failures.len(),
+        cases.len(),
+        failures.join("\n\n")
+    );
+}
+
+/// The corpus is consistent: unique names, every file used, every command known.
+#[test]
+fn bad_input_corpus_is_consistent() {
+    let cases = cases();
+    let mut names = std::collections::BTreeSet::new();
+    for c in &cases {
+        assert!(
+            names.insert(c.name()),
+            "case name {} is used twice",
+            c.name()
+        );
+        assert!(
+            ["run", "check", "inspect"].contains(&c.command.as_str()),
+            "case {}: command {}",
+            c.name(),
+            c.command
+        );
+        assert!(
+            !c.message.trim().is_empty(),
+            "case {}: empty message fragment",
+            c.name()
+        );
+        assert!(
+            c.exit == 1 || c.exit == 2,
+            "case {}: exit {} is not a failure code",
+            c.name(),
+            c.exit
+        );
+    }
+    let used: std::collections::BTreeSet<&str> = cases
+        .iter()
+        .filter(|c| c.make.is_none())
+        .map(|c| c.file.as_str())
+        .collect();
+    for e in fs::read_dir(corpus_dir()).unwrap() {
+        let name = e.unwrap().file_name().to_string_lossy().into_owned();
+        if name != "cases.yaml" {
+            assert!(
+                used.contains(name.as_str()),
+                "tests/bad_input/{name} is not used by any case of cases.yaml"
+            );
+        }
+    }
+    // The corpus's valid starting points are valid (so that their cases test what they say).
+    for base in ["base_valid.yaml", "base_elastic_valid.yaml"] {
+        let o = mpscreep(&["check", base], &corpus_dir());
+        assert_eq!(
+            o.code,
+            Some(0),
+            "{base} must be a valid scene:\n{}",
+            o.describe()
+        );
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// P5: a failed run never overwrites an earlier result
+// ---------------------------------------------------------------------------------------------
+
+/// Failures before or inside a stage whose inputs changed: a bad value (nothing may be written),
+/// a linear-solver failure in `preload` and an unstable explicit step in `creep` (exit 1).
+#[test]
+fn failed_runs_keep_earlier_results() {
+    let tmp = TempDir::new("keep");
+    let dir = tmp.join("run");
+    run_small_ok(&dir, &[]);
+    let before = snapshot(&dir);
+    for f in [
+        "particles.h5",
+        "neighbors.h5",
+        "preload.h5",
+        "creep.h5",
+        "history.csv",
+        "scene.yaml",
+    ] {
+        assert!(before.contains_key(f), "the valid run wrote no {f}");
+    }
+    // Modification times have a coarse resolution on some file systems.
+    std::thread::sleep(std::time::Duration::from_millis(20));
+
+    let o = run_small(&dir, &["--set", "material.E=-1"]);
+    assert_eq!(o.code, Some(2), "{}", o.describe());
+    assert!(
+        o.stderr
+            .contains("material.E: expected a number > 0 (MPa), got -1"),
+        "{}",
+        o.describe()
+    );
+    assert_unchanged(&before, &dir, "a bad value (material.E = -1)", &o);
+
+    let o = run_small(
+        &dir,
+        &[
+            "--set",
+            "solver.linear=iterative",
+            "--set",
+            "solver.max_iterations=1",
+        ],
+    );
+    assert_eq!(o.code, Some(1), "{}", o.describe());
+    assert!(o.stderr.contains("did not converge"), "{}", o.describe());
+    assert_unchanged(&before, &dir, "a linear-solver failure in preload", &o);
+
+    let o = run_small(
+        &dir,
+        &[
+            "--set",
+            "time.integrator=euler",
+            "--set",
+            "time.fixed_step=true",
+            "--set",
+            "time.first_step=5",
+            "--set",
+            "time.max_step=5",
+        ],
+    );
+    assert_eq!(o.code, Some(1), "{}", o.describe());
+    assert!(o.stderr.contains("creep: "), "{}", o.describe());
+    assert_unchanged(&before, &dir, "an unstable explicit creep step", &o);
+
+    // The directory still holds a complete, current result of the valid scene.
+    let o = run_small_ok(&dir, &[]);
+    assert_stages(&o, &ALL_SKIPPED);
+}
+
+/// A model error found in `preload` (a body without support after a change of the boundary)
+/// must not overwrite the earlier particles.h5, neighbors.h5 and scene.yaml.
+///
+/// Issue 4 regression: the changed boundary changes generate's hash, so `generate` and
+/// `neighbors` reran and overwrote their files (and scene.yaml) before `preload` found the
+/// missing support; the directory then held particles of the new scene next to the results of
+/// the old one. The support is now checked before any file is written.
+#[test]
+fn issue4_failed_model_run_keeps_earlier_results() {
+    let tmp = TempDir::new("keep-model");
+    let dir = tmp.join("run");
+    run_small_ok(&dir, &[]);
+    let before = snapshot(&dir);
+    std::thread::sleep(std::time::Duration::from_millis(20));
+    // The left roller becomes a free edge: only the top roller is left, x-translation is free.
+    let o = run_small(
+        &dir,
+        &[
+            "--set",
+            "boundary.0={name: left, edge: left, traction: [0, 0]}",
+        ],
+    );
+    assert_eq!(o.code, Some(2), "{}", o.describe());
+    assert!(
+        o.stderr.contains("no support against a rigid translation"),
+        "{}",
+        o.describe()
+    );
+    assert_unchanged(&before, &dir, "a body without support", &o);
+}
+
+// ---------------------------------------------------------------------------------------------
+// P3: skipping
+// ---------------------------------------------------------------------------------------------
+
+#[test]
+fn unchanged_rerun_skips_every_stage() {
+    let tmp = TempDir::new("skip-same");
+    let dir = tmp.join("run");
+    let first = run_small_ok(&dir, &[]);
+    assert_stages(&first, &ALL_RAN);
+    assert!(
+        stage_line(&first, "generate").contains("(no particles.h5)"),
+        "{}",
+        first.describe()
+    );
+    let before = snapshot(&dir);
+    let o = run_small_ok(&dir, &[]);
+    assert_stages(&o, &ALL_SKIPPED);
+    for stage in ["generate", "neighbors", "preload", "creep"] {
+        assert!(
+            stage_line(&o, stage).contains("is up to date"),
+            "{}",
+            o.describe()
+        );
+    }
+    assert_unchanged(&before, &dir, "an unchanged rerun", &o);
+    // The title is not an input of any stage.
+    let o = run_small_ok(&dir, &["--set", "title=another title"]);
+    assert_stages(&o, &ALL_SKIPPED);
+}
+
+#[test]
+fn creep_change_reruns_only_creep() {
+    let tmp = TempDir::new("skip-alpha");
+    let dir = tmp.join("run");
+    run_small_ok(&dir, &[]);
+    let before = snapshot(&dir);
+    let o = run_small_ok(&dir, &["--set", "material.creep.alpha=2"]);
+    assert_stages(
+        &o,
+        &[
+            ("generate", "skipped"),
+            ("neighbors", "skipped"),
+            ("preload", "skipped"),
+            ("creep", "ran"),
+        ],
+    );
+    assert!(
+        stage_line(&o, "creep").contains("ran (its inputs changed)"),
+        "{}",
+        o.describe()
+    );
+    let after = snapshot(&dir);
+    for f in ["particles.h5", "neighbors.h5", "preload.h5"] {
+        assert_eq!(
+            before[f], after[f],
+            "{f} changed although its stage was skipped"
+        );
+    }
+    assert_ne!(
+        before["creep.h5"].0, after["creep.h5"].0,
+        "creep.h5 was not rewritten"
+    );
+    // Back to alpha = 1: creep reruns again (one checkpoint per stage, no cache of old ones).
+    let o = run_small_ok(&dir, &[]);
+    assert_stages(
+        &o,
+        &[
+            ("generate", "skipped"),
+            ("neighbors", "skipped"),
+            ("preload", "skipped"),
+            ("creep", "ran"),
+        ],
+    );
+}
+
+#[test]
+fn scheme_change_reruns_neighbors_and_after() {
+    let tmp = TempDir::new("skip-scheme");
+    let dir = tmp.join("run");
+    run_small_ok(&dir, &[]);
+    let o = run_small_ok(&dir, &["--set", "kernel.scheme=variational"]);
+    assert_stages(
+        &o,
+        &[
+            ("generate", "skipped"),
+            ("neighbors", "ran"),
+            ("preload", "ran"),
+            ("creep", "ran"),
+        ],
+    );
+    assert!(
+        stage_line(&o, "neighbors").contains("ran (its inputs changed)"),
+        "{}",
+        o.describe()
+    );
+    assert!(
+        stage_line(&o, "preload").contains("ran (neighbors ran before it)"),
+        "{}",
+        o.describe()
+    );
+}
+
+#[test]
+fn traction_change_reruns_preload_and_creep() {
+    // Generate's hash keeps only the kind of a traction condition, not its value.
+    let tmp = TempDir::new("skip-traction");
+    let dir = tmp.join("run");
+    run_small_ok(&dir, &[]);
+    let o = run_small_ok(&dir, &["--set", "boundary.2.traction=[0.0, -80.0]"]);
+    assert_stages(
+        &o,
+        &[
+            ("generate", "skipped"),
+            ("neighbors", "skipped"),
+            ("preload", "ran"),
+            ("creep", "ran"),
+        ],
+    );
+}
+
+#[test]
+fn spacing_change_and_force_rerun_every_stage() {
+    let tmp = TempDir::new("skip-spacing");
+    let dir = tmp.join("run");
+    run_small_ok(&dir, &[]);
+    let o = run_small_ok(&dir, &["--set", "particles.spacing=0.00625"]);
+    assert_stages(&o, &ALL_RAN);
+    assert!(
+        stage_line(&o, "generate").contains("ran (its inputs changed)"),
+        "{}",
+        o.describe()
+    );
+    let o = run_small_ok(&dir, &["--set", "particles.spacing=0.00625", "--force"]);
+    assert_stages(&o, &ALL_RAN);
+    for stage in ["generate", "neighbors", "preload", "creep"] {
+        assert!(
+            stage_line(&o, stage).contains("ran (--force)"),
+            "{}",
+            o.describe()
+        );
+    }
+}
+
+#[test]
+fn until_preload_stops_before_creep() {
+    let tmp = TempDir::new("until");
+    let dir = tmp.join("run");
+    let o = run_small_ok(&dir, &["--until", "preload"]);
+    assert_stages(
+        &o,
+        &[
+            ("generate", "ran"),
+            ("neighbors", "ran"),
+            ("preload", "ran"),
+        ],
+    );
+    for f in ["creep.h5", "creep.partial.h5", "history.csv"] {
+        assert!(!dir.join(f).exists(), "--until preload wrote {f}");
+    }
+    assert!(dir.join("preload.h5").exists());
+    let o = run_small_ok(&dir, &[]);
+    assert_stages(
+        &o,
+        &[
+            ("generate", "skipped"),
+            ("neighbors", "skipped"),
+            ("preload", "skipped"),
+            ("creep", "ran"),
+        ],
+    );
+}
+
+/// `output.dir` is not an input of any stage: a new, empty directory runs every stage (there is
+/// nothing to reuse), and a run directory copied elsewhere is still up to date.
+#[test]
+fn output_dir_is_not_a_stage_input() {
+    let tmp = TempDir::new("outdir");
+    let a = tmp.join("a");
+    run_small_ok(&a, &[]);
+    let b = tmp.join("b");
+    let o = run_small_ok(&b, &[]);
+    assert_stages(&o, &ALL_RAN);
+    let c = tmp.join("c");
+    fs::create_dir_all(&c).unwrap();
+    copy_dir(&a, &c);
+    let o = run_small_ok(&c, &[]);
+    assert_stages(&o, &ALL_SKIPPED);
+}
+
+/// Copies a directory tree.
+fn copy_dir(from: &Path, to: &Path) {
+    fs::create_dir_all(to).unwrap();
+    for e in fs::read_dir(from).unwrap() {
+        let e = e.unwrap();
+        if e.file_type().unwrap().is_dir() {
+            copy_dir(&e.path(), &to.join(e.file_name()));
+        } else {
+            fs::copy(e.path(), to.join(e.file_name())).unwrap();
+        }
+    }
+}
+
+/// A dataset of a result file, flattened.
+fn dataset(path: &Path, name: &str) -> Vec<f64> {
+    let f = hdf5::File::open(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let d = f
+        .dataset(name)
+        .unwrap_or_else(|e| panic!("{}: {name}: {e}", path.display()));
+    d.read_raw::<f64>().unwrap()
+}
+
+/// A skipped stage must hold what a fresh run of the changed scene would write.
+/// `output.checkpoint_every: {hours: h}` is not part of creep's input hash.
+///
+/// Issue 4 regression: the creep march used to cut its steps at the checkpoint times, so after
+/// a change of only the checkpoint interval the skipped creep.h5 kept the step history of the
+/// old interval (38 accepted steps instead of 45). Checkpoints no longer change the steps.
+#[test]
+fn issue4_skipped_creep_equals_a_fresh_run_after_checkpoint_change() {
+    let tmp = TempDir::new("skip-checkpoint");
+    let a = tmp.join("a");
+    run_small_ok(&a, &[]);
+    let change = ["--set", "output.checkpoint_every={hours: 0.7}"];
+    let o = run_small_ok(&a, &change);
+    let b = tmp.join("b");
+    run_small_ok(&b, &change);
+    let (ta, tb) = (
+        dataset(&a.join("creep.h5"), "history/time"),
+        dataset(&b.join("creep.h5"), "history/time"),
+    );
+    assert_eq!(
+        ta.len(),
+        tb.len(),
+        "creep.h5 of the rerun ({} history rows) differs from a fresh run of the same scene ({} rows):\n{}",
+        ta.len(),
+        tb.len(),
+        o.describe()
+    );
+    assert_eq!(ta, tb, "history/time differs from a fresh run");
+    assert_eq!(
+        dataset(&a.join("creep.h5"), "fields/U"),
+        dataset(&b.join("creep.h5"), "fields/U")
+    );
+}
+
+/// The same property for a change that is hashed: after `material.creep.alpha` changes, the
+/// rerun's creep.h5 equals a fresh run's (this is what makes skipping sound).
+#[test]
+fn rerun_after_a_change_equals_a_fresh_run() {
+    let tmp = TempDir::new("skip-sound");
+    let a = tmp.join("a");
+    run_small_ok(&a, &[]);
+    let change = [
+        "--set",
+        "material.creep.alpha=3",
+        "--set",
+        "boundary.2.traction=[0.0, -70.0]",
+    ];
+    run_small_ok(&a, &change);
+    let b = tmp.join("b");
+    run_small_ok(&b, &change);
+    for (file, name) in [
+        ("preload.h5", "fields/U"),
+        ("preload.h5", "fields/stress"),
+        ("creep.h5", "time"),
+        ("creep.h5", "history/time"),
+        ("creep.h5", "fields/U"),
+        ("creep.h5", "fields/eps_c3"),
+    ] {
+        assert_eq!(
+            dataset(&a.join(file), name),
+            dataset(&b.join(file), name),
+            "{file}:{name} of the rerun differs from a fresh run"
+        );
+    }
+}
+
+/// The scene.yaml a run writes is the resolved scene: it parses back to the same scene.
+#[test]
+fn run_directory_scene_yaml_is_the_resolved_scene() {
+    let tmp = TempDir::new("sceneyaml");
+    let dir = tmp.join("run");
+    run_small_ok(&dir, &["--until", "generate"]);
+    let mut overrides: Vec<String> = SMALL
+        .iter()
+        .skip(1)
+        .step_by(2)
+        .map(|s| s.to_string())
+        .collect();
+    overrides.push(format!(
+        "output.dir={}",
+        serde_yaml::to_string(&dir.display().to_string())
+            .unwrap()
+            .trim()
+    ));
+    let scene = load_scene(&manifest().join(SMALL_SCENE), &overrides).unwrap();
+    let written = dir.join("scene.yaml");
+    let text = fs::read_to_string(&written).unwrap();
+    let again = Scene::from_yaml(&text, &manifest().join(SMALL_SCENE), &[])
+        .unwrap_or_else(|e| panic!("{e}\n{text}"));
+    assert_eq!(
+        again, scene,
+        "scene.yaml differs from the scene of the run:\n{text}"
+    );
+}
+
+// ---------------------------------------------------------------------------------------------
+// The resolved scene round trip
+// ---------------------------------------------------------------------------------------------
+
+fn assert_round_trip(scene: &Scene, file: &Path) {
+    let text = scene.to_yaml();
+    let again = Scene::from_yaml(&text, file, &[]).unwrap_or_else(|e| {
+        panic!(
+            "{}: the resolved scene does not parse back: {e}\n{text}",
+            file.display()
+        )
+    });
+    assert_eq!(
+        &again,
+        scene,
+        "{}: the resolved scene parses to another scene:\n{text}",
+        file.display()
+    );
+    assert_eq!(
+        again.to_yaml(),
+        text,
+        "{}: the resolved scene is not a fixed point",
+        file.display()
+    );
+}
+
+#[test]
+fn resolved_scene_round_trips_for_every_config() {
+    let mut n = 0;
+    let mut paths: Vec<PathBuf> = fs::read_dir(manifest().join("configs"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|x| x == "yaml" || x == "yml"))
+        .collect();
+    paths.sort();
+    for path in paths {
+        let scene = load_scene(&path, &[]).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+        assert_round_trip(&scene, &path);
+        n += 1;
+    }
+    assert!(n >= 5, "only {n} configs found");
+}
+
+/// Scenes that use every variant of every section (shapes, edges, tractions, segments, creep
+/// laws, checkpoint forms), validated only.
+#[test]
+fn resolved_scene_round_trips_for_every_variant() {
+    let common_boundary = "
+boundary:
+  - {name: left, edge: left, symmetry: true}
+  - {name: bottom, edge: bottom, symmetry: true}
+  - {name: top, edge: top, traction: [0.0, 100.0]}
+";
+    let sinh = "
+    law: blackburn
+    form: sinh
+    A: 1.38e13
+    B: 2.518e13
+    C: 5
+    D: 2.518e14
+    G: -0.257143
+    H: 4.28571e-5
+    beta_r: [-2.252e-4, 5.407e-7]
+    n_r: 3.5
+    beta_e: [-3.652e-4, 7.518e-7]
+    n_e: 6
+    Q: 67000
+    R: 1.987
+    sigma_crit: 6000
+    stress_unit: psi
+    strain_unit: percent
+    hardening: strain";
+    let scenes = [
+        // A plate with a hole: hex lattice, jitter, groups, every edge selector and traction.
+        "version: 1
+title: a plate with a hole
+geometry:
+  rectangle: {min: [0, 0], max: [0.2, 0.1]}
+  holes:
+    - circle: {center: [0.1, 0.05], radius: 0.02}
+particles:
+  spacing: 0.005
+  lattice: hex
+  jitter: 0.1
+  seed: 7
+  groups:
+    - name: near_hole
+      region: {circle: {center: [0.1, 0.05], radius: 0.03}}
+kernel: {radius: 3.1, scheme: variational, stabilization: 0.5}
+material:
+  plane: strain
+  E: 150000
+  nu: 0.25
+  thickness: 0.01
+  temperature: 600
+  creep:
+    law: blackburn
+    form: table
+    temperatures: [550, 650]
+    tables:
+      - {stress: [50, 100], C1: [0.001, 0.002], r1: [0.1, 0.2], C2: [0.0005, 0.001], r2: [0.01, 0.02], edot_m: [1.0e-7, 1.0e-6]}
+      - {stress: [50, 100], C1: [0.002, 0.004], r1: [0.2, 0.4], C2: [0.001, 0.002], r2: [0.02, 0.04], edot_m: [1.0e-6, 1.0e-5]}
+    alpha: 2.0
+    hardening: time
+boundary:
+  - {name: left, edge: left, clamp: true}
+  - {name: right, edge: right, traction: {normal: 50}}
+  - {name: rim, edge: {circle: {center: [0.1, 0.05], radius: 0.02}}, traction: {normal: -1}}
+  - {name: bottom, edge: {segment: [[0.0, 0.0], [0.2, 0.0]]}, symmetry: true}
+  - {name: top_right, edge: {segment: [[0.2, 0.1], [0.15, 0.1]]}, traction: {uniform: [0, 5]}}
+loading:
+  - load: {factor: 0.5}
+  - cycles:
+      count: 3
+      segments:
+        - load: {factor: 1.0, ramp: 0.5}
+        - hold: {duration: 10, control: displacement}
+        - unload: {ramp: 0.5}
+        - hold: {duration: 1}
+time: {integrator: implicit, tolerance: 1.0e-3, creep_ratio: 0.5, first_step: 0.01, max_step: 5, min_step: 1.0e-6, max_steps: 5000, fixed_step: false}
+solver: {linear: iterative, residual_tolerance: 1.0e-6, iterative_tolerance: 1.0e-9, max_iterations: 500}
+output:
+  dir: somewhere/else
+  fields: [stress, U, eps_c]
+  times: [5, 10.5]
+  checkpoint_every: {hours: 2.5}
+  history: {region: near_hole, axis: x}
+",
+        // A union, a polygon and a difference; region conditions; an arc; norton-bailey.
+        "version: 1
+geometry:
+  difference:
+    base:
+      union:
+        - rectangle: {min: [0, 0], max: [0.1, 0.05]}
+        - polygon: {points: [[0.1, 0], [0.1, 0.05], [0.15, 0]]}
+    minus:
+      - rectangle: {min: [0.02, 0.02], max: [0.03, 0.03]}
+particles: {spacing: 0.005, anchor: [0.0025, 0.0025]}
+material:
+  E: 200000
+  nu: 0.3
+  temperature: 600
+  creep: {law: norton-bailey, A: 1.0e-15, n: 5, m: 0.5}
+boundary:
+  - {name: base, region: {rectangle: {min: [0, 0], max: [0.01, 0.05]}}, clamp: true}
+  - {name: push, region: {rectangle: {min: [0.04, 0.04], max: [0.05, 0.05]}}, displacement: [0, -1.0e-5]}
+  - {name: slope, edge: {segment: [[0.15, 0.0], [0.1, 0.05]]}, traction: {parabolic: {resultant: [0.01, 0.01]}}}
+loading:
+  - load: {factor: 1}
+  - hold: {duration: 100}
+  - unload: {}
+  - hold: {duration: 10}
+output:
+  checkpoint_every: {steps: 7}
+",
+        // A disc with an arc-loaded rim; norton; euler with fixed steps.
+        "version: 1
+geometry:
+  circle: {center: [0, 0], radius: 0.05}
+particles: {spacing: 0.005}
+material:
+  E: 200000
+  nu: 0.3
+  temperature: 550
+  creep: {law: norton, A: 1.0e-20, n: 5, Q: 300000}
+boundary:
+  - {name: core, region: {circle: {center: [0, 0], radius: 0.01}}, clamp: true}
+  - {name: arc, edge: {arc: {center: [0, 0], radius: 0.05, from: -45, to: 45}}, traction: {normal: 10}}
+loading:
+  - load: {factor: 1}
+  - hold: {duration: 1}
+time: {integrator: euler, fixed_step: true, first_step: 0.01, max_step: 0.01}
+",
+        // The ORNL law's sinh form given as user constants, plane strain, paper scheme.
+        &format!(
+            "version: 1
+geometry: {{rectangle: {{min: [0, 0], max: [0.05, 0.1]}}}}
+particles: {{spacing: 0.005}}
+kernel: {{scheme: paper}}
+material:
+  plane: strain
+  E: 144199
+  nu: 0.3
+  temperature: 650
+  creep:{sinh}
+{common_boundary}
+loading:
+  - load: {{factor: 1}}
+  - hold: {{duration: 10}}
+"
+        ),
+        // An elastic scene: no loading, no time.
+        &format!(
+            "version: 1
+geometry: {{rectangle: {{min: [0, 0], max: [0.05, 0.1]}}}}
+particles: {{spacing: 0.005}}
+material: {{E: 200000, nu: 0.3}}
+{common_boundary}
+output: {{fields: [von_mises, D]}}
+"
+        ),
+    ];
+    for (k, text) in scenes.iter().enumerate() {
+        let file = PathBuf::from(format!("variant{k}.yaml"));
+        let scene = Scene::from_yaml(text, &file, &[])
+            .unwrap_or_else(|e| panic!("variant {k} is rejected: {e}\n{text}"));
+        assert_round_trip(&scene, &file);
+    }
+}
