@@ -25,6 +25,9 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::SystemTime;
 
 use mpscreep::config::{load_scene, Scene};
+
+#[path = "pipeline/restart.rs"]
+mod restart;
 use serde::Deserialize;
 
 const BIN: &str = env!("CARGO_BIN_EXE_mpscreep");

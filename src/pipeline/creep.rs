@@ -138,6 +138,24 @@ mod erased {
     }
 }
 
+/// Removes the temporary files (`*.tmp-<pid>`) a killed run left behind in the run directory,
+/// frames/ and restart/, unless their process still runs. They are never read: every file is
+/// complete under its final name.
+fn remove_stale_temporaries(dir: &Path) {
+    for d in [dir.to_path_buf(), frames_dir(dir), restart_dir(dir)] {
+        let Ok(entries) = std::fs::read_dir(&d) else { continue };
+        for e in entries.flatten() {
+            let name = e.file_name().to_string_lossy().into_owned();
+            let Some((_, pid)) = name.rsplit_once(".tmp-") else { continue };
+            // A temporary of a live process (another run in the same directory) is left alone.
+            let alive = pid.parse::<u32>().is_ok_and(|p| p != std::process::id() && Path::new(&format!("/proc/{p}")).exists());
+            if !alive && e.file_type().is_ok_and(|t| t.is_file()) {
+                let _ = std::fs::remove_file(e.path());
+            }
+        }
+    }
+}
+
 /// Decides how the creep stage starts in `dir`.
 pub fn plan(scene: &Scene, dir: &Path, force: bool, log: &mut dyn FnMut(&str)) -> Start {
     if force {
@@ -235,6 +253,7 @@ pub fn run_creep(
     for d in [frames_dir(dir), restart_dir(dir)] {
         std::fs::create_dir_all(&d).map_err(|e| Error::io(&d, e))?;
     }
+    remove_stale_temporaries(dir);
     let (state, history) = match start {
         Start::Fresh => {
             for d in [frames_dir(dir), restart_dir(dir)] {

@@ -1,0 +1,316 @@
+//! Restart, crash safety and data integrity (validation.md P1, P2, P6; issue 4).
+//!
+//! - **P1**: a run stopped with `--stop-at` and continued with `mpscreep resume` (twice), and a
+//!   finished run extended by `resume --set` to a longer hold, give every dataset of `creep.h5`
+//!   and every byte of `history.csv` of the run that was never interrupted.
+//! - **P2**: the process is killed with SIGKILL at moments spread over a run (generate,
+//!   preload, march, checkpoint writes; every step writes a checkpoint, so many kills land in
+//!   one); every checkpoint left behind must still be readable, and `resume` (or `run`, when
+//!   the kill came before the march) must end with the datasets of the uninterrupted run.
+//! - **P6**: `--threads 1` and `--threads 2` write identical datasets in every stage file.
+//! - **verify**: `mpscreep verify` accepts a finished run and detects a flipped byte in the
+//!   stored data of every dataset of every stage file (exit 1, naming the dataset).
+//!
+//! Datasets are compared bit for bit; attributes are not (they hold the creation time).
+
+use std::collections::BTreeMap;
+use std::fs;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
+
+use super::{manifest, mpscreep, Outcome, TempDir, BIN, SMALL_SCENE};
+
+/// A creep run of the symmetric plate: spacing, hold (h), output times, checkpoint interval.
+fn creep_args(dir: &Path, spacing: &str, hold: &str, times: &str, every: &str) -> Vec<String> {
+    let mut v: Vec<String> = vec!["run".into(), SMALL_SCENE.into(), "--out".into(), dir.display().to_string(), "--quiet".into()];
+    for s in [
+        format!("particles.spacing={spacing}"),
+        format!("loading.1.hold.duration={hold}"),
+        format!("output.times={times}"),
+        format!("output.checkpoint_every.steps={every}"),
+    ] {
+        v.push("--set".into());
+        v.push(s);
+    }
+    v
+}
+
+fn ok(o: Outcome) -> Outcome {
+    assert_eq!(o.code, Some(0), "the command failed:\n{}", o.describe());
+    o
+}
+
+/// Every dataset of an HDF5 file: path → (shape, raw little-endian bytes of the values).
+fn datasets(path: &Path) -> BTreeMap<String, (Vec<usize>, Vec<u8>)> {
+    let f = hdf5::File::open(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let mut out = BTreeMap::new();
+    collect(&f, "", &mut out);
+    out
+}
+
+fn collect(g: &hdf5::Group, prefix: &str, out: &mut BTreeMap<String, (Vec<usize>, Vec<u8>)>) {
+    for name in g.member_names().unwrap() {
+        let full = format!("{prefix}/{name}");
+        if let Ok(sub) = g.group(&name) {
+            collect(&sub, &full, out);
+            continue;
+        }
+        let d = g.dataset(&name).unwrap_or_else(|e| panic!("{full}: {e}"));
+        let shape = d.shape();
+        let td = d.dtype().unwrap();
+        let bytes: Vec<u8> = if td.is::<f64>() {
+            d.read_raw::<f64>().unwrap().iter().flat_map(|x| x.to_le_bytes()).collect()
+        } else if td.is::<u32>() {
+            d.read_raw::<u32>().unwrap().iter().flat_map(|x| x.to_le_bytes()).collect()
+        } else if td.is::<u64>() {
+            d.read_raw::<u64>().unwrap().iter().flat_map(|x| x.to_le_bytes()).collect()
+        } else if td.is::<i32>() {
+            d.read_raw::<i32>().unwrap().iter().flat_map(|x| x.to_le_bytes()).collect()
+        } else if td.is::<i64>() {
+            d.read_raw::<i64>().unwrap().iter().flat_map(|x| x.to_le_bytes()).collect()
+        } else if td.is::<u8>() {
+            d.read_raw::<u8>().unwrap()
+        } else if td.is::<i8>() {
+            d.read_raw::<i8>().unwrap().iter().map(|x| *x as u8).collect()
+        } else {
+            // Strings and other types: their text form.
+            format!("{:?}", d.read_raw::<hdf5::types::VarLenUnicode>().map(|v| v.iter().map(|s| s.to_string()).collect::<Vec<_>>()).ok()).into_bytes()
+        };
+        out.insert(full, (shape, bytes));
+    }
+}
+
+/// The datasets of `b`'s file equal those of `a`'s, bit for bit.
+fn assert_same_datasets(a: &Path, b: &Path, what: &str) {
+    let (da, db) = (datasets(a), datasets(b));
+    let names_a: Vec<&String> = da.keys().collect();
+    let names_b: Vec<&String> = db.keys().collect();
+    assert_eq!(names_a, names_b, "{what}: {} and {} hold other datasets", a.display(), b.display());
+    let differ: Vec<&String> = da.iter().filter(|(k, v)| db[*k] != **v).map(|(k, _)| k).collect();
+    assert!(differ.is_empty(), "{what}: datasets differ between {} and {}: {differ:?}", a.display(), b.display());
+    assert!(!da.is_empty(), "{what}: no datasets in {}", a.display());
+}
+
+/// The run directories hold the same results: creep.h5 datasets and history.csv bytes.
+fn assert_same_creep(reference: &Path, other: &Path, what: &str) {
+    assert_same_datasets(&reference.join("creep.h5"), &other.join("creep.h5"), what);
+    let (ha, hb) = (fs::read(reference.join("history.csv")).unwrap(), fs::read(other.join("history.csv")).unwrap());
+    assert!(ha == hb, "{what}: history.csv differs");
+}
+
+/// No temporary file is left anywhere under `dir`.
+fn assert_no_temporaries(dir: &Path, what: &str) {
+    fn walk(d: &Path, out: &mut Vec<PathBuf>) {
+        for e in fs::read_dir(d).unwrap().flatten() {
+            if e.file_type().unwrap().is_dir() {
+                walk(&e.path(), out);
+            } else if e.file_name().to_string_lossy().contains(".tmp") {
+                out.push(e.path());
+            }
+        }
+    }
+    let mut left = Vec::new();
+    walk(dir, &mut left);
+    assert!(left.is_empty(), "{what}: temporary files left: {left:?}");
+}
+
+const TIMES: &str = "[1,10,50,100,150,200]";
+
+/// P1: stop at 37 h, resume with another stop at 120 h, resume to the end: bit-identical.
+#[test]
+fn p1_stopped_and_resumed_run_equals_the_uninterrupted_run() {
+    let tmp = TempDir::new("p1");
+    let a = tmp.join("a");
+    ok(mpscreep(&creep_args(&a, "0.005", "200", TIMES, "7"), &manifest()));
+    let b = tmp.join("b");
+    let mut args = creep_args(&b, "0.005", "200", TIMES, "7");
+    args.extend(["--stop-at".into(), "37".into()]);
+    let o = ok(mpscreep(&args, &manifest()));
+    assert!(!b.join("creep.h5").exists(), "a stopped run has no creep.h5 yet:\n{}", o.describe());
+    assert!(b.join("restart").join("scene.yaml").exists());
+    let bs = b.display().to_string();
+    let o = ok(mpscreep(&["resume", &bs, "--quiet", "--stop-at", "120"], &manifest()));
+    assert!(!b.join("creep.h5").exists(), "stopped again at 120 h:\n{}", o.describe());
+    let o = ok(mpscreep(&["resume", &bs], &manifest()));
+    assert!(o.stdout.contains("continued from the checkpoint"), "{}", o.describe());
+    assert_same_creep(&a, &b, "stop at 37 h, resume, stop at 120 h, resume");
+    assert_no_temporaries(&b, "P1");
+    // A finished run resumed again has nothing to do and skips every stage.
+    let o = ok(mpscreep(&["resume", &bs], &manifest()));
+    assert!(o.stdout.contains("creep: skipped"), "{}", o.describe());
+    assert_same_creep(&a, &b, "a second resume of a finished run");
+}
+
+/// P1, extension: a finished 100 h run extended to 200 h by `resume --set` equals the 200 h run.
+#[test]
+fn p1_extended_run_equals_the_longer_run() {
+    let tmp = TempDir::new("p1-extend");
+    let a = tmp.join("a");
+    ok(mpscreep(&creep_args(&a, "0.005", "200", TIMES, "100"), &manifest()));
+    let b = tmp.join("b");
+    ok(mpscreep(&creep_args(&b, "0.005", "100", "[1,10,50,100]", "100"), &manifest()));
+    let bs = b.display().to_string();
+    let o = ok(mpscreep(
+        &["resume", &bs, "--set", "loading.1.hold.duration=200", "--set", &format!("output.times={TIMES}")],
+        &manifest(),
+    ));
+    assert!(o.stdout.contains("extended the finished run"), "{}", o.describe());
+    assert_same_creep(&a, &b, "100 h extended to 200 h");
+    // The extension is a change of the past: a shorter hold cannot be continued, and resume
+    // says what changed instead of starting over.
+    let o = mpscreep(&["resume", &bs, "--set", "material.E=150000"], &manifest());
+    assert_eq!(o.code, Some(2), "{}", o.describe());
+    assert!(o.stderr.contains("material.E"), "{}", o.describe());
+}
+
+/// Runs `args` and kills the process with SIGKILL after `delay`; true when it was still running.
+fn run_and_kill(args: &[String], delay: Duration) -> bool {
+    let mut child = Command::new(BIN)
+        .args(args)
+        .current_dir(manifest())
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .expect("start mpscreep");
+    let start = Instant::now();
+    loop {
+        if let Some(_status) = child.try_wait().unwrap() {
+            return false;
+        }
+        if start.elapsed() >= delay {
+            break;
+        }
+        std::thread::sleep(Duration::from_millis(1));
+    }
+    child.kill().unwrap(); // SIGKILL on Unix
+    child.wait().unwrap();
+    true
+}
+
+/// P2: SIGKILL at moments spread over the run, then resume: the datasets of the uninterrupted
+/// run, every checkpoint left by a killed run readable, no temporary file left at the end.
+#[test]
+fn p2_killed_runs_resume_to_the_uninterrupted_result() {
+    let tmp = TempDir::new("p2");
+    let reference = tmp.join("reference");
+    let args = |d: &Path| creep_args(d, "0.0025", "1000", "[1,10,100,1000]", "1");
+    let t0 = Instant::now();
+    ok(mpscreep(&args(&reference), &manifest()));
+    let wall = t0.elapsed();
+    let mut killed = 0;
+    for (k, fraction) in [0.01, 0.04, 0.1, 0.2, 0.33, 0.5, 0.65, 0.8, 0.93].into_iter().enumerate() {
+        let dir = tmp.join(format!("killed-{k}"));
+        let delay = wall.mul_f64(fraction);
+        // Kill it once, and (for the later moments) kill the resumed process again.
+        let mut was_killed = run_and_kill(&args(&dir), delay);
+        for checkpoint in fs::read_dir(dir.join("restart")).into_iter().flatten().flatten() {
+            let name = checkpoint.file_name().to_string_lossy().into_owned();
+            if name.starts_with("checkpoint-") && name.ends_with(".h5") {
+                let o = mpscreep(&["inspect", &checkpoint.path().display().to_string()], &manifest());
+                assert_eq!(o.code, Some(0), "kill at {delay:?}: a checkpoint left behind is unreadable:\n{}", o.describe());
+            }
+        }
+        let ds = dir.display().to_string();
+        if was_killed && fraction > 0.3 && dir.join("restart").join("scene.yaml").exists() {
+            was_killed |= run_and_kill(&["resume".into(), ds.clone(), "--quiet".into()], wall.mul_f64(0.25));
+        }
+        killed += was_killed as usize;
+        let o = if dir.join("restart").join("scene.yaml").exists() {
+            mpscreep(&["resume", &ds, "--quiet"], &manifest())
+        } else {
+            mpscreep(&args(&dir), &manifest())
+        };
+        assert_eq!(o.code, Some(0), "kill at {delay:?}: the continuation failed:\n{}", o.describe());
+        assert_same_creep(&reference, &dir, &format!("killed at {delay:?}"));
+        for stage in ["particles.h5", "neighbors.h5", "preload.h5"] {
+            assert_same_datasets(&reference.join(stage), &dir.join(stage), &format!("killed at {delay:?}: {stage}"));
+        }
+        assert_no_temporaries(&dir, &format!("killed at {delay:?}"));
+        let o = mpscreep(&["verify", &ds], &manifest());
+        assert_eq!(o.code, Some(0), "kill at {delay:?}: verify:\n{}", o.describe());
+    }
+    assert!(killed >= 6, "only {killed} of 9 runs were still running when killed (uninterrupted run: {wall:?})");
+}
+
+/// P6: 1 and 2 threads write identical datasets in every stage file.
+#[test]
+fn p6_threads_do_not_change_results() {
+    let tmp = TempDir::new("p6");
+    let mut dirs = Vec::new();
+    for threads in ["1", "2"] {
+        let d = tmp.join(format!("t{threads}"));
+        let mut args = creep_args(&d, "0.0025", "100", "[1,10,100]", "100");
+        args.extend(["--threads".into(), threads.into()]);
+        ok(mpscreep(&args, &manifest()));
+        dirs.push(d);
+    }
+    for stage in ["particles.h5", "neighbors.h5", "preload.h5", "creep.h5"] {
+        assert_same_datasets(&dirs[0].join(stage), &dirs[1].join(stage), &format!("threads 1 vs 2: {stage}"));
+    }
+    assert!(fs::read(dirs[0].join("history.csv")).unwrap() == fs::read(dirs[1].join("history.csv")).unwrap());
+}
+
+/// Byte ranges (offset, length) of the stored chunks of every dataset of a file.
+fn chunk_ranges(path: &Path) -> Vec<(String, u64, u64)> {
+    fn walk(g: &hdf5::Group, prefix: &str, out: &mut Vec<(String, u64, u64)>) {
+        for name in g.member_names().unwrap() {
+            let full = format!("{prefix}/{name}");
+            if let Ok(sub) = g.group(&name) {
+                walk(&sub, &full, out);
+                continue;
+            }
+            let d = g.dataset(&name).unwrap();
+            if let Some(n) = d.num_chunks() {
+                for k in 0..n {
+                    let c = d.chunk_info(k).unwrap();
+                    if c.size > 0 {
+                        out.push((full.clone(), c.addr, c.size));
+                    }
+                }
+            } else if let Some(off) = d.offset() {
+                out.push((full.clone(), off, d.storage_size()));
+            }
+        }
+    }
+    let f = hdf5::File::open(path).unwrap();
+    let mut out = Vec::new();
+    walk(&f, "", &mut out);
+    out
+}
+
+/// `mpscreep verify` passes a finished run and fails on a flipped byte in any dataset.
+#[test]
+fn verify_detects_a_flipped_byte_in_every_dataset() {
+    let tmp = TempDir::new("verify");
+    let run = tmp.join("run");
+    ok(mpscreep(&creep_args(&run, "0.005", "20", "[1,10,20]", "100"), &manifest()));
+    let rs = run.display().to_string();
+    let o = ok(mpscreep(&["verify", &rs], &manifest()));
+    assert!(o.stdout.contains("verified"), "{}", o.describe());
+    let mut checked = 0;
+    for stage in ["particles.h5", "neighbors.h5", "preload.h5", "creep.h5"] {
+        let file = run.join(stage);
+        let pristine = fs::read(&file).unwrap();
+        let ranges = chunk_ranges(&file);
+        assert!(!ranges.is_empty(), "{stage}: no stored datasets");
+        let mut seen = std::collections::BTreeSet::new();
+        for (name, addr, size) in ranges {
+            if !seen.insert(name.clone()) {
+                continue; // one chunk per dataset is enough
+            }
+            let mut bytes = pristine.clone();
+            let at = (addr + size / 2) as usize;
+            bytes[at] ^= 0x10;
+            fs::write(&file, &bytes).unwrap();
+            let o = mpscreep(&["verify", &rs], &manifest());
+            assert_eq!(o.code, Some(1), "{stage}{name}: a flipped byte at {at} went unnoticed:\n{}", o.describe());
+            let leaf = name.rsplit('/').next().unwrap();
+            assert!(o.stdout.contains("PROBLEM") && o.stdout.contains(leaf), "{stage}{name}: the report does not name the dataset:\n{}", o.describe());
+            checked += 1;
+        }
+        fs::write(&file, &pristine).unwrap();
+    }
+    assert!(checked >= 20, "only {checked} datasets checked");
+    ok(mpscreep(&["verify", &rs], &manifest()));
+}
