@@ -59,25 +59,32 @@ pub enum Command {
         /// Change a value of the stored scene (only the load schedule and output times may change).
         #[arg(long = "set", value_name = "KEY=VALUE")]
         set: Vec<String>,
+        /// Stop again at the first step at or after this simulated time (h).
         #[arg(long, value_name = "HOURS")]
         stop_at: Option<f64>,
+        /// Worker threads (default: all cores; the results do not depend on it).
         #[arg(long, value_name = "N")]
         threads: Option<usize>,
+        /// No progress bars and no stage lines (errors are still printed).
         #[arg(long, short)]
         quiet: bool,
     },
     /// Check a run directory for archiving: schema, checksums, hash chain, completeness.
     Verify {
+        /// The run directory.
         dir: PathBuf,
     },
     /// Validate a scene and print the numbers derived from it (particles, n0, DOFs, memory).
     Check {
+        /// The scene file (YAML).
         scene: PathBuf,
+        /// Override a scene value (repeatable), as for `run`.
         #[arg(long = "set", value_name = "KEY=VALUE")]
         set: Vec<String>,
     },
     /// Show what a checkpoint file holds: schema, stage, hashes, datasets.
     Inspect {
+        /// An HDF5 file written by mpscreep.
         file: PathBuf,
     },
 }
