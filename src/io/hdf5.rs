@@ -50,6 +50,8 @@ pub const STAGE_PRELOAD: &str = "preload";
 pub const STAGE_CREEP: &str = "creep";
 /// Stage attribute of an output frame of a running creep march (`frames/frame-K.h5`).
 pub const STAGE_FRAME: &str = "creep-frame";
+/// Stage attribute of `results.vtkhdf` (VTK's schema under `/VTKHDF`, see [`crate::io::vtkhdf`]).
+pub const STAGE_RESULTS: &str = "results";
 /// Stage attribute of a restart checkpoint (`restart/checkpoint-S.h5`).
 pub const STAGE_CHECKPOINT: &str = "creep-checkpoint";
 
@@ -309,7 +311,7 @@ fn put_u64(loc: &Location, name: &str, value: u64) -> ::hdf5::Result<()> {
         .write_scalar(&value)
 }
 
-fn put_meta(file: &File, meta: &FileMeta, stage: &str) -> ::hdf5::Result<()> {
+pub(crate) fn put_meta(file: &File, meta: &FileMeta, stage: &str) -> ::hdf5::Result<()> {
     put_str(file, "schema", SCHEMA)?;
     put_str(file, "stage", stage)?;
     put_str(file, "inputs_hash", &meta.inputs_hash)?;
@@ -664,6 +666,7 @@ fn what_file(stage: &str) -> &'static str {
         STAGE_CREEP => "creep.h5",
         STAGE_FRAME => "an output frame (frames/frame-*.h5)",
         STAGE_CHECKPOINT => "a restart checkpoint (restart/checkpoint-*.h5)",
+        STAGE_RESULTS => "results.vtkhdf",
         _ => "an unknown file",
     }
 }

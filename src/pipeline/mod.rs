@@ -432,7 +432,38 @@ fn run_in_pool(scene: &Scene, dir: &Path, opts: &Options, log: &mut (dyn FnMut(&
         reports.push(StageReport { stage, action: Action::Ran { seconds }, summary: line });
         ran = Some(stage);
     }
+    let results = dir.join(RESULTS_FILE);
+    if last >= Stage::Preload && (ran.is_some() || !results.exists()) {
+        let t0 = Instant::now();
+        let p = match particles {
+            Some(p) => p,
+            None => h5::read_particles(&path(Stage::Generate))?.1,
+        };
+        let meta = file_meta(last, &hashes[last as usize], &yaml);
+        let steps = write_results(&results, &meta, &p, &path(last), last == Stage::Creep)?;
+        log(&format!("results: {RESULTS_FILE} ({steps} step{}, {} body particles) in {:.2} s", if steps == 1 { "" } else { "s" }, p.counts().0, t0.elapsed().as_secs_f64()));
+    }
     Ok(reports)
+}
+
+/// The ParaView file of a run directory.
+pub const RESULTS_FILE: &str = "results.vtkhdf";
+
+/// Writes `results.vtkhdf` from `creep.h5` (every output time, the preload state first) or,
+/// for an elastic scene, from `preload.h5` (one step at t = 0). Returns the number of steps.
+fn write_results(target: &Path, meta: &h5::FileMeta, p: &ParticleSet, source: &Path, creep: bool) -> Result<usize> {
+    if creep {
+        let (times, _) = h5::read_creep_times(source)?;
+        crate::io::vtkhdf::write_results(target, meta, p, times.len(), &mut |k| h5::read_creep_frame(source, k))?;
+        Ok(times.len())
+    } else {
+        let (_, fields, _, _) = h5::read_preload(source)?;
+        let mut once = Some(fields);
+        crate::io::vtkhdf::write_results(target, meta, p, 1, &mut |_| {
+            Ok((0.0, once.take().unwrap_or_default(), crate::fields::CreepStrains::default()))
+        })?;
+        Ok(1)
+    }
 }
 
 /// Writes history rows as CSV.

@@ -1,0 +1,137 @@
+"""results.vtkhdf (validation.md P4): every run writes it, and VTK's own reader
+(vtkHDFReader) and pyvista open it with every output time and field, values equal to
+creep.h5 (or preload.h5 for an elastic scene). A resumed, extended run extends it.
+
+The comparison maps VTK's points to the particles of creep.h5 through the `particle_id`
+array; tensors are compared component by component (VTK's symmetric tensor order
+xx, yy, zz, xy, yz, xz against creep.h5's [xx, yy, xy] and stress_zz).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import h5py
+import numpy as np
+import pytest
+import pyvista as pv
+import vtk
+from vtk.util.numpy_support import vtk_to_numpy
+
+SMALL = [
+    "--set", "particles.spacing=0.005",
+    "--set", "loading.1.hold.duration=100",
+    "--set", "output.times=[1,10,100]",
+]
+
+
+def read_steps(path: Path) -> tuple[list[float], list[dict[str, np.ndarray]]]:
+    """Every step of a VTKHDF file through vtkHDFReader: the times and the point arrays."""
+    reader = vtk.vtkHDFReader()
+    reader.SetFileName(str(path))
+    reader.UpdateInformation()
+    n = reader.GetNumberOfSteps()
+    times = list(reader.GetOutputInformation(0).Get(vtk.vtkStreamingDemandDrivenPipeline.TIME_STEPS()) or [])
+    steps = []
+    for k in range(n):
+        reader.SetStep(k)
+        reader.Update()
+        out = reader.GetOutput()
+        pd = out.GetPointData()
+        arrays = {pd.GetArrayName(i): vtk_to_numpy(pd.GetArray(i)).copy() for i in range(pd.GetNumberOfArrays())}
+        arrays["_points"] = vtk_to_numpy(out.GetPoints().GetData()).copy()
+        assert out.GetNumberOfCells() == out.GetNumberOfPoints()
+        steps.append(arrays)
+    return times, steps
+
+
+def expected(fields: dict[str, np.ndarray], ids: np.ndarray) -> dict[str, np.ndarray]:
+    """The VTK arrays one step of creep.h5 / preload.h5 must give, for the particles `ids`."""
+    out = {}
+    u = fields["U"][ids]
+    out["U"] = np.column_stack([u, np.zeros(len(ids))])
+    for name in ["R", "D", "von_mises"]:
+        out[name] = fields[name][ids]
+    out["strain"] = fields["strain"][ids]
+    s = fields["stress"][ids]
+    z = np.zeros(len(ids))
+    out["stress"] = np.column_stack([s[:, 0], s[:, 1], fields["stress_zz"][ids], s[:, 2], z, z])
+    if "eps_c1" in fields:
+        total = np.zeros((len(ids), 3))
+        for name in ["eps_c1", "eps_c2", "eps_c3"]:
+            e = fields[name][ids]
+            total += e
+            out[name] = np.column_stack([e[:, 0], e[:, 1], -(e[:, 0] + e[:, 1]), e[:, 2], z, z])
+        zz = -(total[:, 0] + total[:, 1])
+        out["eps_c_eq"] = np.sqrt(2.0 / 3.0 * (total[:, 0] ** 2 + total[:, 1] ** 2 + zz**2 + 2 * total[:, 2] ** 2))
+    return out
+
+
+def check_against_creep(run: Path) -> int:
+    """Compares results.vtkhdf with creep.h5 at every step; returns the number of steps."""
+    times, steps = read_steps(run / "results.vtkhdf")
+    with h5py.File(run / "creep.h5", "r") as f:
+        t = f["time"][:]
+        np.testing.assert_array_equal(times, t)
+        assert len(steps) == len(t) and t[0] == 0.0
+        with h5py.File(run / "particles.h5", "r") as p:
+            kind = p["particles/kind"][:]
+            position = p["particles/position"][:]
+        body = np.flatnonzero(kind == 0)
+        for k, arrays in enumerate(steps):
+            ids = arrays["particle_id"]
+            np.testing.assert_array_equal(np.sort(ids), body)
+            np.testing.assert_array_equal(arrays["_points"][:, :2], position[ids])
+            fields = {name: f["fields"][name][k] for name in f["fields"]}
+            want = expected(fields, ids)
+            assert set(want) | {"particle_id", "_points"} == set(arrays), f"step {k}: arrays {sorted(arrays)}"
+            for name, value in want.items():
+                np.testing.assert_array_equal(arrays[name].reshape(value.shape), value, err_msg=f"step {k} ({t[k]} h): {name}")
+    return len(steps)
+
+
+def test_creep_run_results_equal_creep_h5(mpscreep, tmp_path):
+    run = tmp_path / "sym"
+    r = mpscreep("run", "configs/creep_plate_650C_symmetric.yaml", "--out", run, *SMALL, "--quiet")
+    assert r.returncode == 0, r.stderr
+    assert check_against_creep(run) == 4  # t = 0 (preload), 1, 10, 100 h
+    # pyvista reads the same file (the first step) with every array.
+    mesh = pv.read(run / "results.vtkhdf")
+    assert mesh.n_points == 200
+    assert {"U", "stress", "von_mises", "eps_c1", "eps_c2", "eps_c3", "eps_c_eq", "particle_id"} <= set(mesh.point_data.keys())
+
+
+def test_extended_run_extends_results(mpscreep, tmp_path):
+    run = tmp_path / "ext"
+    r = mpscreep("run", "configs/creep_plate_650C_symmetric.yaml", "--out", run, *SMALL, "--quiet")
+    assert r.returncode == 0, r.stderr
+    r = mpscreep("resume", run, "--set", "loading.1.hold.duration=300", "--set", "output.times=[1,10,100,200,300]", "--quiet")
+    assert r.returncode == 0, r.stderr
+    assert check_against_creep(run) == 6
+
+
+def test_elastic_run_has_one_step_equal_to_preload_h5(mpscreep, tmp_path):
+    run = tmp_path / "tension"
+    r = mpscreep("run", "configs/tension.yaml", "--out", run, "--set", "particles.spacing=0.002", "--quiet")
+    assert r.returncode == 0, r.stderr
+    times, steps = read_steps(run / "results.vtkhdf")
+    assert len(steps) == 1
+    with h5py.File(run / "preload.h5", "r") as f:
+        fields = {name: f["fields"][name][:] for name in f["fields"]}
+    ids = steps[0]["particle_id"]
+    for name, value in expected(fields, ids).items():
+        np.testing.assert_array_equal(steps[0][name].reshape(value.shape), value, err_msg=name)
+
+
+@pytest.mark.parametrize("field", ["von_mises"])
+def test_stress_tensor_is_a_vtk_symmetric_tensor(mpscreep, tmp_path, field):
+    """ParaView's tensor filters read 6 components as xx, yy, zz, xy, yz, xz: the von Mises
+    stress computed from the VTK tensor equals the stored von Mises stress."""
+    run = tmp_path / "sym"
+    r = mpscreep("run", "configs/creep_plate_650C_symmetric.yaml", "--out", run, *SMALL, "--quiet")
+    assert r.returncode == 0, r.stderr
+    _, steps = read_steps(run / "results.vtkhdf")
+    s = steps[-1]["stress"]
+    xx, yy, zz, xy = s[:, 0], s[:, 1], s[:, 2], s[:, 3]
+    vm = np.sqrt(0.5 * ((xx - yy) ** 2 + (yy - zz) ** 2 + (zz - xx) ** 2) + 3 * xy**2)
+    np.testing.assert_allclose(vm, steps[-1][field], rtol=1e-12)
