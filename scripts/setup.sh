@@ -67,6 +67,8 @@ mps_apt_install() {
         command -v sudo >/dev/null 2>&1 ||
             mps_die "installing $* needs root or sudo, and neither is available; install them yourself (apt-get install $*)"
         root=(sudo)
+        # Ask for the password (if any) here, not behind the log redirection below.
+        sudo -v || mps_die "sudo failed; installing $* needs root (apt-get install $*)"
     fi
     mps_say "installing $* (apt-get) $why"
     local apt=("${root[@]}" env DEBIAN_FRONTEND=noninteractive apt-get -q -o DPkg::Lock::Timeout=300)

@@ -1,4 +1,5 @@
-"""Shared fixtures of the Python tests: the repository root and the release binary.
+"""Shared fixtures of the Python tests: the repository root, the release binary, runs of
+the configs made with it, and the post-processing scripts.
 
 Run through `scripts/test` (which builds the binary and sets up `.venv`), or by hand with
 `.venv/bin/python -m pytest tests/python` after `cargo build --release`.
@@ -8,6 +9,7 @@ from __future__ import annotations
 
 import os
 import subprocess
+import sys
 from pathlib import Path
 
 import pytest
@@ -19,6 +21,11 @@ os.environ.setdefault("VTK_DEFAULT_OPENGL_WINDOW", "vtkEGLRenderWindow")
 
 REPO_ROOT = Path(__file__).resolve().parents[2]
 RELEASE_BINARY = REPO_ROOT / "target" / "release" / "mpscreep"
+SCRIPTS = REPO_ROOT / "scripts"
+
+# The scripts' package (scripts/mpspost), for the tests that call it directly.
+if str(SCRIPTS) not in sys.path:
+    sys.path.insert(0, str(SCRIPTS))
 
 
 @pytest.fixture(scope="session")
@@ -51,5 +58,43 @@ def mpscreep(release_binary: Path):
             text=True,
             timeout=timeout,
         )
+
+    return run
+
+
+@pytest.fixture(scope="session")
+def run_case(mpscreep, tmp_path_factory):
+    """Runs a config of configs/ with the release binary into a fresh temporary directory
+    and returns that directory: `run_case("relaxation_600C", "time.tolerance=1e-5")`
+    (each extra argument a `--set KEY=VALUE`; `spacing` sets particles.spacing, default
+    0.005 m). Each distinct call runs once per test session; a test that changes the
+    directory must copy it first."""
+    cache = {}
+
+    def run(config: str, *sets: str, spacing: float = 0.005) -> Path:
+        key = (config, sets, spacing)
+        if key not in cache:
+            out = tmp_path_factory.mktemp(config)
+            args = ["run", REPO_ROOT / "configs" / f"{config}.yaml", "--out", out, "--quiet",
+                    "--set", f"particles.spacing={spacing}"]
+            for s in sets:
+                args += ["--set", s]
+            proc = mpscreep(*args)
+            assert proc.returncode == 0, f"mpscreep {' '.join(map(str, args))}: {proc.stderr}"
+            cache[key] = out
+        return cache[key]
+
+    return run
+
+
+@pytest.fixture(scope="session")
+def script():
+    """Runs a script of scripts/ with this interpreter: `script("plot_history.py", run_dir)`
+    returns the CompletedProcess (text output captured; the exit code is not checked)."""
+
+    def run(name: str, *args, cwd=None, timeout: float = 300):
+        return subprocess.run([sys.executable, str(SCRIPTS / name), *map(str, args)],
+                              cwd=cwd if cwd is not None else REPO_ROOT,
+                              capture_output=True, text=True, timeout=timeout)
 
     return run

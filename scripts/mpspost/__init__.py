@@ -1,0 +1,25 @@
+"""mpspost: post-processing of mpscreep run directories.
+
+Modules:
+    run        reading a run directory (scene.yaml, particles.h5, preload.h5, creep.h5,
+               history.csv) with the checks of docs/file-format.md: the ``Run`` class
+    fields     derived per-particle quantities (von Mises, equivalent creep strain, the
+               scalar fields the scripts can draw)
+    laws       a Python implementation of the creep laws (ornl-304h, blackburn sinh/table,
+               norton, norton-bailey)
+    reference  the closed-form creep curve and the uniaxial relaxation ODE (scipy Radau),
+               and which of them a scene has
+    yamlsub    the subset of YAML that scene files use
+    cli        the argument parser and exit-code wrapper of the scripts
+    errors     ``InputError`` (exit 2) and ``Failure`` (exit 1)
+
+The command-line scripts beside this package (plot_history.py, render_fields.py,
+export_xdmf.py) exit with 0 on success, 1 on a failure (unreadable data, a file that cannot
+be written, a comparison outside a requested tolerance) and 2 on bad input (a missing or
+foreign directory or file, a bad option).
+"""
+
+from .errors import Failure, InputError
+from .run import Run
+
+__all__ = ["Failure", "InputError", "Run"]
