@@ -62,7 +62,7 @@ pub fn write_results(path: &Path, meta: &FileMeta, particles: &ParticleSet, step
         put_i64(&g, "NumberOfConnectivityIds", &[nb as i64])?;
         let points: Vec<f64> = body.iter().flat_map(|&p| [particles.position[p][0], particles.position[p][1], 0.0]).collect();
         put_f64(&g, "Points", &points, 3)?;
-        g.new_dataset::<u8>().shape([nb]).create("Types")?.write_raw(&vec![VTK_VERTEX; nb])?;
+        g.new_dataset::<u8>().chunk([nb]).shape([nb]).fletcher32().create("Types")?.write_raw(&vec![VTK_VERTEX; nb])?;
         put_i64(&g, "Connectivity", &(0..nb as i64).collect::<Vec<_>>())?;
         put_i64(&g, "Offsets", &(0..=nb as i64).collect::<Vec<_>>())?;
         let pd = g.create_group("PointData")?;
@@ -75,7 +75,7 @@ pub fn write_results(path: &Path, meta: &FileMeta, particles: &ParticleSet, step
         put_i64(&s, "NumberOfParts", &vec![1i64; steps])?;
         put_i64(&s, "PointOffsets", &zeros)?;
         for name in ["CellOffsets", "ConnectivityIdOffsets"] {
-            s.new_dataset::<i64>().shape([steps, 1]).create(name)?.write_raw(&zeros)?;
+            s.new_dataset::<i64>().chunk([steps, 1]).shape([steps, 1]).fletcher32().create(name)?.write_raw(&zeros)?;
         }
         let po = s.create_group("PointDataOffsets")?;
         put_i64(&po, "particle_id", &zeros)?;
@@ -95,7 +95,14 @@ pub fn write_results(path: &Path, meta: &FileMeta, particles: &ParticleSet, step
             let columns = columns(&f, &c, &body);
             if k == 0 {
                 for (name, comps, _) in &columns {
-                    let ds = pd.new_dataset::<f64>().chunk([nb.min(1 << 16), *comps]).shape([steps * nb, *comps]).deflate(4).create(*name)?;
+                    let ds = pd
+                        .new_dataset::<f64>()
+                        .chunk([nb.min(1 << 16), *comps])
+                        .shape([steps * nb, *comps])
+                        .shuffle()
+                        .deflate(4)
+                        .fletcher32()
+                        .create(*name)?;
                     put_i64(&po, name, &(0..steps as i64).map(|i| i * nb as i64).collect::<Vec<_>>())?;
                     arrays.push((name, *comps, ds));
                 }
@@ -111,7 +118,7 @@ pub fn write_results(path: &Path, meta: &FileMeta, particles: &ParticleSet, step
                 ds.write_slice(view, (k * nb..(k + 1) * nb, ..))?;
             }
         }
-        s.new_dataset::<f64>().shape([steps]).create("Values")?.write_raw(&times)?;
+        s.new_dataset::<f64>().chunk([steps]).shape([steps]).fletcher32().create("Values")?.write_raw(&times)?;
         Ok(())
     });
     match (written, failure) {
@@ -158,10 +165,57 @@ fn put_ascii(g: &Group, name: &str, value: &str) -> ::hdf5::Result<()> {
     g.new_attr::<::hdf5::types::FixedAscii<32>>().shape(()).create(name)?.write_scalar(&v)
 }
 
+// Every dataset is chunked and carries the Fletcher32 checksum, so that `mpscreep verify` (and
+// libhdf5 in any reader) detects a damaged chunk.
 fn put_i64(g: &Group, name: &str, data: &[i64]) -> ::hdf5::Result<()> {
-    g.new_dataset::<i64>().shape([data.len()]).create(name)?.write_raw(data)
+    let n = data.len();
+    g.new_dataset::<i64>().chunk([n.clamp(1, 1 << 17)]).shape([n]).fletcher32().create(name)?.write_raw(data)
 }
 
 fn put_f64(g: &Group, name: &str, data: &[f64], comps: usize) -> ::hdf5::Result<()> {
-    g.new_dataset::<f64>().shape([data.len() / comps, comps]).create(name)?.write_raw(data)
+    let n = data.len() / comps;
+    g.new_dataset::<f64>().chunk([n.clamp(1, 1 << 16), comps]).shape([n, comps]).fletcher32().create(name)?.write_raw(data)
+}
+
+/// Checks a `results.vtkhdf`: every dataset under `/VTKHDF` reads back (checksums), the step
+/// count matches, and the times are `times`. Returns the problems found (empty when none).
+pub fn verify(path: &Path, times: &[f64]) -> Result<Vec<String>> {
+    let file = ::hdf5::File::open(path).map_err(|e| Error::io(path, format!("not a readable HDF5 file: {e}")))?;
+    let mut problems = Vec::new();
+    let Ok(root) = file.group("VTKHDF") else {
+        return Ok(vec!["no /VTKHDF group".into()]);
+    };
+    let mut names = Vec::new();
+    collect_datasets(&root, "/VTKHDF", &mut names);
+    for name in &names {
+        let read = file.dataset(name).and_then(|d| {
+            let t = d.dtype()?;
+            if t.is::<f64>() {
+                d.read_raw::<f64>().map(|_| ())
+            } else if t.is::<i64>() {
+                d.read_raw::<i64>().map(|_| ())
+            } else {
+                d.read_raw::<u8>().map(|_| ())
+            }
+        });
+        if let Err(e) = read {
+            problems.push(format!("{name}: data unreadable (checksum mismatch or corrupt chunk): {e}"));
+        }
+    }
+    match file.dataset("VTKHDF/Steps/Values").and_then(|d| d.read_raw::<f64>()) {
+        Ok(v) if v == times => {}
+        Ok(v) => problems.push(format!("{} steps at times {v:?}, expected {times:?}", v.len())),
+        Err(e) => problems.push(format!("/VTKHDF/Steps/Values: {e}")),
+    }
+    Ok(problems)
+}
+
+fn collect_datasets(g: &Group, prefix: &str, out: &mut Vec<String>) {
+    for name in g.member_names().unwrap_or_default() {
+        let full = format!("{prefix}/{name}");
+        match g.group(&name) {
+            Ok(sub) => collect_datasets(&sub, &full, out),
+            Err(_) => out.push(full),
+        }
+    }
 }

@@ -114,6 +114,41 @@ pub fn verify(dir: &Path) -> Result<Verification> {
                 Err(e) => v.bad(format!("creep.h5: {e}")),
             }
         }
+        verify_results(dir, &scene, &hashes, &mut v);
     }
     Ok(v)
+}
+
+/// `results.vtkhdf`: present, made from this directory's last stage file, every dataset
+/// readable, one step per time of that file.
+fn verify_results(dir: &Path, scene: &Scene, hashes: &[Option<String>], v: &mut Verification) {
+    let last = if scene.material.creep.is_some() { Stage::Creep } else { Stage::Preload };
+    let Some(hash) = &hashes[last as usize] else { return };
+    let path = dir.join(super::RESULTS_FILE);
+    let file = super::RESULTS_FILE;
+    if !path.exists() {
+        v.bad(format!("{file} is missing (`mpscreep run` writes it)"));
+        return;
+    }
+    match h5::read_meta(&path) {
+        Ok(m) if m.inputs_hash == *hash => v.ok(format!("{file}: made from this directory's {}", last.file())),
+        Ok(_) => v.bad(format!("{file}: made from another {} than the one in this directory", last.file())),
+        Err(e) => {
+            v.bad(format!("{file}: {e}"));
+            return;
+        }
+    }
+    let times = if last == Stage::Creep {
+        match h5::read_creep_times(&dir.join(last.file())) {
+            Ok((t, _)) => t,
+            Err(_) => return, // reported above
+        }
+    } else {
+        vec![0.0]
+    };
+    match crate::io::vtkhdf::verify(&path, &times) {
+        Ok(p) if p.is_empty() => v.ok(format!("{file}: every dataset reads back and passes its checksum, {} steps", times.len())),
+        Ok(p) => p.into_iter().for_each(|line| v.bad(format!("{file}: {line}"))),
+        Err(e) => v.bad(format!("{file}: {e}")),
+    }
 }

@@ -9,7 +9,8 @@
 //!   the kill came before the march) must end with the datasets of the uninterrupted run.
 //! - **P6**: `--threads 1` and `--threads 2` write identical datasets in every stage file.
 //! - **verify**: `mpscreep verify` accepts a finished run and detects a flipped byte in the
-//!   stored data of every dataset of every stage file (exit 1, naming the dataset).
+//!   stored data of every dataset of every stage file and of `results.vtkhdf` (exit 1, naming
+//!   the dataset).
 //!
 //! Datasets are compared bit for bit; attributes are not (they hold the creation time).
 
@@ -289,7 +290,7 @@ fn verify_detects_a_flipped_byte_in_every_dataset() {
     let o = ok(mpscreep(&["verify", &rs], &manifest()));
     assert!(o.stdout.contains("verified"), "{}", o.describe());
     let mut checked = 0;
-    for stage in ["particles.h5", "neighbors.h5", "preload.h5", "creep.h5"] {
+    for stage in ["particles.h5", "neighbors.h5", "preload.h5", "creep.h5", "results.vtkhdf"] {
         let file = run.join(stage);
         let pristine = fs::read(&file).unwrap();
         let ranges = chunk_ranges(&file);
