@@ -9,14 +9,16 @@ Modules:
                norton, norton-bailey)
     reference  the closed-form creep curve and the uniaxial relaxation ODE (scipy Radau),
                and which of them a scene has
+    compare    the differences between two runs: shared particles, common output times,
+               history series on common times, the difference measure
     yamlsub    the subset of YAML that scene files use
     cli        the argument parser and exit-code wrapper of the scripts
     errors     ``InputError`` (exit 2) and ``Failure`` (exit 1)
 
 The command-line scripts beside this package (plot_history.py, render_fields.py,
-export_xdmf.py) exit with 0 on success, 1 on a failure (unreadable data, a file that cannot
-be written, a comparison outside a requested tolerance) and 2 on bad input (a missing or
-foreign directory or file, a bad option).
+export_xdmf.py, compare_runs.py) exit with 0 on success, 1 on a failure (unreadable data, a
+file that cannot be written, a comparison outside a requested tolerance) and 2 on bad input
+(a missing or foreign directory or file, a bad option).
 """
 
 from .errors import Failure, InputError

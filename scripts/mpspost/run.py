@@ -45,6 +45,24 @@ FIELD_SHAPES = {
     "von_mises": (), "eps_c1": (3,), "eps_c2": (3,), "eps_c3": (3,),
 }
 
+# Their units (the datasets' `unit` attributes, docs/file-format.md).
+FIELD_UNITS = {
+    "U": "m", "R": "1", "D": "1", "strain": "1", "stress": "MPa", "stress_zz": "MPa",
+    "von_mises": "MPa", "eps_c1": "1", "eps_c2": "1", "eps_c3": "1",
+}
+
+
+def history_unit(name: str) -> str:
+    """The unit of a history series, from its name (docs/file-format.md): MPa when it contains
+    stress or sigma, m when it starts with U or contains disp, h when it contains time, else 1."""
+    if "stress" in name or "sigma" in name:
+        return "MPa"
+    if name.startswith("U") or "disp" in name:
+        return "m"
+    if "time" in name:
+        return "h"
+    return "1"
+
 
 def _attr_str(v):
     """A string attribute as str (h5py gives str for UTF-8 strings, bytes for others)."""
