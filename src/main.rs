@@ -49,18 +49,26 @@ fn stop_at(h: Option<f64>) -> anyhow::Result<Option<f64>> {
     }
 }
 
+/// Writes one line to stdout. A closed stdout (`mpscreep run ... | head`) is not an error: the
+/// run goes on and its files are written; the lines are dropped.
+fn say(text: &str) {
+    use std::io::Write;
+    let mut out = std::io::stdout().lock();
+    let _ = out.write_all(text.as_bytes()).and_then(|_| out.flush());
+}
+
 /// Runs the pipeline and reports; exit 130 when a signal stopped the march.
 fn drive(scene: &mpscreep::config::Scene, opts: Options, quiet: bool) -> anyhow::Result<u8> {
     let flag = opts.stop.flag.clone();
     let mut log = |line: &str| {
         if !quiet {
-            println!("{line}");
+            say(&format!("{line}\n"));
         }
     };
     let reports = pipeline::run(scene, &opts, &mut log)?;
     let stopped = reports.iter().any(|r| matches!(r.action, Action::Stopped { .. }));
     if !quiet && !stopped {
-        println!("results in {}", scene.output.dir.display());
+        say(&format!("results in {}\n", scene.output.dir.display()));
     }
     let signalled = flag.is_some_and(|f| f.load(std::sync::atomic::Ordering::Relaxed));
     Ok(if stopped && signalled { 130 } else { 0 })
@@ -110,23 +118,23 @@ fn run(cli: Cli) -> anyhow::Result<u8> {
         Command::Verify { dir } => {
             let v = pipeline::verify::verify(&dir)?;
             for line in &v.lines {
-                println!("{line}");
+                say(&format!("{line}\n"));
             }
             if v.problems == 0 {
-                println!("{}: verified", dir.display());
+                say(&format!("{}: verified\n", dir.display()));
                 Ok(0)
             } else {
-                println!("{}: {} problem(s)", dir.display(), v.problems);
+                say(&format!("{}: {} problem(s)\n", dir.display(), v.problems));
                 Ok(1)
             }
         }
         Command::Check { scene, set } => {
             let scene = load_scene(&scene, &set)?;
-            print!("{}", mpscreep::report::check(&scene)?);
+            say(&mpscreep::report::check(&scene)?);
             Ok(0)
         }
         Command::Inspect { file } => {
-            print!("{}", mpscreep::io::hdf5::inspect(&file)?);
+            say(&mpscreep::io::hdf5::inspect(&file)?);
             Ok(0)
         }
     }

@@ -1133,3 +1133,26 @@ output: {{fields: [von_mises, D]}}
         assert_round_trip(&scene, &file);
     }
 }
+
+/// A closed stdout (`mpscreep run ... | head -1`) does not stop or fail the run: the lines are
+/// dropped, the files are written, the exit code is 0 (it used to panic on the broken pipe).
+#[test]
+fn closed_stdout_does_not_fail_the_run() {
+    let tmp = TempDir::new("epipe");
+    let dir = tmp.join("run");
+    let mut args: Vec<String> = vec!["run".into(), SMALL_SCENE.into(), "--out".into(), dir.display().to_string(), "--threads".into(), "1".into()];
+    args.extend(SMALL.iter().map(|s| s.to_string()));
+    let mut child = Command::new(BIN)
+        .args(&args)
+        .current_dir(manifest())
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    drop(child.stdout.take()); // the reader goes away before the first line
+    let out = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(0), "stderr:\n{stderr}");
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    assert!(dir.join("creep.h5").exists() && dir.join("results.vtkhdf").exists());
+}

@@ -280,6 +280,25 @@ fn rerun_reason(path: &Path, hash: &str, force: bool, upstream_ran: Option<Stage
     }
 }
 
+/// For a skipped stage: a note when its file was written by another build of mpscreep (the
+/// input hashes cover the scene, not the code), or nothing.
+fn other_build(path: &Path) -> String {
+    let Ok(meta) = h5::read_meta(path) else { return String::new() };
+    let short = |c: &str| c.chars().take(12).collect::<String>();
+    let (version, commit) = (env!("CARGO_PKG_VERSION"), env!("MPSCREEP_GIT_COMMIT"));
+    let same = meta.code_version == version && (meta.git_commit.is_empty() || commit.is_empty() || meta.git_commit == commit);
+    if same {
+        String::new()
+    } else {
+        format!(
+            "; written by mpscreep {} ({}), this is {version} ({}): `--force` recomputes it",
+            meta.code_version,
+            if meta.git_commit.is_empty() { "commit unknown".to_string() } else { short(&meta.git_commit) },
+            if commit.is_empty() { "commit unknown".to_string() } else { short(commit) }
+        )
+    }
+}
+
 /// Runs the pipeline of a scene into its output directory. `log` receives one line per stage.
 pub fn run(scene: &Scene, opts: &Options, log: &mut (dyn FnMut(&str) + Send)) -> Result<Vec<StageReport>> {
     let dir = scene.output.dir.clone();
@@ -313,7 +332,7 @@ fn run_in_pool(scene: &Scene, dir: &Path, opts: &Options, log: &mut (dyn FnMut(&
             return Err(Error::Interrupted(format!("stopped before the {} stage", stage.name())));
         }
         let Some(reason) = rerun_reason(&file, &hashes[k], opts.force, ran) else {
-            let line = format!("{}: skipped, {} is up to date (inputs {})", stage.name(), stage.file(), &hashes[k][..12]);
+            let line = format!("{}: skipped, {} is up to date (inputs {}){}", stage.name(), stage.file(), &hashes[k][..12], other_build(&file));
             log(&line);
             reports.push(StageReport { stage, action: Action::Skipped, summary: line });
             continue;
