@@ -77,6 +77,8 @@ pub struct LoadedEdge {
     /// Outward normal at the foot point.
     pub normal: Vec<Vec2>,
     pub curve: Curve,
+    /// The rule the weights follow.
+    pub rule: TractionRule,
 }
 
 /// The loaded particles and weights of every traction condition.
@@ -87,13 +89,14 @@ pub fn loaded_edges(scene: &Scene, particles: &ParticleSet, table: &NeighborTabl
     let size = shape.bbox().size();
     let h = 1e-7 * size[0].max(size[1]);
     let mut out = Vec::new();
+    let feet = if rule == TractionRule::Collocated { surface_feet(scene, particles, table) } else { Vec::new() };
     for (k, bc) in scene.boundary.iter().enumerate() {
         let (BoundaryKind::Traction(_), Selection::Edge { curve, .. }) = (&bc.kind, &bc.on) else { continue };
         let bit = 1u32 << k;
         let in_group = |p: usize| particles.kind[p] == Kind::Free && particles.groups[p] & bit != 0;
         let row = row_spacing(particles.lattice, l0);
         let reach = match rule {
-            TractionRule::Deficit => table.re,
+            TractionRule::Deficit | TractionRule::Collocated => table.re,
             TractionRule::OuterRow | TractionRule::OuterRowDensity => {
                 let nearest = (0..particles.len())
                     .filter(|&p| in_group(p))
@@ -110,9 +113,22 @@ pub fn loaded_edges(scene: &Scene, particles: &ParticleSet, table: &NeighborTabl
             s: Vec::new(),
             normal: Vec::new(),
             curve: *curve,
+            rule,
         };
+        if rule == TractionRule::Collocated {
+            // The surface particles whose traction row has a foot point on this curve.
+            let tol = 1e-9 * l0;
+            for (p, fs) in feet.iter().enumerate() {
+                for f in fs.iter().filter(|f| curve.distance(f.point) <= tol) {
+                    edge.particles.push(p as u32);
+                    edge.s.push(curve.project(f.point).s);
+                    edge.normal.push(f.normal);
+                    edge.weights.push(crate::schemes::lsmps::traction_row_scale(particles.volume[p], l0));
+                }
+            }
+        }
         for p in 0..particles.len() {
-            if !in_group(p) {
+            if rule == TractionRule::Collocated || !in_group(p) {
                 continue;
             }
             let pr = curve.project(particles.position[p]);
@@ -129,6 +145,7 @@ pub fn loaded_edges(scene: &Scene, particles: &ParticleSet, table: &NeighborTabl
         }
         let length = curve.length();
         match rule {
+            TractionRule::Collocated => {}
             TractionRule::Deficit => {
                 let d = 2.0;
                 for (k, &p) in edge.particles.iter().enumerate() {
@@ -196,7 +213,8 @@ pub fn edge_forces(scene: &Scene, edges: &[LoadedEdge]) -> Vec<Vec<Vec2>> {
             }
         };
         let mut forces: Vec<Vec2> = (0..e.particles.len()).map(|k| math::scale(value(k), e.weights[k])).collect();
-        if let Traction::Parabolic { resultant } = t {
+        // Collocated rows take the traction at their foot points as it is.
+        if let (Traction::Parabolic { resultant }, false) = (t, e.rule == TractionRule::Collocated) {
             let total = forces.iter().fold([0.0; 2], |a, b| math::add(a, *b));
             let rn = math::norm(*resultant);
             let tn = math::dot(total, *resultant) / rn.max(1e-300);
@@ -253,4 +271,83 @@ pub fn traction_forces(particles: &ParticleSet, edges: &[LoadedEdge], forces: &[
         }
     }
     f
+}
+
+/// A foot point of a surface particle's traction row.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Foot {
+    /// The nearest point of the free or loaded boundary (m).
+    pub point: Vec2,
+    /// The outward unit normal of the shape there.
+    pub normal: Vec2,
+}
+
+/// The foot points of every particle's traction row (empty for particles that have none).
+///
+/// A body particle is on a free or loaded surface when it is the body particle nearest to the
+/// nearest point $\mathbf{x}_f$ of that surface (within $r_e$): $\mathbf{x}_f$ lies in its Voronoi
+/// cell. That selects the outer row whatever the lattice, its offset from the edge or the
+/// curvature (rows half a spacing in, hex rows up to a row spacing in, clipped lattices around
+/// holes). Surfaces are the outlines of the shape, less the curves of clamp, displacement and
+/// symmetry conditions (their ghosts and mirrors carry the field across them; the corner of
+/// a free edge with such a curve stays on the free edge). A particle
+/// equally near two surfaces (a corner) has both feet: its row is the sum of both conditions.
+pub fn surface_feet(scene: &Scene, particles: &ParticleSet, table: &NeighborTable) -> Vec<Vec<Foot>> {
+    use rayon::prelude::*;
+    let shape = &scene.geometry;
+    let l0 = particles.spacing;
+    let size = shape.bbox().size();
+    let h = 1e-7 * size[0].max(size[1]);
+    let tol = 1e-9 * l0;
+    let outline = shape.outline_curves();
+    let held: Vec<&Curve> = scene
+        .boundary
+        .iter()
+        .filter(|bc| bc.makes_ghosts() || matches!(bc.kind, BoundaryKind::Symmetry))
+        .filter_map(|bc| bc.curve())
+        .collect();
+    let x = &particles.position;
+    (0..particles.len())
+        .into_par_iter()
+        .with_min_len(1024)
+        .map(|i| {
+            if particles.kind[i] != Kind::Free {
+                return Vec::new();
+            }
+            let mut candidates: Vec<(f64, Foot)> = Vec::new();
+            for c in &outline {
+                let pr = c.project(x[i]);
+                // A foot on a held curve running along this outline (not merely crossing it at a
+                // corner) has its field carried by ghosts or mirrors.
+                let t = c.tangent_at(pr.s);
+                let along = |e: &&Curve| {
+                    let q = e.project(pr.point);
+                    let te = e.tangent_at(q.s);
+                    q.distance <= tol && (t[0] * te[1] - t[1] * te[0]).abs() < 1e-9
+                };
+                if pr.distance >= table.re || held.iter().any(along) {
+                    continue;
+                }
+                if let Some(normal) = c.outward_normal(shape, pr.s, h) {
+                    candidates.push((pr.distance, Foot { point: pr.point, normal }));
+                }
+            }
+            let nearest = candidates.iter().map(|c| c.0).fold(f64::INFINITY, f64::min);
+            let mut feet: Vec<Foot> = Vec::new();
+            for (d, f) in candidates {
+                let same = |g: &Foot| math::norm(math::sub(g.point, f.point)) <= tol && math::dot(g.normal, f.normal) > 1.0 - 1e-12;
+                if d > nearest + tol || feet.iter().any(same) {
+                    continue;
+                }
+                let nearer = table
+                    .of(i)
+                    .iter()
+                    .any(|&j| particles.kind[j as usize] == Kind::Free && math::norm(math::sub(x[j as usize], f.point)) < d - tol);
+                if !nearer {
+                    feet.push(f);
+                }
+            }
+            feet
+        })
+        .collect()
 }

@@ -112,6 +112,36 @@ impl Shape {
         self.contains_eps(p, tol) && !self.interior_contains(p, tol)
     }
 
+    /// The curves of the primitives' outlines (rectangle sides, polygon edges, full circles),
+    /// in tree order. Parts of them can lie inside a union or a difference: a point of such a
+    /// curve is on the boundary where [`Curve::outward_normal`] is `Some`.
+    pub fn outline_curves(&self) -> Vec<Curve> {
+        let mut out = Vec::new();
+        self.collect_outline(&mut out);
+        out
+    }
+
+    fn collect_outline(&self, out: &mut Vec<Curve>) {
+        match self {
+            Shape::Rectangle { min, max } => {
+                let c = [*min, [max[0], min[1]], *max, [min[0], max[1]]];
+                out.extend((0..4).map(|k| Curve::Segment { a: c[k], b: c[(k + 1) % 4] }));
+            }
+            Shape::Circle { center, radius } => {
+                out.push(Curve::Arc { center: *center, radius: *radius, start: 0.0, end: 2.0 * std::f64::consts::PI })
+            }
+            Shape::Polygon { points } => {
+                let n = points.len();
+                out.extend((0..n).map(|k| Curve::Segment { a: points[k], b: points[(k + 1) % n] }));
+            }
+            Shape::Union(parts) => parts.iter().for_each(|s| s.collect_outline(out)),
+            Shape::Difference { base, minus } => {
+                base.collect_outline(out);
+                minus.iter().for_each(|s| s.collect_outline(out));
+            }
+        }
+    }
+
     /// Area, estimated by a midpoint rule on an `n × n` grid over the bounding box (used for
     /// reports; exact for rectangles).
     pub fn area_estimate(&self, n: usize) -> f64 {

@@ -34,8 +34,10 @@ fn check_inner(scene: &Scene) -> Result<String> {
             crate::config::Lattice::Hex => 2.0 / 3f64.sqrt(),
         }) as usize
     };
+    // One-ring stencil (`lsmps`): the particles within r_e.
+    let ring1 = (ring2 as f64 / 4.0) as usize;
     let stencil = match scene.kernel.scheme {
-        SchemeKind::Variational => ring2,
+        SchemeKind::Lsmps => ring1,
         _ => ring2,
     };
     let nnz = dofs * 2 * stencil;

@@ -472,7 +472,10 @@ impl<'a> ElasticSystem<'a> {
     /// ∇U of every particle (mirror particles from their partners: S ∇U_q Sᵀ).
     pub fn gradients(&self, u: &[Vec2]) -> Vec<Mat2> {
         let p = self.particles;
-        let mut g = displacement_gradients(&p.position, self.table, &self.table.minv, self.gradient, u);
+        let mut g = self
+            .scheme
+            .gradients(u)
+            .unwrap_or_else(|| displacement_gradients(&p.position, self.table, &self.table.minv, self.gradient, u));
         for i in 0..p.len() {
             if p.kind[i] == Kind::Mirror {
                 let s = &p.reflection[i];

@@ -10,3 +10,6 @@ mod elastic;
 
 #[path = "verification/creep.rs"]
 mod creep;
+
+#[path = "verification/lsmps.rs"]
+mod lsmps;

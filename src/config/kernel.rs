@@ -23,6 +23,9 @@ pub enum SchemeKind {
     Consistent,
     /// Energy form: corrected deformation gradient plus a pair stabilisation (symmetric).
     Variational,
+    /// Least squares on a quadratic Taylor basis (Tamai & Koshizuka 2014): strong-form
+    /// Navier rows, traction rows on free and loaded surfaces; second order.
+    Lsmps,
 }
 
 impl SchemeKind {
@@ -31,14 +34,33 @@ impl SchemeKind {
             SchemeKind::Paper => "paper",
             SchemeKind::Consistent => "consistent",
             SchemeKind::Variational => "variational",
+            SchemeKind::Lsmps => "lsmps",
         }
+    }
+
+    /// Every scheme, in the order of the documentation.
+    pub const ALL: [SchemeKind; 4] = [SchemeKind::Paper, SchemeKind::Consistent, SchemeKind::Variational, SchemeKind::Lsmps];
+
+    /// The scheme of a name (`paper`, `consistent`, `variational`, `lsmps`).
+    pub fn from_name(name: &str) -> Option<SchemeKind> {
+        SchemeKind::ALL.into_iter().find(|s| s.name() == name)
+    }
+}
+
+/// The default r_e / l0 of a scheme: 2.1, and 3.1 for `lsmps`, whose quadratic fits need
+/// more neighbours than the five they fit (at 2.1 a jittered set gives erratic errors:
+/// docs/verification.md, "LSMPS").
+pub fn default_radius(scheme: SchemeKind) -> f64 {
+    match scheme {
+        SchemeKind::Lsmps => 3.1,
+        _ => 2.1,
     }
 }
 
 /// Validated `kernel` section.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct KernelSpec {
-    /// r_e / l0, in (1, 6]; default 2.1.
+    /// r_e / l0, in (1, 6]; default [`default_radius`] (2.1, 3.1 for `lsmps`).
     pub radius: f64,
     pub scheme: SchemeKind,
     /// Pair stabilisation factor α of the `variational` scheme, in [0, 100]; default 1.
@@ -48,15 +70,13 @@ pub struct KernelSpec {
 pub fn validate(ctx: &Ctx, raw: Option<&KernelRaw>) -> Result<KernelSpec, SceneError> {
     let default = KernelRaw::default();
     let raw = raw.unwrap_or(&default);
-    let radius = ctx.number("radius", raw.radius, Some(2.1), 1.0, 6.0, true, false, "units of the spacing")?;
     let scheme = match raw.scheme.as_deref() {
-        None | Some("consistent") => SchemeKind::Consistent,
-        Some("paper") => SchemeKind::Paper,
-        Some("variational") => SchemeKind::Variational,
-        Some(other) => {
-            return Err(ctx.err_at("scheme", format!("expected `paper`, `consistent` or `variational`, got {other:?}")))
-        }
+        None => SchemeKind::Consistent,
+        Some(name) => SchemeKind::from_name(name).ok_or_else(|| {
+            ctx.err_at("scheme", format!("expected `paper`, `consistent`, `variational` or `lsmps`, got {name:?}"))
+        })?,
     };
+    let radius = ctx.number("radius", raw.radius, Some(default_radius(scheme)), 1.0, 6.0, true, false, "units of the spacing")?;
     let stabilization = ctx.number("stabilization", raw.stabilization, Some(1.0), 0.0, 100.0, false, false, "")?;
     Ok(KernelSpec { radius, scheme, stabilization })
 }

@@ -990,10 +990,8 @@ pub fn read_neighbors(path: &Path) -> Result<(FileMeta, NeighborTable)> {
     let n0: f64 = attr_num(path, &g, "/neighbors", "n0")?;
     let lambda0: f64 = attr_num(path, &g, "/neighbors", "lambda0")?;
     let scheme_name = attr_str(path, &g, "/neighbors", "scheme")?;
-    let scheme = [SchemeKind::Paper, SchemeKind::Consistent, SchemeKind::Variational]
-        .into_iter()
-        .find(|s| s.name() == scheme_name)
-        .ok_or_else(|| r.input(format!("/neighbors attribute `scheme` is {scheme_name:?}, expected paper, consistent or variational")))?;
+    let scheme = SchemeKind::from_name(&scheme_name)
+        .ok_or_else(|| r.input(format!("/neighbors attribute `scheme` is {scheme_name:?}, expected paper, consistent, variational or lsmps")))?;
     let (_, offsets) = r.read::<u64>("neighbors/offsets", &[])?;
     let (nnz, index) = r.read::<u32>("neighbors/index", &[])?;
     if offsets.first() != Some(&0)

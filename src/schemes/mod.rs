@@ -15,13 +15,17 @@
 //! | `paper` | [`paper`] | collocation | outer row |
 //! | `consistent` | [`consistent`] | collocation | deficit |
 //! | `variational` | [`variational`] | Galerkin (energy) | outer row |
+//! | `lsmps` | [`lsmps`] | collocation | traction rows |
 
 pub mod collocation;
 pub mod consistent;
+pub mod lsmps;
 pub mod paper;
 pub mod variational;
 
-use crate::config::SchemeKind;
+use crate::boundary::{surface_feet, Foot};
+use crate::config::{Scene, SchemeKind};
+use crate::error::Result;
 use crate::material::elastic::Elastic;
 use crate::math::{Mat2, Sym2, Vec2};
 use crate::neighbors::NeighborTable;
@@ -46,16 +50,39 @@ pub enum TractionRule {
     /// The outer row's load as a force density over a whole outer cell:
     /// $\frac{V_i}{l_0 h b}\,\bar{\mathbf{t}}\,\ell_i\, b$ ($h$ the row spacing).
     OuterRowDensity,
+    /// Traction rows (`lsmps`): every surface particle's row is $c_i\,\sigma(\mathbf{x}_f)\cdot\mathbf{n}$
+    /// at its foot point $\mathbf{x}_f$ ([`crate::boundary::surface_feet`]), and its load
+    /// $c_i\,\bar{\mathbf t}(\mathbf{x}_f)$, $c_i = V_i/l_0$ ([`lsmps::traction_row_scale`]).
+    Collocated,
 }
 
 /// What every scheme is built from.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone)]
 pub struct SchemeInput<'a> {
     pub particles: &'a ParticleSet,
     pub table: &'a NeighborTable,
     pub elastic: Elastic,
     /// Stabilisation factor α of the `variational` scheme.
     pub stabilization: f64,
+    /// The foot points of every particle's traction row ([`surface_feet`]; read by `lsmps`).
+    pub surface: Vec<Vec<Foot>>,
+}
+
+impl<'a> SchemeInput<'a> {
+    /// The input of a scene's scheme (the surface feet only where the scheme reads them).
+    pub fn new(scene: &Scene, particles: &'a ParticleSet, table: &'a NeighborTable) -> Self {
+        let surface = match scene.kernel.scheme {
+            SchemeKind::Lsmps => surface_feet(scene, particles, table),
+            _ => Vec::new(),
+        };
+        SchemeInput {
+            particles,
+            table,
+            elastic: Elastic::from_material(&scene.material),
+            stabilization: scene.kernel.stabilization,
+            surface,
+        }
+    }
 }
 
 /// Accumulates 2×2 blocks by column particle for one row (a marker array, reused).
@@ -108,13 +135,19 @@ pub trait Scheme: Send + Sync {
     /// The creep pseudo-force on particle `p` (MN) for creep stresses `sigma_c` of every
     /// particle (mirror particles carrying the mirrored tensor).
     fn creep_force(&self, p: usize, sigma_c: &[Sym2]) -> Vec2;
+    /// ∇U of every particle by the scheme's own gradient, when it has one (`None`: the
+    /// corrected gradient of [`crate::operators`]); mirror particles are filled in by the caller.
+    fn gradients(&self, _u: &[Vec2]) -> Option<Vec<Mat2>> {
+        None
+    }
 }
 
-/// Builds a scheme.
-pub fn build(kind: SchemeKind, input: SchemeInput<'_>) -> Box<dyn Scheme + '_> {
-    match kind {
+/// Builds a scheme; `lsmps` refuses particles whose quadratic fit is degenerate.
+pub fn build(kind: SchemeKind, input: SchemeInput<'_>) -> Result<Box<dyn Scheme + '_>> {
+    Ok(match kind {
         SchemeKind::Paper => Box::new(paper::new(input)),
         SchemeKind::Consistent => Box::new(consistent::new(input)),
         SchemeKind::Variational => Box::new(variational::Variational::new(input)),
-    }
+        SchemeKind::Lsmps => Box::new(lsmps::Lsmps::new(input)?),
+    })
 }

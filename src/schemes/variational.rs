@@ -36,7 +36,7 @@ pub struct Variational<'a> {
 
 impl<'a> Variational<'a> {
     pub fn new(input: SchemeInput<'a>) -> Self {
-        let SchemeInput { particles, table, elastic, stabilization } = input;
+        let SchemeInput { particles, table, elastic, stabilization, .. } = input;
         let x = &particles.position;
         let mut b = Vec::with_capacity(table.nnz());
         let mut bsum = Vec::with_capacity(x.len());

@@ -146,6 +146,7 @@ pub fn build(particles: &ParticleSet, kernel: &KernelSpec) -> Result<NeighborTab
 pub fn gradient_weight(scheme: SchemeKind) -> GradientWeight {
     match scheme {
         SchemeKind::Variational => GradientWeight::W,
-        SchemeKind::Paper | SchemeKind::Consistent => GradientWeight::WOverR2,
+        // `lsmps` recovers stress with its own quadratic fit; M_i⁻¹ serves ghosts whose fit is degenerate.
+        SchemeKind::Paper | SchemeKind::Consistent | SchemeKind::Lsmps => GradientWeight::WOverR2,
     }
 }

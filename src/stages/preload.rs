@@ -5,7 +5,6 @@ use crate::boundary::{edge_forces, nominal_resultant, loaded_edges, prescribed_d
 use crate::config::{Scene, Segment};
 use crate::error::Result;
 use crate::fields::{Fields, SolverStats};
-use crate::material::elastic::Elastic;
 use crate::math::{self, Vec2};
 use crate::neighbors::NeighborTable;
 use crate::particles::ParticleSet;
@@ -38,9 +37,9 @@ pub fn system<'a>(
     table: &'a NeighborTable,
     par: faer::Par,
 ) -> Result<(ElasticSystem<'a>, Vec<LoadedEdge>, Vec<Vec<Vec2>>)> {
-    let elastic = Elastic::from_material(&scene.material);
-    let input = SchemeInput { particles, table, elastic, stabilization: scene.kernel.stabilization };
-    let scheme = schemes::build(scene.kernel.scheme, input);
+    let input = SchemeInput::new(scene, particles, table);
+    let elastic = input.elastic;
+    let scheme = schemes::build(scene.kernel.scheme, input)?;
     let edges = loaded_edges(scene, particles, table, scheme.traction_rule())?;
     let per_edge = edge_forces(scene, &edges);
     let traction = traction_forces(particles, &edges, &per_edge);

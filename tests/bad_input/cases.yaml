@@ -182,7 +182,7 @@
 - file: unknown_scheme.yaml
   command: check
   exit: 2
-  message: "kernel.scheme: expected `paper`, `consistent` or `variational`, got \"sph\""
+  message: "kernel.scheme: expected `paper`, `consistent`, `variational` or `lsmps`, got \"sph\""
 - file: unknown_lattice.yaml
   command: check
   exit: 2

@@ -72,13 +72,8 @@ impl Model {
 
     /// The scene's scheme built on this model.
     pub fn scheme(&self) -> Box<dyn Scheme + '_> {
-        let input = SchemeInput {
-            particles: &self.particles,
-            table: &self.table,
-            elastic: self.elastic(),
-            stabilization: self.scene.kernel.stabilization,
-        };
-        schemes::build(self.scene.kernel.scheme, input)
+        let input = SchemeInput::new(&self.scene, &self.particles, &self.table);
+        schemes::build(self.scene.kernel.scheme, input).unwrap_or_else(|e| panic!("scheme failed: {e}"))
     }
 
     /// Indices of the body (free) particles.
@@ -249,6 +244,28 @@ pub fn tension_yaml(layout: TensionLayout, scheme: &str, lattice: &str, plane: &
          kernel: {{radius: 2.1, scheme: {scheme}}}\n\
          material: {{plane: {plane}, E: 200000, nu: 0.3, thickness: 1.0}}\n\
          boundary:\n{supports}  - {{name: top, edge: top, traction: [0.0, {sigma}]}}\n"
+    )
+}
+
+/// A block `nx` × `ny` l0 (l0 = 1 mm) clamped on the left (ghost layers), free elsewhere,
+/// optionally with a centred hole of radius `hole` l0 and jittered interior particles;
+/// E = 200 GPa, ν = 0.3, plane stress.
+#[allow(clippy::too_many_arguments)]
+pub fn block_yaml(scheme: &str, lattice: &str, nx: usize, ny: usize, hole: f64, jitter: f64, seed: u64, radius: f64) -> String {
+    let l0 = 0.001;
+    let (w, h) = (nx as f64 * l0, ny as f64 * l0);
+    let holes = if hole > 0.0 {
+        format!(", holes: [{{circle: {{center: [{}, {}], radius: {}}}}}]", 0.5 * w, 0.5 * h, hole * l0)
+    } else {
+        String::new()
+    };
+    format!(
+        "version: 1\n\
+         geometry: {{rectangle: {{min: [0, 0], max: [{w}, {h}]}}{holes}}}\n\
+         particles: {{spacing: {l0}, lattice: {lattice}, jitter: {jitter}, seed: {seed}}}\n\
+         kernel: {{radius: {radius}, scheme: {scheme}}}\n\
+         material: {{plane: stress, E: 200000, nu: 0.3}}\n\
+         boundary:\n  - {{name: clamp, edge: left, clamp: true}}\n"
     )
 }
 

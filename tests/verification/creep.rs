@@ -13,7 +13,7 @@ use mpscreep::Error;
 use crate::common;
 
 /// The paper's plate (0.05 × 0.10 m) with symmetry supports (left, top) or a clamped top.
-fn plate(spacing: f64, supports: &str, temperature: f64, e: f64, traction: f64, schedule: &str, time: &str, hardening: &str) -> String {
+pub(crate) fn plate(spacing: f64, supports: &str, temperature: f64, e: f64, traction: f64, schedule: &str, time: &str, hardening: &str) -> String {
     let supports = match supports {
         "symmetric" => "  - {name: left, edge: left, symmetry: true}\n  - {name: top, edge: top, symmetry: true}",
         _ => "  - {name: top, edge: top, clamp: true}",
@@ -41,11 +41,11 @@ output:
     )
 }
 
-const CREEP: &str = "  - load: {factor: 1.0}\n  - hold: {duration: 1000.0}";
-const RELAX: &str = "  - load: {factor: 1.0}\n  - hold: {duration: 1000.0, control: displacement}";
+pub(crate) const CREEP: &str = "  - load: {factor: 1.0}\n  - hold: {duration: 1000.0}";
+pub(crate) const RELAX: &str = "  - load: {factor: 1.0}\n  - hold: {duration: 1000.0, control: displacement}";
 
 /// Runs the march of a scene in memory.
-fn run(yaml: &str) -> Result<(MemoryObserver, mpscreep::stages::creep::CreepSummary), Error> {
+pub(crate) fn run(yaml: &str) -> Result<(MemoryObserver, mpscreep::stages::creep::CreepSummary), Error> {
     let m = common::model(yaml);
     let march = March::new(&m.scene, &m.particles, &m.table, faer::Par::Seq)?;
     let mut obs = MemoryObserver::default();
@@ -54,7 +54,7 @@ fn run(yaml: &str) -> Result<(MemoryObserver, mpscreep::stages::creep::CreepSumm
     Ok((obs, summary))
 }
 
-fn law(temperature: f64, hardening: Hardening) -> std::sync::Arc<dyn CreepLaw> {
+pub(crate) fn law(temperature: f64, hardening: Hardening) -> std::sync::Arc<dyn CreepLaw> {
     let yaml = plate(0.01, "symmetric", temperature, 1.0e5, 50.0, CREEP, "{}", "units");
     let s = common::scene(&yaml);
     let mut spec = s.material.creep.expect("creep section");
@@ -105,7 +105,7 @@ fn dopri(f: &dyn Fn(f64, &[f64]) -> Vec<f64>, y0: &[f64], times: &[f64], rtol: f
 }
 
 /// The uniaxial relaxation reference: σ(t) from σ0 with the law and hardening rule.
-fn relaxation_reference(law: &dyn CreepLaw, hardening: Hardening, e: f64, s0: f64, times: &[f64]) -> Vec<f64> {
+pub(crate) fn relaxation_reference(law: &dyn CreepLaw, hardening: Hardening, e: f64, s0: f64, times: &[f64]) -> Vec<f64> {
     let eps0 = s0 / e;
     match hardening {
         Hardening::Units => {

@@ -26,20 +26,7 @@ const L0: f64 = 0.001;
 /// A block `nx` × `ny` l0 clamped on the left (ghost layers), free elsewhere, optionally with a
 /// centred hole of radius `hole` l0 and jittered interior particles.
 fn block_yaml(scheme: &str, lattice: &str, nx: usize, ny: usize, hole: f64, jitter: f64) -> String {
-    let (w, h) = (nx as f64 * L0, ny as f64 * L0);
-    let holes = if hole > 0.0 {
-        format!(", holes: [{{circle: {{center: [{}, {}], radius: {}}}}}]", 0.5 * w, 0.5 * h, hole * L0)
-    } else {
-        String::new()
-    };
-    format!(
-        "version: 1\n\
-         geometry: {{rectangle: {{min: [0, 0], max: [{w}, {h}]}}{holes}}}\n\
-         particles: {{spacing: {L0}, lattice: {lattice}, jitter: {jitter}, seed: 3}}\n\
-         kernel: {{radius: 2.1, scheme: {scheme}}}\n\
-         material: {{plane: stress, E: {E}, nu: {NU}}}\n\
-         boundary:\n  - {{name: clamp, edge: left, clamp: true}}\n"
-    )
+    crate::common::block_yaml(scheme, lattice, nx, ny, hole, jitter, 3, 2.1)
 }
 
 /// Centroid of the body particles.
