@@ -310,3 +310,81 @@ fn issue7_lsmps_paper_creep_cases() {
     }
 }
 
+
+/// Kirsch's displacement field of a hole of radius `a` in an infinite plate under remote
+/// tension `s0` along x (plane stress, κ = (3 − ν)/(1 + ν)), and its σ_xx.
+fn kirsch(x: Vec2, a: f64, s0: f64) -> (Vec2, f64) {
+    let (_, mu) = lame();
+    let kappa = (3.0 - NU) / (1.0 + NU);
+    let (r, th) = ((x[0] * x[0] + x[1] * x[1]).sqrt(), x[1].atan2(x[0]));
+    let (c2, s2) = ((2.0 * th).cos(), (2.0 * th).sin());
+    let ur = s0 / (4.0 * mu) * (r * ((kappa - 1.0) / 2.0 + c2) + a * a / r * (1.0 + (1.0 + kappa) * c2) - a.powi(4) / r.powi(3) * c2);
+    let ut = s0 / (4.0 * mu) * ((1.0 - kappa) * a * a / r - r - a.powi(4) / r.powi(3)) * s2;
+    let u = [ur * th.cos() - ut * th.sin(), ur * th.sin() + ut * th.cos()];
+    let (c4, q2, q4) = ((4.0 * th).cos(), a * a / (r * r), a.powi(4) / r.powi(4));
+    let sxx = s0 * (1.0 - q2 * (1.5 * c2 + c4) + 1.5 * q4 * c4);
+    (u, sxx)
+}
+
+/// Issue 7, item 3: the Kirsch plate (quarter model, symmetry planes, exact displacement on
+/// the ghosts of the outer edges x = 4a and y = 4a): σ_xx at the hole edge θ = 90°, exact
+/// 3 σ0, for every scheme at a/l0 = 10, 20, 40: the particle nearest to (0, a), and the
+/// stress at its foot point on the hole from a quadratic fit of the scheme's displacements.
+#[test]
+#[ignore = "release: long verification run"]
+fn issue7_kirsch_stress_concentration_every_scheme() {
+    use mpscreep::operators::quadratic;
+    let (a, s0) = (0.01, 100.0);
+    for scheme in ["paper", "consistent", "variational", "lsmps"] {
+        for n in [10, 20, 40] {
+            let l0 = a / n as f64;
+            let yaml = format!(
+                "version: 1\ngeometry: {{rectangle: {{min: [0, 0], max: [{w}, {w}]}}, holes: [{{circle: {{center: [0, 0], radius: {a}}}}}]}}\n\
+                 particles: {{spacing: {l0}}}\nkernel: {{scheme: {scheme}}}\nmaterial: {{plane: stress, E: {E}, nu: {NU}}}\nboundary:\n\
+                 \x20 - {{name: left, edge: {{segment: [[0, {a}], [0, {w}]]}}, symmetry: true}}\n\
+                 \x20 - {{name: bottom, edge: {{segment: [[{a}, 0], [{w}, 0]]}}, symmetry: true}}\n\
+                 \x20 - {{name: right, edge: right, clamp: true}}\n  - {{name: top, edge: top, clamp: true}}\n",
+                w = 4.0 * a
+            );
+            let m = model(&yaml);
+            let exact = |x: Vec2| kirsch(x, a, s0).0;
+            let s = m.system(Some(&exact));
+            let sol = s.solve();
+            let fields = s.sys.fields(sol.u.clone(), None);
+            let err = m.max_rel_error(&sol.u, exact);
+            let x = &m.particles.position;
+            let p = m.body().into_iter().min_by(|&i, &j| norm([x[i][0], x[i][1] - a]).total_cmp(&norm([x[j][0], x[j][1] - a]))).unwrap();
+            let particle = fields.stress[p][0] / s0;
+            let at_particle = kirsch(x[p], a, s0).1 / s0;
+            // The foot on the hole and the gradient of the quadratic fit there.
+            let r = norm(x[p]);
+            let foot = [x[p][0] * a / r, x[p][1] * a / r];
+            let mut w = Vec::new();
+            quadratic::weights(x, &m.table, p, &mut w);
+            assert!(!w.is_empty());
+            let delta = [foot[0] - x[p][0], foot[1] - x[p][1]];
+            let mut g = [[0.0; 2]; 2];
+            for (k, &j) in m.table.of(p).iter().enumerate() {
+                let b = quadratic::gradient_at(&w[k], delta);
+                let du = [sol.u[j as usize][0] - sol.u[p][0], sol.u[j as usize][1] - sol.u[p][1]];
+                for c in 0..2 {
+                    for d in 0..2 {
+                        g[c][d] += du[c] * b[d];
+                    }
+                }
+            }
+            let (lam, mu) = lame();
+            let edge = ((lam + 2.0 * mu) * g[0][0] + lam * g[1][1]) / s0;
+            let at_foot = kirsch(foot, a, s0).1 / s0;
+            println!(
+                "Kirsch {scheme} a/l0 = {n}: max U error {err:.2e}; particle at ({:.3}a, {:.3}a): σxx/σ0 = {particle:.4} (exact there {at_particle:.4}); \
+                 at its foot on the hole: {edge:.4} (exact {at_foot:.4}, 3 at θ = 90°)",
+                x[p][0] / a, x[p][1] / a
+            );
+            // Regression bounds of the measured values (docs/verification.md, "Kirsch").
+            if scheme == "lsmps" && n >= 20 {
+                assert!((edge - 3.0).abs() < if n == 20 { 0.025 } else { 0.01 }, "lsmps a/l0 = {n}: edge {edge:.4}");
+            }
+        }
+    }
+}
