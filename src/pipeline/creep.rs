@@ -141,7 +141,7 @@ mod erased {
 /// Removes the temporary files (`*.tmp-<pid>`) a killed run left behind in the run directory,
 /// frames/ and restart/, unless their process still runs. They are never read: every file is
 /// complete under its final name.
-fn remove_stale_temporaries(dir: &Path) {
+pub fn remove_stale_temporaries(dir: &Path) {
     for d in [dir.to_path_buf(), frames_dir(dir), restart_dir(dir)] {
         let Ok(entries) = std::fs::read_dir(&d) else { continue };
         for e in entries.flatten() {
@@ -253,7 +253,6 @@ pub fn run_creep(
     for d in [frames_dir(dir), restart_dir(dir)] {
         std::fs::create_dir_all(&d).map_err(|e| Error::io(&d, e))?;
     }
-    remove_stale_temporaries(dir);
     let (state, history) = match start {
         Start::Fresh => {
             for d in [frames_dir(dir), restart_dir(dir)] {
