@@ -3,7 +3,7 @@
 
 use std::fmt::Write;
 
-use crate::config::{Scene, SchemeKind};
+use crate::config::Scene;
 use crate::error::Result;
 use crate::particles::Kind;
 use crate::stages::{generate, neighbors};
@@ -14,7 +14,33 @@ pub fn check(scene: &Scene) -> Result<String> {
     check_inner(scene).map_err(|e| e.in_scene(&scene.source))
 }
 
-fn check_inner(scene: &Scene) -> Result<String> {
+/// The sizes `mpscreep check` derives from a scene (also the resources of a sweep's jobs).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Estimate {
+    /// All particles (body, fixed ghosts and mirrors).
+    pub particles: usize,
+    /// Body particles.
+    pub free: usize,
+    /// Fixed ghost particles.
+    pub fixed: usize,
+    /// Mirror particles.
+    pub mirror: usize,
+    /// Body particles on a symmetry plane (one DOF each instead of two).
+    pub rollers: usize,
+    /// Unknowns of the elastic system.
+    pub dofs: usize,
+    /// Estimated non-zeros of the matrix.
+    pub nnz: usize,
+    /// Estimated bytes of the matrix.
+    pub matrix_bytes: f64,
+    /// Estimated memory of a run with a direct solver (MiB): matrix, factor at 8x the
+    /// matrix, and 600 bytes per particle.
+    pub memory_mib: f64,
+}
+
+/// Generates the particles and the neighbour table in memory and estimates the size of a
+/// run; also returns them for the report.
+fn estimate_with(scene: &Scene) -> Result<(Estimate, crate::particles::ParticleSet, crate::neighbors::NeighborTable)> {
     let p = generate::generate(scene)?;
     crate::system::DofMap::check_support(&p)?;
     let t = neighbors::build(&p, &scene.kernel)?;
@@ -22,11 +48,6 @@ fn check_inner(scene: &Scene) -> Result<String> {
     let rollers = (0..p.len()).filter(|&i| p.kind[i] == Kind::Free && p.roller[i] != [0.0, 0.0]).count();
     let dofs = 2 * free - rollers;
     // Two-ring stencil of an interior particle.
-    let median = {
-        let mut c: Vec<usize> = (0..p.len()).filter(|&i| p.kind[i] == Kind::Free).map(|i| t.of(i).len()).collect();
-        c.sort_unstable();
-        c.get(c.len() / 2).copied().unwrap_or(0)
-    };
     let ring2 = {
         let r2 = 2.0 * scene.kernel.radius;
         (std::f64::consts::PI * r2 * r2 * match p.lattice {
@@ -34,13 +55,28 @@ fn check_inner(scene: &Scene) -> Result<String> {
             crate::config::Lattice::Hex => 2.0 / 3f64.sqrt(),
         }) as usize
     };
-    let stencil = match scene.kernel.scheme {
-        SchemeKind::Variational => ring2,
-        _ => ring2,
+    let nnz = dofs * 2 * ring2;
+    let matrix_bytes = nnz as f64 * 12.0;
+    let factor_bytes = matrix_bytes * 8.0;
+    let memory_mib = (matrix_bytes + factor_bytes) / 1048576.0 + p.len() as f64 * 600.0 / 1048576.0;
+    let e = Estimate { particles: p.len(), free, fixed, mirror, rollers, dofs, nnz, matrix_bytes, memory_mib };
+    Ok((e, p, t))
+}
+
+/// The size estimate of a scene (the numbers of `mpscreep check`), with model errors named
+/// in the scene file.
+pub fn estimate(scene: &Scene) -> Result<Estimate> {
+    estimate_with(scene).map(|(e, _, _)| e).map_err(|e| e.in_scene(&scene.source))
+}
+
+fn check_inner(scene: &Scene) -> Result<String> {
+    let (e, p, t) = estimate_with(scene)?;
+    let Estimate { free, fixed, mirror, rollers, dofs, nnz, matrix_bytes: k_bytes, memory_mib, .. } = e;
+    let median = {
+        let mut c: Vec<usize> = (0..p.len()).filter(|&i| p.kind[i] == Kind::Free).map(|i| t.of(i).len()).collect();
+        c.sort_unstable();
+        c.get(c.len() / 2).copied().unwrap_or(0)
     };
-    let nnz = dofs * 2 * stencil;
-    let k_bytes = nnz as f64 * 12.0;
-    let factor_bytes = k_bytes * 8.0;
     let mut s = String::new();
     let _ = writeln!(s, "scene: {} (valid)", scene.source.display());
     let _ = writeln!(s, "particles: {} ({free} body, {fixed} fixed, {mirror} mirror, {rollers} on symmetry planes)", p.len());
@@ -49,7 +85,7 @@ fn check_inner(scene: &Scene) -> Result<String> {
     let _ = writeln!(s, "scheme: {}", scene.kernel.scheme.name());
     let _ = writeln!(s, "unknowns: {dofs}");
     let _ = writeln!(s, "matrix: about {nnz} non-zeros ({:.1} MiB)", k_bytes / 1048576.0);
-    let _ = writeln!(s, "memory: about {:.0} MiB with a direct solver (factor estimated at 8x the matrix)", (k_bytes + factor_bytes) / 1048576.0 + p.len() as f64 * 600.0 / 1048576.0);
+    let _ = writeln!(s, "memory: about {memory_mib:.0} MiB with a direct solver (factor estimated at 8x the matrix)");
     if let Some(c) = &scene.material.creep {
         let hardening = crate::config::to_yaml_text(&c.hardening);
         let _ = writeln!(s, "creep: law {}, alpha {}, hardening {}", c.law_name(), c.alpha, hardening.trim());
