@@ -82,6 +82,19 @@ pub enum Command {
         #[arg(long = "set", value_name = "KEY=VALUE")]
         set: Vec<String>,
     },
+    /// Expand a sweep file (a parameter study) into points and write it as a Snakemake
+    /// workflow: one `mpscreep run` job per point, a shared stage cache, a gather job.
+    Sweep {
+        /// The sweep file (YAML).
+        sweep: PathBuf,
+        /// The workflow directory to write (Snakefile, config.yaml, profiles/).
+        #[arg(long, value_name = "DIR")]
+        emit: PathBuf,
+        /// The Python interpreter of the gather job (default: $MPS_PYTHON, the active virtual
+        /// environment, the repository's .venv next to this binary, or python3 on PATH).
+        #[arg(long, value_name = "PATH")]
+        python: Option<PathBuf>,
+    },
     /// Show what a checkpoint file holds: schema, stage, hashes, datasets.
     Inspect {
         /// An HDF5 file written by mpscreep.

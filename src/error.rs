@@ -24,6 +24,10 @@ pub enum Error {
     #[error(transparent)]
     Scene(#[from] SceneError),
 
+    /// Bad sweep file, or a point of a sweep whose scene does not validate (exit code 2).
+    #[error(transparent)]
+    Sweep(#[from] crate::sweep::SweepError),
+
     /// Bad usage or unusable input that is not a scene key (exit code 2): a missing file, a
     /// run directory of another schema, an HDF5 file that is not ours.
     #[error("{0}")]
@@ -65,7 +69,7 @@ impl Error {
     /// Exit code of the command line: 2 for bad input or usage, 1 for a failed run.
     pub fn exit_code(&self) -> i32 {
         match self {
-            Error::Scene(_) | Error::Input(_) | Error::Model { .. } => 2,
+            Error::Scene(_) | Error::Sweep(_) | Error::Input(_) | Error::Model { .. } => 2,
             Error::Solver { .. } | Error::Numerics { .. } | Error::Io { .. } => 1,
             Error::Interrupted(_) => 130,
         }

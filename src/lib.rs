@@ -53,6 +53,7 @@ pub mod schedule;
 pub mod schemes;
 pub mod solve;
 pub mod stages;
+pub mod sweep;
 pub mod system;
 
 pub use error::{Error, Result};

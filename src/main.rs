@@ -66,6 +66,33 @@ fn drive(scene: &mpscreep::config::Scene, opts: Options, quiet: bool) -> anyhow:
     Ok(if stopped && signalled { 130 } else { 0 })
 }
 
+/// The absolute path of this binary (the jobs of an emitted workflow run it).
+fn own_binary() -> anyhow::Result<std::path::PathBuf> {
+    let exe = std::env::current_exe().map_err(|e| mpscreep::Error::Input(format!("cannot find the mpscreep binary: {e}")))?;
+    Ok(exe.canonicalize().unwrap_or(exe))
+}
+
+/// The Python of the gather job: `--python`, `$MPS_PYTHON`, the active virtual environment,
+/// the repository's `.venv` beside `target/<profile>/mpscreep`, or `python3` on `PATH`. Made
+/// absolute but not resolved through symbolic links (that would leave the virtual environment).
+fn gather_python(given: Option<std::path::PathBuf>) -> anyhow::Result<std::path::PathBuf> {
+    use std::path::PathBuf;
+    let env = |k: &str| std::env::var_os(k).filter(|v| !v.is_empty()).map(PathBuf::from);
+    let repo_venv = own_binary().ok().and_then(|b| Some(b.parent()?.parent()?.parent()?.join(".venv/bin/python")));
+    let on_path = || {
+        std::env::var_os("PATH").and_then(|p| std::env::split_paths(&p).map(|d| d.join("python3")).find(|c| c.is_file()))
+    };
+    let candidates = [given.clone(), env("MPS_PYTHON"), env("VIRTUAL_ENV").map(|v| v.join("bin/python")), repo_venv];
+    let found = candidates.into_iter().flatten().find(|c| c.is_file() || given.as_ref() == Some(c)).or_else(on_path);
+    let Some(python) = found else {
+        return Err(mpscreep::Error::Input("no Python found for the gather job; give one with --python".into()).into());
+    };
+    if !python.is_file() {
+        return Err(mpscreep::Error::Input(format!("--python {}: no such file", python.display())).into());
+    }
+    Ok(std::path::absolute(&python).unwrap_or(python))
+}
+
 fn run(cli: Cli) -> anyhow::Result<u8> {
     match cli.command {
         Command::Run { scene, out, until, force, threads: t, quiet, mut set, stop_at: sa } => {
@@ -123,6 +150,23 @@ fn run(cli: Cli) -> anyhow::Result<u8> {
         Command::Check { scene, set } => {
             let scene = load_scene(&scene, &set)?;
             print!("{}", mpscreep::report::check(&scene)?);
+            Ok(0)
+        }
+        Command::Sweep { sweep, emit, python } => {
+            let study = mpscreep::sweep::load(&sweep)?;
+            let points = mpscreep::sweep::resolve(&study)?;
+            let opts = mpscreep::sweep::emit::EmitOptions { dir: emit.clone(), binary: own_binary()?, python: gather_python(python)? };
+            let summary = mpscreep::sweep::emit::emit(&study, &points, &opts)?;
+            for line in mpscreep::sweep::emit::point_lines(&study, &points) {
+                println!("{line}");
+            }
+            println!(
+                "{} points, {} shared stage(s) in the cache; workflow in {} (run: snakemake -s {}/Snakefile --cores N)",
+                summary.points,
+                summary.cache_entries,
+                emit.display(),
+                emit.display()
+            );
             Ok(0)
         }
         Command::Inspect { file } => {

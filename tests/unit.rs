@@ -8,3 +8,6 @@ mod creep_laws;
 
 #[path = "unit/kernel_operators.rs"]
 mod kernel_operators;
+
+#[path = "unit/sweep.rs"]
+mod sweep;
