@@ -56,7 +56,7 @@ TIME_TOL = 1e-9
 def snakemake(workflow: Path, *args: str, **kw) -> subprocess.CompletedProcess:
     return subprocess.run(
         [str(SNAKEMAKE), "-s", str(workflow / "Snakefile"), *args],
-        capture_output=True, text=True, timeout=300, **kw,
+        capture_output=True, text=True, timeout=300, cwd=workflow, **kw,
     )
 
 
@@ -170,7 +170,7 @@ def test_run_kill_and_rerun(study: Path):
     (study / "summary.csv").unlink()
     proc = subprocess.Popen(
         [str(SNAKEMAKE), "-s", str(study / "Snakefile"), "--cores", "2"],
-        stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True,
+        stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True, cwd=study,
     )
     deadline = time.monotonic() + 120
     while time.monotonic() < deadline and not done_points(study) and proc.poll() is None:
