@@ -4,6 +4,7 @@
 //! |---|---|
 //! | `Snakefile` | the rules: `cache` (shared upstream stages), `point` (one `mpscreep run` per point), `gather` |
 //! | `config.yaml` | the study: binary, base scene, points (id, overrides, stage hashes, resources), cache entries, gathered quantities |
+//! | `profiles/default/config.yaml` | the workflow profile, read on every run: `rerun-incomplete` |
 //! | `profiles/local/config.yaml` | `snakemake --profile profiles/local`: all cores of this machine |
 //! | `profiles/slurm/config.yaml` | `snakemake --profile profiles/slurm`: the Slurm executor plugin |
 //! | `sweep_gather.py` | the gather script (`scripts/sweep_gather.py` of the build) |
@@ -148,6 +149,15 @@ fn config_text(sweep: &Sweep, points: &[Point], opts: &EmitOptions) -> String {
     format!("# The study of {}, written by `mpscreep sweep --emit` (do not edit: emit again).\n{body}", sweep.file.display())
 }
 
+/// `profiles/default/config.yaml`, the workflow profile Snakemake reads on every run of this
+/// Snakefile (with or without `--profile`): a job killed between writing its marker and
+/// Snakemake recording it leaves the marker "incomplete", and without `rerun-incomplete`
+/// Snakemake would refuse to continue the study.
+const DEFAULT_PROFILE: &str = "# The workflow profile: Snakemake reads it on every run of this Snakefile, with or without\n\
+     # --profile. A job killed after writing its marker leaves it marked incomplete: rerun it (mpscreep\n\
+     # then skips what is up to date) instead of refusing to continue.\n\
+     rerun-incomplete: true\n";
+
 /// `profiles/local/config.yaml`.
 fn local_profile(sweep: &Sweep) -> String {
     format!(
@@ -206,6 +216,7 @@ pub fn emit(sweep: &Sweep, points: &[Point], opts: &EmitOptions) -> Result<EmitS
     let files: Vec<(PathBuf, String)> = vec![
         (dir.join("Snakefile"), SNAKEFILE.to_string()),
         (dir.join("config.yaml"), config_text(sweep, points, opts)),
+        (dir.join("profiles/default/config.yaml"), DEFAULT_PROFILE.to_string()),
         (dir.join("profiles/local/config.yaml"), local_profile(sweep)),
         (dir.join("profiles/slurm/config.yaml"), slurm_profile(points)),
         (dir.join("sweep_gather.py"), GATHER_SCRIPT.to_string()),

@@ -119,7 +119,7 @@ def study(tmp_path_factory, repo_root: Path, release_binary: Path) -> Path:
 def test_emit_writes_the_workflow(study: Path, release_binary: Path):
     import yaml
 
-    for f in ["Snakefile", "config.yaml", "profiles/local/config.yaml", "profiles/slurm/config.yaml", "sweep_gather.py"]:
+    for f in ["Snakefile", "config.yaml", "profiles/default/config.yaml", "profiles/local/config.yaml", "profiles/slurm/config.yaml", "sweep_gather.py"]:
         assert (study / f).is_file(), f
     config = yaml.safe_load((study / "config.yaml").read_text())
     assert config["binary"] == str(release_binary.resolve())
@@ -139,7 +139,10 @@ def test_slurm_profile_dry_run(study: Path):
     assert "point" in text and "gather" in text and "cache" in text, text
 
 
-def test_run_kill_and_rerun(study: Path):
+def test_run_kill_and_rerun(study: Path, release_binary: Path):
+    import yaml
+
+    points = {p["id"]: p for p in yaml.safe_load((study / "config.yaml").read_text())["points"]}
     # A first complete run: every value of the summary is the point's own.
     t0 = time.monotonic()
     r = snakemake(study, "--cores", "2")
@@ -156,6 +159,12 @@ def test_run_kill_and_rerun(study: Path):
         for stage in ("generate", "neighbors", "preload"):
             assert f"{stage}: skipped" in log, log
         assert "creep: ran" in log, log
+        # Hard links, not copies: the point's preload.h5 is the cache entry's file.
+        cached = study / "cache" / points[row["id"]]["cache"] / "preload.h5"
+        assert (run / "preload.h5").stat().st_ino == cached.stat().st_ino
+        # The run directory, its files partly from the cache, passes mpscreep verify.
+        v = subprocess.run([str(release_binary), "verify", str(run)], capture_output=True, text=True, timeout=60)
+        assert v.returncode == 0, v.stdout + v.stderr
     first_run = time.monotonic() - t0
 
     # A second study run from scratch, killed (SIGKILL to snakemake's process group) once a
