@@ -90,7 +90,21 @@ fn gather_python(given: Option<std::path::PathBuf>) -> anyhow::Result<std::path:
     if !python.is_file() {
         return Err(mpscreep::Error::Input(format!("--python {}: no such file", python.display())).into());
     }
-    Ok(std::path::absolute(&python).unwrap_or(python))
+    let python = std::path::absolute(&python).unwrap_or(python);
+    // The gather job runs last; find a Python without its packages now, not after the study.
+    let check = std::process::Command::new(&python).args(["-c", "import h5py, matplotlib, numpy, yaml"]).output();
+    if !check.as_ref().is_ok_and(|o| o.status.success()) {
+        let why = match check {
+            Ok(o) => String::from_utf8_lossy(&o.stderr).trim().lines().last().unwrap_or("").to_string(),
+            Err(e) => e.to_string(),
+        };
+        return Err(mpscreep::Error::Input(format!(
+            "{}: the gather job needs numpy, h5py, matplotlib and PyYAML ({why}); give a Python that has them with --python (the repository's .venv, made by scripts/setup.sh)",
+            python.display()
+        ))
+        .into());
+    }
+    Ok(python)
 }
 
 fn run(cli: Cli) -> anyhow::Result<u8> {
@@ -153,7 +167,7 @@ fn run(cli: Cli) -> anyhow::Result<u8> {
             Ok(0)
         }
         Command::Sweep { sweep, emit, python } => {
-            let study = mpscreep::sweep::load(&sweep)?;
+            let study = mpscreep::sweep::load(&sweep).map_err(mpscreep::Error::from)?;
             let points = mpscreep::sweep::resolve(&study)?;
             let opts = mpscreep::sweep::emit::EmitOptions { dir: emit.clone(), binary: own_binary()?, python: gather_python(python)? };
             let summary = mpscreep::sweep::emit::emit(&study, &points, &opts)?;

@@ -243,3 +243,15 @@ def test_bad_point_is_refused(tmp_path: Path, repo_root: Path, release_binary: P
     assert r.returncode == 2, r.stderr
     assert "point boundary[1].traction=[0, -70], material.creep.alpha=-1" in r.stderr, r.stderr
     assert not (tmp_path / "wf").exists()
+
+
+def test_bad_key_is_refused(tmp_path: Path, repo_root: Path, release_binary: Path):
+    sweep_file = tmp_path / "bad.yaml"
+    sweep_file.write_text(
+        STUDY.format(base=repo_root / "configs" / "creep_plate_650C.yaml").replace("    values: [0.5, 1, 2]", "    valuez: [0.5]")
+    )
+    r = subprocess.run([str(release_binary), "sweep", str(sweep_file), "--emit", str(tmp_path / "wf")],
+                       capture_output=True, text=True, timeout=60)
+    assert r.returncode == 2, r.stderr
+    assert f"{sweep_file}: axes[1].valuez: unknown field `valuez`" in r.stderr, r.stderr
+    assert not (tmp_path / "wf").exists()
