@@ -233,25 +233,21 @@ def test_summary_h5_and_plots(study: Path):
     assert "creep_vs_material_creep_alpha.png" in plots and "u_max_vs_boundary_1__traction.png" in plots, plots
 
 
-def test_bad_point_is_refused(tmp_path: Path, repo_root: Path, release_binary: Path):
+@pytest.mark.parametrize(
+    "old, new, message",
+    [
+        ("[0.5, 1, 2]", "[0.5, -1]", "point boundary[1].traction=[0, -70], material.creep.alpha=-1"),
+        ("    values: [0.5, 1, 2]", "    valuez: [0.5]", "{sweep}: axes[1].valuez: unknown field `valuez`"),
+    ],
+    ids=["bad point", "unknown key"],
+)
+def test_bad_sweep_is_refused(tmp_path: Path, repo_root: Path, release_binary: Path, old: str, new: str, message: str):
+    """A bad point or key: exit 2, the error names the sweep file and the point or key, and
+    nothing is written."""
     sweep_file = tmp_path / "bad.yaml"
-    sweep_file.write_text(
-        STUDY.format(base=repo_root / "configs" / "creep_plate_650C.yaml").replace("[0.5, 1, 2]", "[0.5, -1]")
-    )
+    sweep_file.write_text(STUDY.format(base=repo_root / "configs" / "creep_plate_650C.yaml").replace(old, new))
     r = subprocess.run([str(release_binary), "sweep", str(sweep_file), "--emit", str(tmp_path / "wf")],
                        capture_output=True, text=True, timeout=60)
     assert r.returncode == 2, r.stderr
-    assert "point boundary[1].traction=[0, -70], material.creep.alpha=-1" in r.stderr, r.stderr
-    assert not (tmp_path / "wf").exists()
-
-
-def test_bad_key_is_refused(tmp_path: Path, repo_root: Path, release_binary: Path):
-    sweep_file = tmp_path / "bad.yaml"
-    sweep_file.write_text(
-        STUDY.format(base=repo_root / "configs" / "creep_plate_650C.yaml").replace("    values: [0.5, 1, 2]", "    valuez: [0.5]")
-    )
-    r = subprocess.run([str(release_binary), "sweep", str(sweep_file), "--emit", str(tmp_path / "wf")],
-                       capture_output=True, text=True, timeout=60)
-    assert r.returncode == 2, r.stderr
-    assert f"{sweep_file}: axes[1].valuez: unknown field `valuez`" in r.stderr, r.stderr
+    assert message.format(sweep=sweep_file) in r.stderr, r.stderr
     assert not (tmp_path / "wf").exists()
