@@ -11,3 +11,6 @@ mod kernel_operators;
 
 #[path = "unit/lsmps.rs"]
 mod lsmps;
+
+#[path = "unit/sweep.rs"]
+mod sweep;
