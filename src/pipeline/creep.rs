@@ -365,12 +365,20 @@ pub fn assemble(scene: &Scene, dir: &Path, hash: &str, yaml: &str, outputs: usiz
         w.flush()?;
     }
     std::fs::File::open(&tmp).and_then(|f| f.sync_all()).map_err(|e| Error::io(&tmp, e))?;
-    std::fs::rename(&tmp, &target).map_err(|e| Error::io(&target, e))?;
+    // history.csv first: creep.h5 under its name marks the stage complete (a crash between
+    // the two leaves no creep.h5, and the rerun assembles again from the final checkpoint).
     super::write_history_csv(&dir.join("history.csv"), &HISTORY_NAMES, history)?;
+    std::fs::rename(&tmp, &target).map_err(|e| Error::io(&target, e))?;
+    tidy_finished(dir);
+    Ok(())
+}
+
+/// Removes what a finished march no longer needs: the frames (they are in creep.h5) and all
+/// checkpoints but the final one (kept for extensions). Also run when the creep stage is
+/// skipped, in case a crash came between creep.h5 and this.
+pub fn tidy_finished(dir: &Path) {
     let _ = std::fs::remove_dir_all(frames_dir(dir));
-    // Keep only the final checkpoint (for extensions).
     for old in checkpoints(dir).into_iter().skip(1) {
         let _ = std::fs::remove_file(old);
     }
-    Ok(())
 }

@@ -337,6 +337,9 @@ fn run_in_pool(scene: &Scene, dir: &Path, opts: &Options, log: &mut (dyn FnMut(&
         let Some(reason) = rerun_reason(&file, &hashes[k], opts.force, ran) else {
             let line = format!("{}: skipped, {} is up to date (inputs {}){}", stage.name(), stage.file(), &hashes[k][..12], other_build(&file));
             log(&line);
+            if stage == Stage::Creep {
+                creep::tidy_finished(dir);
+            }
             reports.push(StageReport { stage, action: Action::Skipped, summary: line });
             continue;
         };

@@ -3,10 +3,11 @@
 //! - **P1**: a run stopped with `--stop-at` and continued with `mpscreep resume` (twice), and a
 //!   finished run extended by `resume --set` to a longer hold, give every dataset of `creep.h5`
 //!   and every byte of `history.csv` of the run that was never interrupted.
-//! - **P2**: the process is killed with SIGKILL at moments spread over a run (generate,
-//!   preload, march, checkpoint writes; every step writes a checkpoint, so many kills land in
-//!   one); every checkpoint left behind must still be readable, and `resume` (or `run`, when
-//!   the kill came before the march) must end with the datasets of the uninterrupted run.
+//! - **P2**: the process is killed with SIGKILL at moments spread over a run (start, after
+//!   generate, after preload, at checkpoints of the march, while results.vtkhdf is written;
+//!   every step writes a checkpoint, so kills land in checkpoint writes too); every
+//!   checkpoint left behind must still be readable, and `resume` (or `run`, when the kill came
+//!   before the march) must end with the datasets of the uninterrupted run.
 //! - **P6**: `--threads 1` and `--threads 2` write identical datasets in every stage file.
 //! - **verify**: `mpscreep verify` accepts a finished run and detects a flipped byte in the
 //!   stored data of every dataset of every stage file and of `results.vtkhdf` (exit 1, naming
@@ -165,8 +166,44 @@ fn p1_extended_run_equals_the_longer_run() {
     assert!(o.stderr.contains("material.E"), "{}", o.describe());
 }
 
-/// Runs `args` and kills the process with SIGKILL after `delay`; true when it was still running.
-fn run_and_kill(args: &[String], delay: Duration) -> bool {
+/// The largest number of history rows among the restart checkpoints of `dir` (0 when none).
+fn newest_checkpoint_rows(dir: &Path) -> usize {
+    fs::read_dir(dir.join("restart"))
+        .into_iter()
+        .flatten()
+        .flatten()
+        .filter_map(|e| {
+            let n = e.file_name().to_string_lossy().into_owned();
+            n.strip_prefix("checkpoint-")?.strip_suffix(".h5")?.parse::<usize>().ok()
+        })
+        .max()
+        .unwrap_or(0)
+}
+
+/// When to kill a run: a condition on its directory, polled every millisecond.
+#[derive(Debug, Clone, Copy)]
+enum Moment {
+    /// Right after the start (generate).
+    Start,
+    /// As soon as this file exists in the run directory.
+    File(&'static str),
+    /// As soon as a checkpoint holds at least this many history rows.
+    Rows(usize),
+}
+
+impl Moment {
+    fn reached(self, dir: &Path) -> bool {
+        match self {
+            Moment::Start => true,
+            Moment::File(f) => dir.join(f).exists(),
+            Moment::Rows(m) => newest_checkpoint_rows(dir) >= m,
+        }
+    }
+}
+
+/// Runs `args` (a run into `dir`) and kills it with SIGKILL at `moment`; true when it was
+/// still running then.
+fn run_and_kill(args: &[String], dir: &Path, moment: Moment) -> bool {
     let mut child = Command::new(BIN)
         .args(args)
         .current_dir(manifest())
@@ -176,12 +213,13 @@ fn run_and_kill(args: &[String], delay: Duration) -> bool {
         .expect("start mpscreep");
     let start = Instant::now();
     loop {
-        if let Some(_status) = child.try_wait().unwrap() {
+        if child.try_wait().unwrap().is_some() {
             return false;
         }
-        if start.elapsed() >= delay {
+        if moment.reached(dir) {
             break;
         }
+        assert!(start.elapsed() < Duration::from_secs(300), "{moment:?} never reached");
         std::thread::sleep(Duration::from_millis(1));
     }
     child.kill().unwrap(); // SIGKILL on Unix
@@ -189,49 +227,69 @@ fn run_and_kill(args: &[String], delay: Duration) -> bool {
     true
 }
 
-/// P2: SIGKILL at moments spread over the run, then resume: the datasets of the uninterrupted
-/// run, every checkpoint left by a killed run readable, no temporary file left at the end.
+/// P2: SIGKILL at moments spread over the run (at the start, after generate, after preload,
+/// at several checkpoints of the march, when creep.h5 appears: during results.vtkhdf), and for
+/// some of them once more in the resumed process; then resume: the datasets of the
+/// uninterrupted run, every checkpoint left by a killed run readable, no temporary file left.
+/// Every step writes a checkpoint, so kills land during checkpoint writes too.
 #[test]
 fn p2_killed_runs_resume_to_the_uninterrupted_result() {
     let tmp = TempDir::new("p2");
     let reference = tmp.join("reference");
     let args = |d: &Path| creep_args(d, "0.0025", "1000", "[1,10,100,1000]", "1");
-    let t0 = Instant::now();
     ok(mpscreep(&args(&reference), &manifest()));
-    let wall = t0.elapsed();
+    let rows = newest_checkpoint_rows(&reference);
+    assert!(rows > 300, "the reference run has only {rows} history rows");
+    let moments = [
+        Moment::Start,
+        Moment::File("particles.h5"),
+        Moment::File("preload.h5"),
+        Moment::Rows(5),
+        Moment::Rows(rows / 4),
+        Moment::Rows(rows / 2),
+        Moment::Rows(3 * rows / 4),
+        Moment::Rows(rows - 3),
+        Moment::File("creep.h5"),
+    ];
     let mut killed = 0;
-    for (k, fraction) in [0.01, 0.04, 0.1, 0.2, 0.33, 0.5, 0.65, 0.8, 0.93].into_iter().enumerate() {
+    for (k, moment) in moments.into_iter().enumerate() {
         let dir = tmp.join(format!("killed-{k}"));
-        let delay = wall.mul_f64(fraction);
-        // Kill it once, and (for the later moments) kill the resumed process again.
-        let mut was_killed = run_and_kill(&args(&dir), delay);
+        let was_killed = run_and_kill(&args(&dir), &dir, moment);
+        killed += was_killed as usize;
         for checkpoint in fs::read_dir(dir.join("restart")).into_iter().flatten().flatten() {
             let name = checkpoint.file_name().to_string_lossy().into_owned();
             if name.starts_with("checkpoint-") && name.ends_with(".h5") {
                 let o = mpscreep(&["inspect", &checkpoint.path().display().to_string()], &manifest());
-                assert_eq!(o.code, Some(0), "kill at {delay:?}: a checkpoint left behind is unreadable:\n{}", o.describe());
+                assert_eq!(o.code, Some(0), "kill at {moment:?}: a checkpoint left behind is unreadable:\n{}", o.describe());
             }
         }
         let ds = dir.display().to_string();
-        if was_killed && fraction > 0.3 && dir.join("restart").join("scene.yaml").exists() {
-            was_killed |= run_and_kill(&["resume".into(), ds.clone(), "--quiet".into()], wall.mul_f64(0.25));
+        let resumable = dir.join("restart").join("scene.yaml").exists();
+        // Kill the resumed process too, 40 rows further on.
+        if was_killed && resumable && matches!(moment, Moment::Rows(m) if m + 40 < rows) {
+            let further = Moment::Rows(newest_checkpoint_rows(&dir) + 40);
+            run_and_kill(&["resume".into(), ds.clone(), "--quiet".into()], &dir, further);
         }
-        killed += was_killed as usize;
         let o = if dir.join("restart").join("scene.yaml").exists() {
             mpscreep(&["resume", &ds, "--quiet"], &manifest())
         } else {
             mpscreep(&args(&dir), &manifest())
         };
-        assert_eq!(o.code, Some(0), "kill at {delay:?}: the continuation failed:\n{}", o.describe());
-        assert_same_creep(&reference, &dir, &format!("killed at {delay:?}"));
+        assert_eq!(o.code, Some(0), "kill at {moment:?}: the continuation failed:\n{}", o.describe());
+        assert_same_creep(&reference, &dir, &format!("killed at {moment:?}"));
         for stage in ["particles.h5", "neighbors.h5", "preload.h5"] {
-            assert_same_datasets(&reference.join(stage), &dir.join(stage), &format!("killed at {delay:?}: {stage}"));
+            assert_same_datasets(&reference.join(stage), &dir.join(stage), &format!("killed at {moment:?}: {stage}"));
         }
-        assert_no_temporaries(&dir, &format!("killed at {delay:?}"));
+        assert_no_temporaries(&dir, &format!("killed at {moment:?}"));
+        assert!(!dir.join("frames").exists(), "killed at {moment:?}: frames/ left behind");
+        let kept = fs::read_dir(dir.join("restart")).unwrap().flatten().filter(|e| e.file_name().to_string_lossy().starts_with("checkpoint-")).count();
+        assert_eq!(kept, 1, "killed at {moment:?}: a finished run keeps its final checkpoint only");
         let o = mpscreep(&["verify", &ds], &manifest());
-        assert_eq!(o.code, Some(0), "kill at {delay:?}: verify:\n{}", o.describe());
+        assert_eq!(o.code, Some(0), "kill at {moment:?}: verify:\n{}", o.describe());
     }
-    assert!(killed >= 6, "only {killed} of 9 runs were still running when killed (uninterrupted run: {wall:?})");
+    // The start, generate and preload moments may pass before the poll sees them on a fast
+    // machine; the march moments cannot (hundreds of steps remain).
+    assert!(killed >= 6, "only {killed} of {} runs were still running when killed", moments.len());
 }
 
 /// P6: 1 and 2 threads write identical datasets in every stage file.
