@@ -11,7 +11,26 @@ use crate::stages::{generate, neighbors};
 /// The text `mpscreep check` prints. Generates the particles and the neighbour table in
 /// memory (both are fast) and estimates the rest.
 pub fn check(scene: &Scene) -> Result<String> {
-    check_inner(scene).map_err(|e| e.in_scene(&scene.source))
+    let mut s = check_inner(scene).map_err(|e| e.in_scene(&scene.source))?;
+    for w in warnings(scene) {
+        s.push_str(&format!("warning: {w}\n"));
+    }
+    Ok(s)
+}
+
+/// Known accuracy limits a scene runs into (printed by `check` and `run`; the run goes on).
+pub fn warnings(scene: &Scene) -> Vec<String> {
+    let mut w = Vec::new();
+    let j = scene.particles.jitter;
+    if j > 0.0 && matches!(scene.kernel.scheme, SchemeKind::Paper | SchemeKind::Consistent) {
+        w.push(format!(
+            "particles.jitter = {j} with kernel.scheme `{}`: the collocation schemes are consistent on lattices only; on irregular \
+             particles their interior rows leave a residual proportional to the neighbour deficit, and the tension patch is off \
+             by 11 % at jitter 0.05 (docs/benchmarks.md); use `lsmps` or `variational` on irregular particles",
+            scene.kernel.scheme.name()
+        ));
+    }
+    w
 }
 
 /// The sizes `mpscreep check` derives from a scene (also the resources of a sweep's jobs).

@@ -1156,3 +1156,25 @@ fn closed_stdout_does_not_fail_the_run() {
     assert!(!stderr.contains("panicked"), "{stderr}");
     assert!(dir.join("creep.h5").exists() && dir.join("results.vtkhdf").exists());
 }
+
+/// A jittered scene with a collocation scheme (`paper`, `consistent`) gets a warning from
+/// `check` (and `run`): those schemes are consistent on lattices only (issue 6 stress tests).
+#[test]
+fn issue6_jittered_collocation_scene_is_warned_about() {
+    let tmp = TempDir::new("jitter-warning");
+    for (scheme, jitter, warned) in [("consistent", 0.05, true), ("paper", 0.1, true), ("consistent", 0.0, false), ("variational", 0.1, false)] {
+        let file = tmp.join(format!("{scheme}-{jitter}.yaml"));
+        fs::write(
+            &file,
+            format!(
+                "version: 1\ngeometry: {{rectangle: {{min: [0, 0], max: [0.01, 0.02]}}}}\nparticles: {{spacing: 0.001, jitter: {jitter}}}\n\
+                 kernel: {{scheme: {scheme}}}\nmaterial: {{plane: stress, E: 200000, nu: 0.3, thickness: 1}}\nboundary:\n\
+                 \x20 - {{name: l, edge: left, symmetry: true}}\n  - {{name: b, edge: bottom, symmetry: true}}\n  - {{name: t, edge: top, traction: [0, 100]}}\n"
+            ),
+        )
+        .unwrap();
+        let o = mpscreep(&["check", &file.display().to_string()], &manifest());
+        assert_eq!(o.code, Some(0), "{}", o.describe());
+        assert_eq!(o.stdout.contains("warning: particles.jitter"), warned, "{scheme} jitter {jitter}:\n{}", o.describe());
+    }
+}

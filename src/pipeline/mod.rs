@@ -321,6 +321,9 @@ fn run_in_pool(scene: &Scene, dir: &Path, opts: &Options, log: &mut (dyn FnMut(&
     let mut particles: Option<ParticleSet> = None;
     let mut table: Option<NeighborTable> = None;
     let mut scene_written = false;
+    for w in crate::report::warnings(scene) {
+        log(&format!("warning: {w}"));
+    }
     // A killed run may have left temporaries (of any file: stages, frames, checkpoints,
     // results.vtkhdf); they are never read, and removed here.
     creep::remove_stale_temporaries(dir);
