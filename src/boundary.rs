@@ -191,11 +191,19 @@ pub fn loaded_edges(scene: &Scene, particles: &ParticleSet, table: &NeighborTabl
     Ok(out)
 }
 
+/// The traction of the condition a loaded edge belongs to.
+fn traction_of<'a>(scene: &'a Scene, edge: &LoadedEdge) -> Option<&'a Traction> {
+    match scene.boundary.iter().find(|b| b.name == edge.name).map(|b| &b.kind) {
+        Some(BoundaryKind::Traction(t)) => Some(t),
+        _ => None,
+    }
+}
+
 /// The traction forces (MN, at load factor 1) of every loaded edge, aligned with its particles.
 pub fn edge_forces(scene: &Scene, edges: &[LoadedEdge]) -> Vec<Vec<Vec2>> {
     let mut out = Vec::new();
     for e in edges {
-        let Some(BoundaryKind::Traction(t)) = scene.boundary.iter().find(|b| b.name == e.name).map(|b| &b.kind) else {
+        let Some(t) = traction_of(scene, e) else {
             out.push(vec![[0.0; 2]; e.particles.len()]);
             continue;
         };
@@ -232,7 +240,7 @@ pub fn edge_forces(scene: &Scene, edges: &[LoadedEdge]) -> Vec<Vec<Vec2>> {
 /// $\int_{\text{edge}} \bar{\mathbf t}(s)\,b\,ds$: exact for uniform and parabolic tractions, and a
 /// 3-point Gauss quadrature on 256 pieces of the edge for a normal pressure on a curve.
 pub fn nominal_resultant(scene: &Scene, edge: &LoadedEdge) -> Vec2 {
-    let Some(BoundaryKind::Traction(t)) = scene.boundary.iter().find(|b| b.name == edge.name).map(|b| &b.kind) else {
+    let Some(t) = traction_of(scene, edge) else {
         return [0.0; 2];
     };
     let b = scene.material.thickness;

@@ -124,8 +124,8 @@ fn mpscreep<S: AsRef<str>>(args: &[S], cwd: &Path) -> Outcome {
     }
 }
 
-/// `mpscreep run` of the small creep scene into `out`, with more arguments.
-fn run_small(out: &Path, extra: &[&str]) -> Outcome {
+/// The arguments of `mpscreep run` of the small creep scene into `out`, with more arguments.
+fn small_args(out: &Path, extra: &[&str]) -> Vec<String> {
     let mut args: Vec<String> = vec![
         "run".into(),
         SMALL_SCENE.into(),
@@ -135,7 +135,12 @@ fn run_small(out: &Path, extra: &[&str]) -> Outcome {
     args.extend(["--threads".to_string(), "1".to_string()]);
     args.extend(SMALL.iter().map(|s| s.to_string()));
     args.extend(extra.iter().map(|s| s.to_string()));
-    mpscreep(&args, &manifest())
+    args
+}
+
+/// `mpscreep run` of the small creep scene into `out`, with more arguments.
+fn run_small(out: &Path, extra: &[&str]) -> Outcome {
+    mpscreep(&small_args(out, extra), &manifest())
 }
 
 /// A run that must succeed.
@@ -1140,10 +1145,8 @@ output: {{fields: [von_mises, D]}}
 fn closed_stdout_does_not_fail_the_run() {
     let tmp = TempDir::new("epipe");
     let dir = tmp.join("run");
-    let mut args: Vec<String> = vec!["run".into(), SMALL_SCENE.into(), "--out".into(), dir.display().to_string(), "--threads".into(), "1".into()];
-    args.extend(SMALL.iter().map(|s| s.to_string()));
     let mut child = Command::new(BIN)
-        .args(&args)
+        .args(small_args(&dir, &[]))
         .current_dir(manifest())
         .stdout(std::process::Stdio::piped())
         .stderr(std::process::Stdio::piped())

@@ -262,28 +262,27 @@ pub fn faer_par(_threads: usize) -> faer::Par {
     faer::Par::Seq
 }
 
-/// Why a stage must run, or `None` when its checkpoint is current.
-fn rerun_reason(path: &Path, hash: &str, force: bool, upstream_ran: Option<Stage>) -> Option<String> {
+/// Why a stage must run (`Err`), or the metadata of its current checkpoint (`Ok`).
+fn rerun_reason(path: &Path, hash: &str, force: bool, upstream_ran: Option<Stage>) -> std::result::Result<h5::FileMeta, String> {
     if force {
-        return Some("--force".into());
+        return Err("--force".into());
     }
     if let Some(up) = upstream_ran {
-        return Some(format!("{} ran before it", up.name()));
+        return Err(format!("{} ran before it", up.name()));
     }
     if !path.exists() {
-        return Some(format!("no {}", path.file_name().and_then(|s| s.to_str()).unwrap_or("file")));
+        return Err(format!("no {}", path.file_name().and_then(|s| s.to_str()).unwrap_or("file")));
     }
     match h5::read_meta(path) {
-        Err(e) => Some(format!("the existing file is unusable ({e})")),
-        Ok(meta) if meta.inputs_hash != hash => Some("its inputs changed".into()),
-        Ok(_) => None,
+        Err(e) => Err(format!("the existing file is unusable ({e})")),
+        Ok(meta) if meta.inputs_hash != hash => Err("its inputs changed".into()),
+        Ok(meta) => Ok(meta),
     }
 }
 
 /// For a skipped stage: a note when its file was written by another build of mpscreep (the
 /// input hashes cover the scene, not the code), or nothing.
-fn other_build(path: &Path) -> String {
-    let Ok(meta) = h5::read_meta(path) else { return String::new() };
+fn other_build(meta: &h5::FileMeta) -> String {
     let short = |c: &str| c.chars().take(12).collect::<String>();
     let (version, commit) = (env!("CARGO_PKG_VERSION"), env!("MPSCREEP_GIT_COMMIT"));
     let same = meta.code_version == version && (meta.git_commit.is_empty() || commit.is_empty() || meta.git_commit == commit);
@@ -337,14 +336,17 @@ fn run_in_pool(scene: &Scene, dir: &Path, opts: &Options, log: &mut (dyn FnMut(&
         if opts.stop.flag.as_ref().is_some_and(|f| f.load(std::sync::atomic::Ordering::Relaxed)) {
             return Err(Error::Interrupted(format!("stopped before the {} stage", stage.name())));
         }
-        let Some(reason) = rerun_reason(&file, &hashes[k], opts.force, ran) else {
-            let line = format!("{}: skipped, {} is up to date (inputs {}){}", stage.name(), stage.file(), &hashes[k][..12], other_build(&file));
-            log(&line);
-            if stage == Stage::Creep {
-                creep::tidy_finished(dir);
+        let reason = match rerun_reason(&file, &hashes[k], opts.force, ran) {
+            Err(reason) => reason,
+            Ok(meta) => {
+                let line = format!("{}: skipped, {} is up to date (inputs {}){}", stage.name(), stage.file(), &hashes[k][..12], other_build(&meta));
+                log(&line);
+                if stage == Stage::Creep {
+                    creep::tidy_finished(dir);
+                }
+                reports.push(StageReport { stage, action: Action::Skipped, summary: line });
+                continue;
             }
-            reports.push(StageReport { stage, action: Action::Skipped, summary: line });
-            continue;
         };
         if opts.resume && stage != Stage::Creep {
             return Err(Error::Input(format!(

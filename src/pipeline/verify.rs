@@ -101,9 +101,11 @@ pub fn verify(dir: &Path) -> Result<Verification> {
             }
         }
         let creep = dir.join(Stage::Creep.file());
+        let mut creep_times = None;
         if creep.exists() {
             match h5::read_creep_times(&creep) {
                 Ok((times, history)) => {
+                    creep_times = Some(times.clone());
                     let want = scene.output.times.len() + 1;
                     if times.len() == want && times.windows(2).all(|w| w[0] < w[1]) {
                         v.ok(format!("creep.h5: {} output times, {} history rows", times.len(), history.len()));
@@ -114,14 +116,14 @@ pub fn verify(dir: &Path) -> Result<Verification> {
                 Err(e) => v.bad(format!("creep.h5: {e}")),
             }
         }
-        verify_results(dir, &scene, &hashes, &mut v);
+        verify_results(dir, &scene, &hashes, creep_times.as_deref(), &mut v);
     }
     Ok(v)
 }
 
 /// `results.vtkhdf`: present, made from this directory's last stage file, every dataset
 /// readable, one step per time of that file.
-fn verify_results(dir: &Path, scene: &Scene, hashes: &[Option<String>], v: &mut Verification) {
+fn verify_results(dir: &Path, scene: &Scene, hashes: &[Option<String>], creep_times: Option<&[f64]>, v: &mut Verification) {
     let last = if scene.material.creep.is_some() { Stage::Creep } else { Stage::Preload };
     let Some(hash) = &hashes[last as usize] else { return };
     let path = dir.join(super::RESULTS_FILE);
@@ -138,13 +140,11 @@ fn verify_results(dir: &Path, scene: &Scene, hashes: &[Option<String>], v: &mut 
             return;
         }
     }
-    let times = if last == Stage::Creep {
-        match h5::read_creep_times(&dir.join(last.file())) {
-            Ok((t, _)) => t,
-            Err(_) => return, // reported above
-        }
-    } else {
-        vec![0.0]
+    // The times of creep.h5 (read by the completeness check; unreadable: reported there).
+    let times = match (last, creep_times) {
+        (Stage::Creep, Some(t)) => t.to_vec(),
+        (Stage::Creep, None) => return,
+        _ => vec![0.0],
     };
     match crate::io::vtkhdf::verify(&path, &times) {
         Ok(p) if p.is_empty() => v.ok(format!("{file}: every dataset reads back and passes its checksum, {} steps", times.len())),
