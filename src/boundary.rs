@@ -328,12 +328,7 @@ pub fn surface_feet(scene: &Scene, particles: &ParticleSet, table: &NeighborTabl
                 // A foot on a held curve running along this outline (not merely crossing it at a
                 // corner) has its field carried by ghosts or mirrors.
                 let t = c.tangent_at(pr.s);
-                let along = |e: &&Curve| {
-                    let q = e.project(pr.point);
-                    let te = e.tangent_at(q.s);
-                    q.distance <= tol && (t[0] * te[1] - t[1] * te[0]).abs() < 1e-9
-                };
-                if pr.distance >= table.re || held.iter().any(along) {
+                if pr.distance >= table.re || held.iter().any(|e| e.runs_along(pr.point, t, tol)) {
                     continue;
                 }
                 if let Some(normal) = c.outward_normal(shape, pr.s, h) {

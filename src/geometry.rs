@@ -359,6 +359,14 @@ impl Curve {
         [t[1], -t[0]]
     }
 
+    /// Whether the curve runs along direction `t` through point `p` (within `tol` of `p`, its
+    /// tangent there parallel to `t`), rather than merely crossing it.
+    pub fn runs_along(&self, p: [f64; 2], t: [f64; 2], tol: f64) -> bool {
+        let q = self.project(p);
+        let te = self.tangent_at(q.s);
+        q.distance <= tol && (t[0] * te[1] - t[1] * te[0]).abs() < 1e-9
+    }
+
     /// Distance from `p` to the curve.
     pub fn distance(&self, p: [f64; 2]) -> f64 {
         self.project(p).distance
@@ -378,5 +386,205 @@ impl Curve {
             (true, false) => Some([-n[0], -n[1]]),
             _ => None,
         }
+    }
+}
+
+/// A piece of the shape's boundary: a sub-curve of an outline, traversed with the shape on
+/// its left (counter-clockwise around the body, clockwise around holes), so that its outward
+/// normal is the right-hand normal of the traversal direction.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Piece {
+    /// The sub-curve, in its own (counter-clockwise for arcs) parametrisation.
+    pub curve: Curve,
+    /// Whether the traversal runs against the curve's parametrisation.
+    pub reversed: bool,
+}
+
+impl Piece {
+    pub fn length(&self) -> f64 {
+        self.curve.length()
+    }
+    /// Curve parameter of traversal arc length `s`.
+    fn param(&self, s: f64) -> f64 {
+        if self.reversed {
+            self.length() - s
+        } else {
+            s
+        }
+    }
+    /// The point at traversal arc length `s` (m).
+    pub fn point_at(&self, s: f64) -> [f64; 2] {
+        self.curve.point_at(self.param(s))
+    }
+    /// The unit tangent of the traversal at `s`.
+    pub fn tangent_at(&self, s: f64) -> [f64; 2] {
+        let t = self.curve.tangent_at(self.param(s));
+        if self.reversed {
+            [-t[0], -t[1]]
+        } else {
+            t
+        }
+    }
+    /// The outward unit normal at `s`: $\mathbf{n} = (t_y, -t_x)$.
+    pub fn outward_normal(&self, s: f64) -> [f64; 2] {
+        let t = self.tangent_at(s);
+        [t[1], -t[0]]
+    }
+    /// The traversal arc lengths at which `other` meets this piece (see [`crossings`]).
+    pub fn crossings(&self, other: &Curve, tol: f64, out: &mut Vec<f64>) {
+        let start = out.len();
+        crossings(&self.curve, other, tol, out);
+        if self.reversed {
+            let l = self.length();
+            out[start..].iter_mut().for_each(|s| *s = l - *s);
+        }
+    }
+    /// $\int (x\,dy - y\,dx)$ along the traversal from arc length `s0` to `s1` (m²): twice the
+    /// area it sweeps about the origin (Green's theorem: half the sum over a closed boundary is
+    /// the enclosed area).
+    pub fn green(&self, s0: f64, s1: f64) -> f64 {
+        if self.reversed {
+            let l = self.length();
+            -green(&self.curve, l - s1, l - s0)
+        } else {
+            green(&self.curve, s0, s1)
+        }
+    }
+}
+
+/// $\int (x\,dy - y\,dx)$ along `c` from parameter `u0` to `u1` (exact for segments and arcs).
+fn green(c: &Curve, u0: f64, u1: f64) -> f64 {
+    match *c {
+        Curve::Segment { .. } => {
+            let (p, q) = (c.point_at(u0), c.point_at(u1));
+            p[0] * q[1] - p[1] * q[0]
+        }
+        Curve::Arc { center, radius, start, .. } => {
+            let (t0, t1) = (start + u0 / radius, start + u1 / radius);
+            radius * radius * (t1 - t0) + radius * (center[0] * (t1.sin() - t0.sin()) - center[1] * (t1.cos() - t0.cos()))
+        }
+    }
+}
+
+/// The sub-curve of `c` between parameters `u0 < u1`.
+fn sub_curve(c: &Curve, u0: f64, u1: f64) -> Curve {
+    match *c {
+        Curve::Segment { .. } => Curve::Segment { a: c.point_at(u0), b: c.point_at(u1) },
+        Curve::Arc { center, radius, start, .. } => {
+            Curve::Arc { center, radius, start: start + u0 / radius, end: start + u1 / radius }
+        }
+    }
+}
+
+/// Appends the arc-length parameters on `c` of the points where `other` meets it: crossings of
+/// their lines and circles, and the end points of either that lie on the other (which splits
+/// overlapping collinear or concentric curves at the ends of the overlap). Points within `tol`
+/// (m) of both curves count.
+pub fn crossings(c: &Curve, other: &Curve, tol: f64, out: &mut Vec<f64>) {
+    let mut cand: Vec<[f64; 2]> = Vec::new();
+    let ends = |k: &Curve| {
+        let l = k.length();
+        [k.point_at(0.0), k.point_at(l)]
+    };
+    cand.extend(ends(other));
+    cand.extend(ends(c));
+    match (*c, *other) {
+        (Curve::Segment { a, b }, Curve::Segment { a: p, b: q }) => {
+            let (d, e) = ([b[0] - a[0], b[1] - a[1]], [q[0] - p[0], q[1] - p[1]]);
+            let den = d[0] * e[1] - d[1] * e[0];
+            if den.abs() > 1e-14 * (d[0].hypot(d[1]) * e[0].hypot(e[1])) {
+                let t = ((p[0] - a[0]) * e[1] - (p[1] - a[1]) * e[0]) / den;
+                cand.push([a[0] + t * d[0], a[1] + t * d[1]]);
+            }
+        }
+        (Curve::Segment { a, b }, Curve::Arc { center, radius, .. }) | (Curve::Arc { center, radius, .. }, Curve::Segment { a, b }) => {
+            line_circle(a, b, center, radius, &mut cand);
+        }
+        (Curve::Arc { center: c1, radius: r1, .. }, Curve::Arc { center: c2, radius: r2, .. }) => {
+            let d = [c2[0] - c1[0], c2[1] - c1[1]];
+            let dist = d[0].hypot(d[1]);
+            if dist > 0.0 && dist <= r1 + r2 + tol && dist >= (r1 - r2).abs() - tol {
+                let x = (dist * dist + r1 * r1 - r2 * r2) / (2.0 * dist);
+                let y = (r1 * r1 - x * x).max(0.0).sqrt();
+                let (ux, uy) = (d[0] / dist, d[1] / dist);
+                for sgn in [-1.0, 1.0] {
+                    cand.push([c1[0] + x * ux - sgn * y * uy, c1[1] + x * uy + sgn * y * ux]);
+                }
+            }
+        }
+    }
+    for q in cand {
+        let pr = c.project(q);
+        if pr.distance <= tol && other.distance(q) <= tol {
+            out.push(pr.s);
+        }
+    }
+}
+
+/// Points where the line through `a`, `b` meets the circle.
+fn line_circle(a: [f64; 2], b: [f64; 2], center: [f64; 2], radius: f64, out: &mut Vec<[f64; 2]>) {
+    let d = [b[0] - a[0], b[1] - a[1]];
+    let f = [a[0] - center[0], a[1] - center[1]];
+    let qa = d[0] * d[0] + d[1] * d[1];
+    let qb = 2.0 * (f[0] * d[0] + f[1] * d[1]);
+    let qc = f[0] * f[0] + f[1] * f[1] - radius * radius;
+    let disc = qb * qb - 4.0 * qa * qc;
+    if qa == 0.0 || disc < -1e-12 * qb * qb {
+        return;
+    }
+    let s = disc.max(0.0).sqrt();
+    for t in [(-qb - s) / (2.0 * qa), (-qb + s) / (2.0 * qa)] {
+        out.push([a[0] + t * d[0], a[1] + t * d[1]]);
+    }
+}
+
+impl Shape {
+    /// The boundary of the shape as oriented [`Piece`]s: every outline curve split where
+    /// another meets it, keeping the sub-curves with the body on one side only (so parts
+    /// inside a union, inside a hole or shared by two outlines drop out), each once.
+    pub fn boundary_pieces(&self) -> Vec<Piece> {
+        let curves = self.outline_curves();
+        let size = self.bbox().size();
+        let scale = size[0].max(size[1]);
+        let (tol, h) = (1e-12 * scale, 1e-7 * scale);
+        let mut pieces: Vec<Piece> = Vec::new();
+        for (k, c) in curves.iter().enumerate() {
+            let l = c.length();
+            let mut s = vec![0.0, l];
+            for (m, o) in curves.iter().enumerate() {
+                if m != k {
+                    crossings(c, o, tol, &mut s);
+                }
+            }
+            s.sort_by(f64::total_cmp);
+            s.dedup_by(|b, a| (*b - *a).abs() <= 1e3 * tol);
+            for w in s.windows(2) {
+                let (u0, u1) = (w[0], w[1]);
+                if u1 - u0 <= 1e4 * tol {
+                    continue;
+                }
+                let mid = 0.5 * (u0 + u1);
+                let Some(n) = c.outward_normal(self, mid, h) else { continue };
+                let r = c.right_normal(mid);
+                let piece = Piece { curve: sub_curve(c, u0, u1), reversed: r[0] * n[0] + r[1] * n[1] < 0.0 };
+                let same = |p: &Piece| {
+                    let (a0, a1) = (p.point_at(0.0), p.point_at(p.length()));
+                    let (b0, b1) = (piece.point_at(0.0), piece.point_at(piece.length()));
+                    let close = |x: [f64; 2], y: [f64; 2]| (x[0] - y[0]).hypot(x[1] - y[1]) <= 1e3 * tol;
+                    let mp = p.point_at(0.5 * p.length());
+                    let mq = piece.point_at(0.5 * piece.length());
+                    close(a0, b0) && close(a1, b1) && close(mp, mq)
+                };
+                if !pieces.iter().any(same) {
+                    pieces.push(piece);
+                }
+            }
+        }
+        pieces
+    }
+
+    /// The exact area (m²), by Green's theorem over [`Shape::boundary_pieces`].
+    pub fn area(&self) -> f64 {
+        0.5 * self.boundary_pieces().iter().map(|p| p.green(0.0, p.length())).sum::<f64>()
     }
 }

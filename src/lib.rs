@@ -36,6 +36,7 @@
 
 pub mod boundary;
 pub mod config;
+pub mod conforming;
 pub mod error;
 pub mod fields;
 pub mod geometry;
@@ -48,6 +49,7 @@ pub mod neighbors;
 pub mod operators;
 pub mod particles;
 pub mod pipeline;
+pub mod recovery;
 pub mod report;
 pub mod schedule;
 pub mod schemes;
@@ -55,5 +57,6 @@ pub mod solve;
 pub mod stages;
 pub mod sweep;
 pub mod system;
+pub mod voronoi;
 
 pub use error::{Error, Result};

@@ -48,6 +48,9 @@ pub struct ParticleSet {
     pub reflection: Vec<Mat2>,
     /// Unit normal of a symmetry plane the particle lies on, or `[0, 0]`.
     pub roller: Vec<Vec2>,
+    /// Outward unit normal of a boundary-conforming particle on the boundary (layer 0 of
+    /// `particles.boundary_layers`), `[0, 0]` for all others.
+    pub normal: Vec<Vec2>,
     /// Lattice spacing l0 (m).
     pub spacing: f64,
     pub lattice: Lattice,

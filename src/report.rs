@@ -30,6 +30,32 @@ pub fn warnings(scene: &Scene) -> Vec<String> {
             scene.kernel.scheme.name()
         ));
     }
+    let layers = scene.particles.boundary_layers;
+    if layers > 0 && matches!(scene.kernel.scheme, SchemeKind::Paper | SchemeKind::Consistent) {
+        w.push(format!(
+            "particles.boundary_layers = {layers} with kernel.scheme `{}`: the collocation schemes are consistent on lattices \
+             only, and the conforming layers are not a lattice (at the Kirsch hole `consistent` gives 2.76 instead of 3 at \
+             a/l0 = 20, docs/verification.md); use `lsmps` or `variational` with boundary-conforming particles",
+            scene.kernel.scheme.name()
+        ));
+    }
+    if scene.kernel.scheme == SchemeKind::Lsmps && scene.material.creep.is_some() {
+        let held = crate::stages::generate::held_curves(scene);
+        let tol = 1e-9 * scene.particles.spacing;
+        let curved = crate::stages::generate::free_pieces(&scene.geometry, &held, tol)
+            .iter()
+            .any(|p| matches!(p.curve, crate::geometry::Curve::Arc { .. }));
+        if curved {
+            w.push(
+                "kernel.scheme `lsmps` with a creep law on a body with a curved free or loaded boundary: the lsmps creep march \
+                 is verified on straight boundaries (validation C1, C2, the clamped creep plate) but drifts away from \
+                 equilibrium at holes and notches (a plate with a hole loses its mean stress within 100 h, docs/verification.md, \
+                 \"Creep at a hole\"); use `variational` (with particles.boundary_layers) for creep there, and lsmps for the \
+                 elastic peak stress"
+                    .to_string(),
+            );
+        }
+    }
     w
 }
 

@@ -1160,6 +1160,43 @@ fn closed_stdout_does_not_fail_the_run() {
     assert!(dir.join("creep.h5").exists() && dir.join("results.vtkhdf").exists());
 }
 
+/// Issue 7: `check` warns about boundary-conforming layers with a collocation scheme, and
+/// about `lsmps` creep at a curved free boundary (a hole), and about nothing else here.
+#[test]
+fn issue7_conforming_and_lsmps_creep_scenes_are_warned_about() {
+    let tmp = TempDir::new("conforming-warning");
+    let creep = "  temperature: 650\n  creep: {law: ornl-304h}\nloading:\n  - load: {factor: 1.0}\n  - hold: {duration: 10.0}\n";
+    let cases = [
+        ("consistent", 1, false, Some("warning: particles.boundary_layers")),
+        ("paper", 2, false, Some("warning: particles.boundary_layers")),
+        ("lsmps", 1, false, None),
+        ("variational", 1, true, None),
+        ("lsmps", 0, true, Some("warning: kernel.scheme `lsmps` with a creep law")),
+        ("lsmps", 1, true, Some("warning: kernel.scheme `lsmps` with a creep law")),
+    ];
+    for (scheme, layers, with_creep, warning) in cases {
+        let file = tmp.join(format!("{scheme}-{layers}-{with_creep}.yaml"));
+        fs::write(
+            &file,
+            format!(
+                "version: 1\ngeometry: {{rectangle: {{min: [0, 0], max: [0.02, 0.02]}}, holes: [{{circle: {{center: [0, 0], radius: 0.005}}}}]}}\n\
+                 particles: {{spacing: 0.001, boundary_layers: {layers}}}\nkernel: {{scheme: {scheme}}}\n\
+                 material:\n  plane: stress\n  E: 144199\n  nu: 0.3\n{}boundary:\n\
+                 \x20 - {{name: l, edge: {{segment: [[0, 0.005], [0, 0.02]]}}, symmetry: true}}\n\
+                 \x20 - {{name: b, edge: {{segment: [[0.005, 0], [0.02, 0]]}}, symmetry: true}}\n  - {{name: r, edge: right, traction: [50, 0]}}\n",
+                if with_creep { creep } else { "" }
+            ),
+        )
+        .unwrap();
+        let o = mpscreep(&["check", &file.display().to_string()], &manifest());
+        assert_eq!(o.code, Some(0), "{}", o.describe());
+        match warning {
+            Some(w) => assert!(o.stdout.contains(w), "{scheme} {layers} {with_creep}:\n{}", o.describe()),
+            None => assert!(!o.stdout.contains("warning:"), "{scheme} {layers} {with_creep}:\n{}", o.describe()),
+        }
+    }
+}
+
 /// A jittered scene with a collocation scheme (`paper`, `consistent`) gets a warning from
 /// `check` (and `run`): those schemes are consistent on lattices only (issue 6 stress tests).
 #[test]

@@ -14,3 +14,6 @@ mod lsmps;
 
 #[path = "unit/sweep.rs"]
 mod sweep;
+
+#[path = "unit/conforming.rs"]
+mod conforming;

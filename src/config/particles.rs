@@ -15,6 +15,7 @@ pub struct ParticlesRaw {
     pub jitter: Option<f64>,
     pub seed: Option<u64>,
     pub anchor: Option<[f64; 2]>,
+    pub boundary_layers: Option<f64>,
     pub groups: Option<Vec<GroupRaw>>,
 }
 
@@ -52,9 +53,15 @@ pub struct ParticleSpec {
     pub jitter: f64,
     /// Seed of the jitter's random numbers.
     pub seed: u64,
-    /// A lattice point (m); by default the lattice is cell-centred in the bounding box.
+    /// A lattice point (m); by default the lattice is cell-centred in the bounding box, or has
+    /// a point on the bounding box's lower-left corner with boundary-conforming layers.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub anchor: Option<[f64; 2]>,
+    /// Layers of boundary-conforming particles on the free and loaded boundary, 0 (none: the
+    /// lattice clipped to the geometry) to 4 ([`crate::conforming`]); with layers, volumes come
+    /// from a Voronoi partition clipped to the geometry ([`crate::voronoi`]).
+    #[serde(skip_serializing_if = "is_zero")]
+    pub boundary_layers: u32,
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub groups: Vec<Group>,
 }
@@ -110,6 +117,11 @@ pub fn validate(ctx: &Ctx, raw: Option<&ParticlesRaw>, geometry: &Shape) -> Resu
             Some(a)
         }
     };
+    let boundary_layers = match raw.boundary_layers {
+        None => 0,
+        Some(k) if k.fract() == 0.0 && (0.0..=4.0).contains(&k) => k as u32,
+        Some(k) => return Err(ctx.err_at("boundary_layers", format!("expected a whole number from 0 to 4 (layers), got {k}"))),
+    };
     let mut groups = Vec::new();
     for (i, g) in raw.groups.iter().flatten().enumerate() {
         let c = ctx.key("groups").index(i);
@@ -121,5 +133,9 @@ pub fn validate(ctx: &Ctx, raw: Option<&ParticlesRaw>, geometry: &Shape) -> Resu
         let region = geo_cfg::validate(&c.key("region"), g.region.as_ref().ok_or_else(|| c.err_at("region", "missing: expected a shape"))?)?;
         groups.push(Group { name, region });
     }
-    Ok(ParticleSpec { spacing, lattice, jitter, seed, anchor, groups })
+    Ok(ParticleSpec { spacing, lattice, jitter, seed, anchor, boundary_layers, groups })
+}
+
+fn is_zero(k: &u32) -> bool {
+    *k == 0
 }

@@ -35,6 +35,7 @@ use crate::error::{Error, Result};
 use crate::fields::{CreepStrains, Fields, SolverStats};
 use crate::math::{Mat2, Sym2, Vec2};
 use crate::neighbors::NeighborTable;
+use crate::recovery::SurfaceStress;
 use crate::particles::{Kind, ParticleSet};
 
 /// The schema this build writes and the only one it reads.
@@ -843,6 +844,7 @@ pub fn write_particles(path: &Path, meta: &FileMeta, p: &ParticleSet) -> Result<
         ("partner", p.partner.len()),
         ("reflection", p.reflection.len()),
         ("roller", p.roller.len()),
+        ("normal", p.normal.len()),
     ];
     if let Some((name, m)) = lens.iter().find(|(_, m)| *m != n) {
         return Err(Error::io(
@@ -879,6 +881,7 @@ pub fn write_particles(path: &Path, meta: &FileMeta, p: &ParticleSet) -> Result<
             "1",
         )?;
         put_ds(&g, "roller", p.roller.as_flattened(), &[2], "1")?;
+        put_ds(&g, "normal", p.normal.as_flattened(), &[2], "1")?;
         Ok(())
     })
 }
@@ -906,7 +909,14 @@ pub fn read_particles(path: &Path) -> Result<(FileMeta, ParticleSet)> {
     let (np, partner) = r.read::<u32>("particles/partner", &[])?;
     let (nr, reflection) = r.read::<f64>("particles/reflection", &[2, 2])?;
     let (nro, roller) = r.read::<f64>("particles/roller", &[2])?;
+    // `normal` came with boundary-conforming particles; files written before it have none.
+    let (nno, normal) = if r.file.link_exists("particles/normal") {
+        r.read::<f64>("particles/normal", &[2])?
+    } else {
+        (n, vec![0.0; 2 * n])
+    };
     r.rows_match(&[
+        ("particles/normal", nno),
         ("particles/position", n),
         ("particles/volume", nv),
         ("particles/groups", ng),
@@ -937,6 +947,7 @@ pub fn read_particles(path: &Path) -> Result<(FileMeta, ParticleSet)> {
         partner,
         reflection: to_mat2(&reflection),
         roller: to_vec2(&roller),
+        normal: to_vec2(&normal),
         spacing,
         lattice,
     };
@@ -1062,6 +1073,7 @@ pub fn write_preload(
     stats: &SolverStats,
     load_factor: f64,
     fields: &[Field],
+    surface: &SurfaceStress,
 ) -> Result<()> {
     check_stage(path, meta, STAGE_PRELOAD)?;
     let cols = columns_for(fields, false);
@@ -1089,7 +1101,51 @@ pub fn write_preload(
         put_f64(&s, "solve_seconds", stats.solve_seconds)?;
         put_u64(&s, "iterations", stats.iterations)?;
         put_f64(&s, "residual", stats.residual)?;
+        if !surface.is_empty() {
+            let g = file.create_group("surface")?;
+            put_ds(&g, "particle", &surface.particle, &[], "1")?;
+            put_ds(&g, "point", surface.point.as_flattened(), &[2], "m")?;
+            put_ds(&g, "normal", surface.normal.as_flattened(), &[2], "1")?;
+            put_ds(&g, "stress", surface.stress.as_flattened(), &[3], "MPa")?;
+            put_ds(&g, "stress_zz", &surface.stress_zz, &[], "MPa")?;
+            put_ds(&g, "von_mises", &surface.von_mises, &[], "MPa")?;
+            let linear: Vec<u8> = surface.linear.iter().map(|&b| b as u8).collect();
+            put_ds(&g, "linear", &linear, &[], "1")?;
+        }
         Ok(())
+    })
+}
+
+/// Reads the boundary stresses of `preload.h5` (`/surface`; empty when it has none).
+pub fn read_surface(path: &Path) -> Result<SurfaceStress> {
+    let (r, _) = H5In::open(path, STAGE_PRELOAD, false)?;
+    if !r.file.link_exists("surface") {
+        return Ok(SurfaceStress::default());
+    }
+    let (n, particle) = r.read::<u32>("surface/particle", &[])?;
+    let (np, point) = r.read::<f64>("surface/point", &[2])?;
+    let (nn, normal) = r.read::<f64>("surface/normal", &[2])?;
+    let (ns, stress) = r.read::<f64>("surface/stress", &[3])?;
+    let (nz, stress_zz) = r.read::<f64>("surface/stress_zz", &[])?;
+    let (nv, von_mises) = r.read::<f64>("surface/von_mises", &[])?;
+    let (nl, linear) = r.read::<u8>("surface/linear", &[])?;
+    r.rows_match(&[
+        ("surface/particle", n),
+        ("surface/point", np),
+        ("surface/normal", nn),
+        ("surface/stress", ns),
+        ("surface/stress_zz", nz),
+        ("surface/von_mises", nv),
+        ("surface/linear", nl),
+    ])?;
+    Ok(SurfaceStress {
+        particle,
+        point: to_vec2(&point),
+        normal: to_vec2(&normal),
+        stress: stress.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect(),
+        stress_zz,
+        von_mises,
+        linear: linear.iter().map(|&b| b != 0).collect(),
     })
 }
 

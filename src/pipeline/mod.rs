@@ -397,13 +397,13 @@ fn run_in_pool(scene: &Scene, dir: &Path, opts: &Options, log: &mut (dyn FnMut(&
                 let p = particles.as_ref().expect("loaded above");
                 let t = table.as_ref().expect("loaded above");
                 let out = preload::preload(scene, p, t, par)?;
-                h5::write_preload(&file, &meta, &out.fields, &out.stats, out.load_factor, &scene.output.fields)?;
+                h5::write_preload(&file, &meta, &out.fields, &out.stats, out.load_factor, &scene.output.fields, &out.surface)?;
                 let vm = out.fields.von_mises.iter().zip(&p.kind).filter(|(_, k)| **k == crate::particles::Kind::Free).map(|(v, _)| *v).fold(0.0, f64::max);
                 let umax = out.fields.u.iter().map(|u| crate::math::norm(*u)).fold(0.0, f64::max);
                 let res: Vec<String> = out.resultants.iter().map(|(n, r)| format!("{n} [{:.6e}, {:.6e}] MN", r[0], r[1])).collect();
                 format!(
                     "{} DOFs, {} ({} non-zeros): assemble {:.2} s, factor {:.2} s, solve {:.3} s, residual {:.1e}; \
-                     max |U| {:.4e} m, max von Mises {:.4} MPa{}{}",
+                     max |U| {:.4e} m, max von Mises {:.4} MPa{}{}{}",
                     out.stats.dofs,
                     out.stats.method,
                     out.stats.nnz,
@@ -413,6 +413,13 @@ fn run_in_pool(scene: &Scene, dir: &Path, opts: &Options, log: &mut (dyn FnMut(&
                     out.stats.residual,
                     umax,
                     vm,
+                    match out.surface.peak() {
+                        Some(k) => format!(
+                            " (on the surface {:.4} MPa at ({:.6e}, {:.6e}) m)",
+                            out.surface.von_mises[k], out.surface.point[k][0], out.surface.point[k][1]
+                        ),
+                        None => String::new(),
+                    },
                     if res.is_empty() { "" } else { "; load resultants " },
                     res.join(", ")
                 )

@@ -34,11 +34,12 @@ use crate::math::{self, Sym2};
 use crate::neighbors::NeighborTable;
 use crate::particles::{Kind, ParticleSet};
 use crate::schedule::{expand, Phase, PhaseKind};
+use crate::recovery::SurfaceRecovery;
 use crate::system::ElasticSystem;
 use rayon::prelude::*;
 
 /// The history series written at every accepted step (in this order).
-pub const HISTORY_NAMES: [&str; 8] = [
+pub const HISTORY_NAMES: [&str; 9] = [
     "load_factor",
     "stress_axial_mean",
     "strain_total_axial_mean",
@@ -47,6 +48,7 @@ pub const HISTORY_NAMES: [&str; 8] = [
     "stress_von_mises_max",
     "strain_creep_eq_max",
     "time_step",
+    "stress_von_mises_surface_max",
 ];
 
 /// The complete state of the march: a restart checkpoint holds exactly this.
@@ -146,6 +148,8 @@ pub struct March<'a> {
     /// Non-mirror particles (those that integrate creep).
     own: Vec<usize>,
     pub end: f64,
+    /// Stress recovery on the free and loaded boundary (the history's surface peak).
+    surface: SurfaceRecovery,
 }
 
 /// The result of one attempted step.
@@ -189,7 +193,8 @@ impl<'a> March<'a> {
         let region: Vec<usize> =
             (0..particles.len()).filter(|&p| particles.kind[p] == Kind::Free && bit.is_none_or(|b| particles.groups[p] & b != 0)).collect();
         let own = (0..particles.len()).filter(|&p| particles.kind[p] != Kind::Mirror).collect();
-        Ok(March { scene, particles, sys, model, time, phases, times: scene.output.times.clone(), f_trac, x1, region, axis, own, end })
+        let surface = SurfaceRecovery::new(scene, particles, table);
+        Ok(March { scene, particles, sys, model, time, phases, times: scene.output.times.clone(), f_trac, x1, region, axis, own, end, surface })
     }
 
     /// The creep stress of every particle (mirrors carry their partner's mirrored tensor).
@@ -282,7 +287,12 @@ impl<'a> March<'a> {
         let body = || (0..self.particles.len()).filter(|&p| self.particles.kind[p] == Kind::Free);
         let vm = body().map(|p| f.von_mises[p]).fold(0.0, f64::max);
         let ceq = body().map(|p| equivalent_strain(units[p].total())).fold(0.0, f64::max);
-        vec![lambda, ss / v, st / v, (st - sc) / v, sc / v, vm, ceq, dt]
+        let surface = if self.surface.is_empty() {
+            0.0
+        } else {
+            self.surface.creep_stress(&self.model.elastic, &f.u, &Self::creep_strains(units), &f.stress, &f.stress_zz).peak_von_mises()
+        };
+        vec![lambda, ss / v, st / v, (st - sc) / v, sc / v, vm, ceq, dt, surface]
     }
 
     /// The initial state: the preload at t = 0 (jump of the first segment).

@@ -14,6 +14,7 @@ use crate::geometry::{Curve, Shape};
 use crate::kernel::{cell_area, row_spacing};
 use crate::math::{self, Vec2, IDENTITY};
 use crate::particles::{Kind, ParticleSet};
+use crate::{conforming, voronoi};
 
 /// A small deterministic generator (SplitMix64), so that jittered particle sets never depend
 /// on a library's version.
@@ -120,6 +121,44 @@ pub fn default_anchor(scene: &Scene) -> Vec2 {
     anchor
 }
 
+/// The anchor with boundary-conforming layers: a lattice point on the bounding box's
+/// lower-left corner, so that straight edges on the box are lattice rows and columns and the
+/// conforming layers on them coincide with the lattice (on the hex lattice a horizontal
+/// symmetry plane still takes a row, as in [`default_anchor`]).
+pub fn conforming_anchor(scene: &Scene) -> Vec2 {
+    let bb = scene.geometry.bbox();
+    let d = default_anchor(scene);
+    let y = if scene.particles.lattice == Lattice::Hex && d[1] != bb.min[1] + 0.5 * row_spacing(Lattice::Hex, scene.particles.spacing) {
+        d[1]
+    } else {
+        bb.min[1]
+    };
+    [bb.min[0], y]
+}
+
+/// The curves whose fields ghosts (clamp, displacement) or mirrors (symmetry) carry.
+pub fn held_curves(scene: &Scene) -> Vec<conforming::Held> {
+    scene
+        .boundary
+        .iter()
+        .filter(|bc| bc.makes_ghosts() || matches!(bc.kind, BoundaryKind::Symmetry))
+        .filter_map(|bc| bc.curve().map(|c| conforming::Held { curve: *c, symmetry: matches!(bc.kind, BoundaryKind::Symmetry) }))
+        .collect()
+}
+
+/// The free and loaded boundary: the shape's boundary pieces that do not run along a held curve.
+pub fn free_pieces(shape: &Shape, held: &[conforming::Held], tol: f64) -> Vec<crate::geometry::Piece> {
+    shape
+        .boundary_pieces()
+        .into_iter()
+        .filter(|p| {
+            let s = 0.5 * p.length();
+            let (m, t) = (p.point_at(s), p.tangent_at(s));
+            !held.iter().any(|h| h.curve.runs_along(m, t, tol))
+        })
+        .collect()
+}
+
 /// Generates the particle set of a scene.
 pub fn generate(scene: &Scene) -> Result<ParticleSet> {
     let shape = &scene.geometry;
@@ -133,7 +172,7 @@ pub fn generate(scene: &Scene) -> Result<ParticleSet> {
     let bb = shape.bbox();
     // The lattice is periodic: move the anchor by whole periods next to the bounding box.
     let anchor = {
-        let a = spec.anchor.unwrap_or_else(|| default_anchor(scene));
+        let a = spec.anchor.unwrap_or_else(|| if spec.boundary_layers > 0 { conforming_anchor(scene) } else { default_anchor(scene) });
         let period_y = match lattice {
             Lattice::Square => l0,
             Lattice::Hex => 2.0 * h,
@@ -150,17 +189,43 @@ pub fn generate(scene: &Scene) -> Result<ParticleSet> {
 
     let mut position: Vec<Vec2> = Vec::new();
     let mut volume = Vec::new();
+    let mut normal: Vec<Vec2> = Vec::new();
     let mut outside: Vec<Vec2> = Vec::new();
     let area = cell_area(lattice, l0);
+    let layers = spec.boundary_layers as usize;
+    // Boundary-conforming layers on the free and loaded boundary, then the lattice blended in.
+    let conforming = (layers > 0).then(|| {
+        let held = held_curves(scene);
+        let pieces = free_pieces(shape, &held, tol);
+        let c = conforming::place(&pieces, &held, layers, l0, h, |q| shape.contains_eps(q, tol));
+        let mut grid = conforming::PointGrid::new(l0);
+        c.position.iter().for_each(|q| {
+            grid.insert(*q);
+        });
+        (c, grid, pieces, held)
+    });
+    if let Some((c, ..)) = &conforming {
+        position.extend_from_slice(&c.position);
+        normal.extend_from_slice(&c.normal);
+    }
+    let n_conforming = position.len();
     for j in j0..=j1 {
         for i in i0..=i1 {
             let p = lattice_point(lattice, anchor, l0, i, j);
             if shape.contains(p) {
+                if let Some((_, grid, pieces, held)) = &conforming {
+                    if conforming::keeps_lattice_point(p, grid, pieces, held, layers, l0, h) {
+                        position.push(p);
+                        normal.push([0.0; 2]);
+                    }
+                    continue;
+                }
                 let f = cell_fraction(shape, p, l0, h);
                 if f <= 0.0 {
                     continue;
                 }
                 position.push(p);
+                normal.push([0.0; 2]);
                 volume.push(area * f * thickness);
             } else {
                 outside.push(p);
@@ -172,10 +237,11 @@ pub fn generate(scene: &Scene) -> Result<ParticleSet> {
     }
     let n_body = position.len();
 
-    // Jitter of interior particles (more than one spacing from the boundary).
+    // Jitter of interior lattice particles (more than one spacing from the boundary and, with
+    // conforming layers, staying the minimum distance away from them).
     if spec.jitter > 0.0 {
         let mut rng = SplitMix64::new(spec.seed);
-        for p in position.iter_mut() {
+        for p in position[n_conforming..].iter_mut() {
             let dx = rng.symmetric() * spec.jitter * l0;
             let dy = rng.symmetric() * spec.jitter * l0;
             let deep = (0..8).all(|k| {
@@ -184,11 +250,29 @@ pub fn generate(scene: &Scene) -> Result<ParticleSet> {
             });
             if deep {
                 let q = [p[0] + dx, p[1] + dy];
-                if shape.contains(q) {
+                let clear = conforming.as_ref().is_none_or(|(_, grid, ..)| {
+                    grid.nearest(q).is_none_or(|(_, d)| d >= conforming::MIN_DISTANCE * l0)
+                });
+                if shape.contains(q) && clear {
                     *p = q;
                 }
             }
         }
+    }
+    // Volumes of a conforming set: its Voronoi cells clipped to the shape.
+    if conforming.is_some() {
+        let cells = voronoi::clipped_areas(&position, shape, l0).map_err(|g| {
+            Error::model(
+                "particles.boundary_layers",
+                format!(
+                    "the particle set has a gap near ({:.6}, {:.6}) m, more than {} spacings from particle {} at ({:.6}, {:.6}): \
+                     the conforming layers and the lattice do not cover the body there (a sliver narrower than the layers?); \
+                     use fewer boundary_layers or a finer spacing",
+                    g.point[0], g.point[1], 2, g.particle, position[g.particle][0], position[g.particle][1]
+                ),
+            )
+        })?;
+        volume = cells.into_iter().map(|a| a * thickness).collect();
     }
 
     let n_bc = scene.boundary.len();
@@ -226,6 +310,24 @@ pub fn generate(scene: &Scene) -> Result<ParticleSet> {
             _ => {}
         }
     }
+    // With conforming layers the lattice has points on straight ghost edges: they take the
+    // edge's prescribed displacement (the first such edge at a corner).
+    if conforming.is_some() {
+        for (k, bc) in scene.boundary.iter().enumerate() {
+            if !bc.makes_ghosts() {
+                continue;
+            }
+            let curve = bc.curve().expect("edge condition");
+            for p in n_conforming..n_body {
+                if curve.covers(position[p], tol) && curve.distance(position[p]) <= tol {
+                    if kind[p] == Kind::Free {
+                        kind[p] = Kind::Fixed;
+                    }
+                    groups[p] |= 1u32 << k;
+                }
+            }
+        }
+    }
     let mut claimed: Vec<Option<usize>> = vec![None; outside.len()];
     for (k, bc) in scene.boundary.iter().enumerate() {
         if !bc.makes_ghosts() {
@@ -252,6 +354,7 @@ pub fn generate(scene: &Scene) -> Result<ParticleSet> {
             partner.push(position.len() as u32 - 1);
             reflection.push(IDENTITY);
             roller.push([0.0, 0.0]);
+            normal.push([0.0, 0.0]);
         }
         if count == 0 {
             return Err(Error::model(
@@ -311,6 +414,7 @@ pub fn generate(scene: &Scene) -> Result<ParticleSet> {
             partner.push(src);
             reflection.push(refl);
             roller.push([0.0, 0.0]);
+            normal.push(math::mat_vec(&s, normal[p]));
             made += 1;
         }
         if made == 0 {
@@ -342,6 +446,7 @@ pub fn generate(scene: &Scene) -> Result<ParticleSet> {
         partner,
         reflection,
         roller,
+        normal,
         spacing: l0,
         lattice,
     })

@@ -1,5 +1,6 @@
 //! Stage 3, `preload`: the elastic solution at the first load of the schedule (load factor 1
-//! for a scene without a schedule), with R, D, strain, stress and von Mises at every particle.
+//! for a scene without a schedule), with R, D, strain, stress and von Mises at every particle,
+//! and the stress recovered on the free and loaded boundary itself.
 
 use crate::boundary::{edge_forces, nominal_resultant, loaded_edges, prescribed_displacements, traction_forces, LoadedEdge};
 use crate::config::{Scene, Segment};
@@ -8,6 +9,7 @@ use crate::fields::{Fields, SolverStats};
 use crate::math::{self, Vec2};
 use crate::neighbors::NeighborTable;
 use crate::particles::ParticleSet;
+use crate::recovery::{SurfaceRecovery, SurfaceStress};
 use crate::schemes::{self, SchemeInput};
 use crate::system::ElasticSystem;
 
@@ -20,6 +22,8 @@ pub struct PreloadOutput {
     pub load_factor: f64,
     /// Resultant force of every traction condition at that load factor (MN).
     pub resultants: Vec<(String, Vec2)>,
+    /// The stress on the free and loaded boundary itself ([`crate::recovery`]).
+    pub surface: SurfaceStress,
 }
 
 /// The load factor of the preload: the first segment's, or 1.
@@ -59,6 +63,7 @@ pub fn preload(scene: &Scene, particles: &ParticleSet, table: &NeighborTable, pa
     stats.residual = sol.residual;
     stats.iterations = sol.iterations;
     let resultants = edges.iter().map(|e| (e.name.clone(), math::scale(nominal_resultant(scene, e), lambda))).collect();
+    let surface = SurfaceRecovery::new(scene, particles, table).elastic_stress(&sys.elastic, &sol.u);
     let fields = sys.fields(sol.u, None);
-    Ok(PreloadOutput { fields, stats, load_factor: lambda, resultants })
+    Ok(PreloadOutput { fields, stats, load_factor: lambda, resultants, surface })
 }

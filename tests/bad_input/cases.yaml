@@ -163,6 +163,14 @@
   command: check
   exit: 2
   message: "particles.jitter: expected a number in [0, 0.45) (fraction of the spacing), got 0.5"
+- file: boundary_layers_5.yaml
+  command: check
+  exit: 2
+  message: "particles.boundary_layers: expected a whole number from 0 to 4 (layers), got 5"
+- file: boundary_layers_fraction.yaml
+  command: check
+  exit: 2
+  message: "particles.boundary_layers: expected a whole number from 0 to 4 (layers), got 1.5"
 - file: kernel_radius_1.yaml
   command: check
   exit: 2

@@ -9,6 +9,7 @@ use mpscreep::fields::{CreepStrains, Fields, SolverStats};
 use mpscreep::io::hdf5::{self as h5io, CreepWriter, FileMeta, SCHEMA};
 use mpscreep::neighbors::NeighborTable;
 use mpscreep::particles::{Kind, ParticleSet};
+use mpscreep::recovery::SurfaceStress;
 use mpscreep::Error;
 
 /// A fresh, empty directory under the system temp dir, removed when dropped.
@@ -99,6 +100,7 @@ fn particles(n: usize, seed: u64) -> ParticleSet {
         kind,
         reflection: (0..n).map(|_| [r.v2(), r.v2()]).collect(),
         roller: (0..n).map(|_| r.v2()).collect(),
+        normal: (0..n).map(|_| r.v2()).collect(),
         spacing: 0.0125,
         lattice: Lattice::Hex,
     }
@@ -271,12 +273,37 @@ fn neighbors_round_trip() {
     }
 }
 
+/// Issue 7: the boundary stresses of preload.h5 read back bit for bit; a file without them
+/// reads as empty.
+#[test]
+fn issue7_surface_stress_round_trip() {
+    let dir = tmpdir("surface");
+    let path = dir.join("preload.h5");
+    let f = fields(50, 5);
+    let mut r = Lcg(11);
+    let n = 17;
+    let surface = SurfaceStress {
+        particle: (0..n).map(|i| (3 * i) as u32).collect(),
+        point: (0..n).map(|_| r.v2()).collect(),
+        normal: (0..n).map(|_| r.v2()).collect(),
+        stress: (0..n).map(|_| [r.f(), r.f(), r.f()]).collect(),
+        stress_zz: (0..n).map(|_| r.f()).collect(),
+        von_mises: (0..n).map(|_| r.f().abs()).collect(),
+        linear: (0..n).map(|i| i % 5 == 0).collect(),
+    };
+    h5io::write_preload(&path, &meta("preload"), &f, &stats(), 1.0, &Field::ALL, &surface).unwrap();
+    assert_eq!(h5io::read_surface(&path).unwrap(), surface);
+    assert!(h5io::verify_file(&path).unwrap().is_empty());
+    h5io::write_preload(&path, &meta("preload"), &f, &stats(), 1.0, &Field::ALL, &SurfaceStress::default()).unwrap();
+    assert!(h5io::read_surface(&path).unwrap().is_empty());
+}
+
 #[test]
 fn preload_round_trip() {
     let dir = tmpdir("preload");
     let path = dir.join("preload.h5");
     let f = fields(700, 3);
-    h5io::write_preload(&path, &meta("preload"), &f, &stats(), 0.75, &Field::ALL).unwrap();
+    h5io::write_preload(&path, &meta("preload"), &f, &stats(), 0.75, &Field::ALL, &SurfaceStress::default()).unwrap();
     let (m, g, s, lf) = h5io::read_preload(&path).unwrap();
     assert_eq!(m, meta("preload"));
     assert_fields_bits(&g, &f);
@@ -292,6 +319,7 @@ fn preload_round_trip() {
         &stats(),
         1.0,
         &[Field::U, Field::VonMises],
+        &SurfaceStress::default(),
     )
     .unwrap();
     let (_, g, _, _) = h5io::read_preload(&path).unwrap();
@@ -314,7 +342,7 @@ fn preload_round_trip() {
     let mut bad = f.clone();
     bad.r.pop();
     assert!(
-        h5io::write_preload(&path, &meta("preload"), &bad, &stats(), 1.0, &Field::ALL).is_err()
+        h5io::write_preload(&path, &meta("preload"), &bad, &stats(), 1.0, &Field::ALL, &SurfaceStress::default()).is_err()
     );
     assert_eq!(h5io::read_preload(&path).unwrap().3, 1.0);
 }

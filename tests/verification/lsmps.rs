@@ -133,6 +133,107 @@ fn issue7_lsmps_quadratic_patch_test_on_jittered_particles() {
     }
 }
 
+/// Issue 7: on boundary-conforming particles (a hole of radius 3 l0, one and two layers,
+/// both lattices, interior jitter 0.2) every `lsmps` row is exact for a quadratic field, the
+/// quadratic patch test is solved to round-off, and rigid motions cost no force.
+#[test]
+fn issue7_lsmps_is_exact_for_quadratic_fields_on_conforming_particles() {
+    let q = field();
+    for lattice in LATTICES {
+        for layers in [1, 2] {
+            for jitter in [0.0, 0.2] {
+                let yaml = block_yaml(lattice, 16, 12, 3.0, jitter, 3.1).replace("seed: 11}", &format!("seed: 11, boundary_layers: {layers}}}"));
+                assert!(yaml.contains("boundary_layers"));
+                let m = model(&fast_solver(yaml));
+                let on_boundary = m.particles.normal.iter().filter(|n| norm(**n) > 0.0).count();
+                assert!(on_boundary > 0);
+                let s = m.scheme();
+                let f = m.apply(s.as_ref(), &m.field(|x| q.u(x)));
+                let want = quadratic_row_forces(&m, &q);
+                let body = m.body();
+                let scale = max_norm(&want, &body);
+                let rows = body.iter().map(|&p| norm([f[p][0] - want[p][0], f[p][1] - want[p][1]])).fold(0.0, f64::max) / scale;
+                let exact = |x: Vec2| q.u(x);
+                let sys = m.system(Some(&exact));
+                let mut rhs = sys.sys.dofs.reduce(|p| want[p]);
+                for (r, l) in rhs.iter_mut().zip(&sys.sys.load) {
+                    *r += l;
+                }
+                let sol = sys.sys.solve_rhs(&rhs, 1.0, None).expect("solve");
+                let patch = m.max_rel_error(&sol.u, exact);
+                let c = [0.008, 0.006];
+                let reference = max_norm(&m.apply(s.as_ref(), &m.field(|x| [x[0] - c[0], 0.0])), &body);
+                let rigid = max_norm(&m.apply(s.as_ref(), &m.field(|x| [-(x[1] - c[1]) + 1e-2, x[0] - c[0]])), &body) / reference;
+                println!(
+                    "lsmps conforming {lattice} layers {layers} jitter {jitter}: {on_boundary} boundary particles, rows {rows:.1e}, patch {patch:.1e}, rigid {rigid:.1e}"
+                );
+                assert!(rows <= 1e-9 && patch <= 1e-9 && rigid <= 5e-11, "{lattice} {layers} {jitter}: {rows:.2e} {patch:.2e} {rigid:.2e}");
+            }
+        }
+    }
+}
+
+/// Issue 7, item 3: the stress recovered on the boundary itself is exact for a quadratic
+/// displacement field for every scheme's particle set and kernel radius, on the clipped
+/// lattice and on conforming particles; with a linear creep strain too, from `lsmps`'s
+/// particle stresses: at every foot point it is the closed-form σ = C:(ε − ε_c) there.
+#[test]
+fn issue7_surface_stress_is_exact_for_quadratic_fields_every_scheme() {
+    use mpscreep::fields::CreepStrains;
+    use mpscreep::recovery::SurfaceRecovery;
+    let q = field();
+    let ec = |x: Vec2| [1e-3 * x[0] - 4e-4 * x[1] + 2e-5, -7e-4 * x[0] + 3e-4 * x[1], 5e-4 * x[1] - 1e-5];
+    for scheme in ["paper", "consistent", "variational", "lsmps"] {
+        for layers in [0, 2] {
+            let radius = if scheme == "lsmps" { 3.1 } else { 2.1 };
+            let yaml = crate::common::block_yaml(scheme, "square", 16, 12, 3.0, 0.0, 11, radius)
+                .replace("seed: 11}", &format!("seed: 11, boundary_layers: {layers}}}"));
+            let m = model(&yaml);
+            let rec = SurfaceRecovery::new(&m.scene, &m.particles, &m.table);
+            let x = &m.particles.position;
+            let u = m.field(|p| q.u(p));
+            let creep = CreepStrains { eps_c1: x.iter().map(|p| ec(*p)).collect(), eps_c2: vec![[0.0; 3]; x.len()], eps_c3: vec![[0.0; 3]; x.len()] };
+            // Elastic: from the fit alone (no creep strain).
+            let got = rec.elastic_stress(&m.elastic(), &u);
+            let (lam, mu) = lame();
+            let mut worst = 0.0f64;
+            for k in (0..got.len()).filter(|&k| !got.linear[k]) {
+                let s = q.stress(got.point[k]);
+                let want = [s[0][0], s[1][1], s[0][1]];
+                worst = worst.max((0..3).map(|c| (got.stress[k][c] - want[c]).abs()).fold(0.0, f64::max) / norm([s[0][0], s[1][1]]).max(1.0));
+            }
+            println!("surface stress {scheme} layers {layers} elastic: {} points, worst {worst:.1e}", got.len());
+            assert!(worst <= 1e-9, "{scheme} layers {layers} elastic: {worst:.2e}");
+            if scheme != "lsmps" {
+                continue;
+            }
+            // Creep: the particle stresses of `lsmps` (exact here) carried to the feet.
+            let sys = m.system(None);
+            let fields = sys.sys.fields(u.clone(), Some(&creep));
+            let got = rec.creep_stress(&m.elastic(), &u, &creep, &fields.stress, &fields.stress_zz);
+            assert!(!got.is_empty());
+            let (mut worst, mut linear) = (0.0f64, 0);
+            for k in 0..got.len() {
+                if got.linear[k] {
+                    linear += 1;
+                    continue;
+                }
+                let p = got.point[k];
+                let s = q.stress(p);
+                let e = ec(p);
+                // σ_c = C:ε_c in plane stress.
+                let tr = e[0] + e[1];
+                let want = [s[0][0] - (lam * tr + 2.0 * mu * e[0]), s[1][1] - (lam * tr + 2.0 * mu * e[1]), s[0][1] - 2.0 * mu * e[2]];
+                let scale = norm([s[0][0], s[1][1]]).max(1.0);
+                worst = worst.max((0..3).map(|c| (got.stress[k][c] - want[c]).abs()).fold(0.0, f64::max) / scale);
+            }
+            println!("surface stress {scheme} layers {layers}: {} points ({linear} linear), worst {worst:.1e}", got.len());
+            assert!(worst <= 1e-9, "{scheme} layers {layers}: {worst:.2e}");
+            assert!(linear * 10 <= got.len(), "{scheme} layers {layers}: {linear} of {} points fell back to linear", got.len());
+        }
+    }
+}
+
 /// Issue 7: rigid translations and rotations cost no force at any particle.
 #[test]
 fn issue7_lsmps_rigid_motions_cost_no_force() {
@@ -254,8 +355,9 @@ fn issue7_lsmps_compatible_creep_strain_gives_no_stress() {
     assert!(uniform <= 1e-10, "uniform: {uniform:.2e}");
     // Linear, compatible with the quadratic field U*.
     let q = Quadratic { a: [0.05, -0.02, 0.03, 1e-3, 0.0], b: [0.01, 0.04, -0.02, 0.0, -4e-4], c: [0.008, 0.006] };
-    for lattice in LATTICES {
-        let m = model(&fast_solver(block_yaml(lattice, 16, 12, 3.0, 0.2, 3.1)));
+    for (lattice, layers) in [("square", 0), ("hex", 0), ("square", 1), ("hex", 1), ("square", 2)] {
+        let yaml = block_yaml(lattice, 16, 12, 3.0, 0.2, 3.1).replace("seed: 11}", &format!("seed: 11, boundary_layers: {layers}}}"));
+        let m = model(&fast_solver(yaml));
         let exact = |x: Vec2| q.u(x);
         let s = m.system(Some(&exact));
         let ec: Vec<[f64; 3]> = m.field(|_| [0.0; 2]).iter().enumerate().map(|(p, _)| {
@@ -271,11 +373,16 @@ fn issue7_lsmps_compatible_creep_strain_gives_no_stress() {
         let scale = sc.iter().flat_map(|v| v.iter()).fold(0.0f64, |a, v| a.max(v.abs()));
         let f = s.sys.fields(sol.u, Some(&strains(ec)));
         let linear = worst_stress(&m, &f) / scale;
-        println!("C3 lsmps linear compatible creep strain, {lattice}, jitter 0.2, hole: max |stress| / max |sigma_c| = {linear:.2e}");
-        // Not exact, and not asserted: traction rows take σ_c at the particle, not at its foot
-        // point. The extrapolated σ_c(x_f) makes this case exact (4e-14 square, 6e-13 hex) but
-        // made the march of C1 diverge from round-off after 900 h (docs/verification.md, "LSMPS").
+        println!("C3 lsmps linear compatible creep strain, {lattice}, layers {layers}, jitter 0.2, hole: max |stress| / max |sigma_c| = {linear:.2e}");
+        // On the clipped lattice not exact, and not asserted: traction rows take σ_c at the
+        // particle, not at its foot point. The extrapolated σ_c(x_f) makes this case exact (4e-14
+        // square, 6e-13 hex) but made the march of C1 diverge from round-off after 900 h
+        // (docs/verification.md, "LSMPS"). On boundary-conforming particles the surface
+        // particles are their own feet, so the case is exact.
         assert!(linear.is_finite());
+        if layers > 0 {
+            assert!(linear <= 1e-9, "{lattice} layers {layers}: {linear:.2e}");
+        }
     }
 }
 
@@ -335,12 +442,13 @@ fn kirsch(x: Vec2, a: f64, s0: f64) -> (Vec2, f64) {
 fn issue7_kirsch_stress_concentration_every_scheme() {
     use mpscreep::operators::quadratic;
     let (a, s0) = (0.01, 100.0);
-    for scheme in ["paper", "consistent", "variational", "lsmps"] {
+    let mut errors = Vec::new();
+    for (scheme, layers) in [("paper", 0), ("consistent", 0), ("variational", 0), ("lsmps", 0), ("consistent", 2), ("variational", 2), ("lsmps", 1), ("lsmps", 2)] {
         for n in [10, 20, 40] {
             let l0 = a / n as f64;
             let yaml = format!(
                 "version: 1\ngeometry: {{rectangle: {{min: [0, 0], max: [{w}, {w}]}}, holes: [{{circle: {{center: [0, 0], radius: {a}}}}}]}}\n\
-                 particles: {{spacing: {l0}}}\nkernel: {{scheme: {scheme}}}\nmaterial: {{plane: stress, E: {E}, nu: {NU}}}\nboundary:\n\
+                 particles: {{spacing: {l0}, boundary_layers: {layers}}}\nkernel: {{scheme: {scheme}}}\nmaterial: {{plane: stress, E: {E}, nu: {NU}}}\nboundary:\n\
                  \x20 - {{name: left, edge: {{segment: [[0, {a}], [0, {w}]]}}, symmetry: true}}\n\
                  \x20 - {{name: bottom, edge: {{segment: [[{a}, 0], [{w}, 0]]}}, symmetry: true}}\n\
                  \x20 - {{name: right, edge: right, clamp: true}}\n  - {{name: top, edge: top, clamp: true}}\n",
@@ -377,15 +485,31 @@ fn issue7_kirsch_stress_concentration_every_scheme() {
             let edge = ((lam + 2.0 * mu) * g[0][0] + lam * g[1][1]) / s0;
             let at_foot = kirsch(foot, a, s0).1 / s0;
             println!(
-                "Kirsch {scheme} a/l0 = {n}: max U error {err:.2e}; particle at ({:.3}a, {:.3}a): σxx/σ0 = {particle:.4} (exact there {at_particle:.4}); \
+                "Kirsch {scheme} layers {layers} a/l0 = {n}: max U error {err:.2e}; particle at ({:.3}a, {:.3}a): σxx/σ0 = {particle:.4} (exact there {at_particle:.4}); \
                  at its foot on the hole: {edge:.4} (exact {at_foot:.4}, 3 at θ = 90°)",
                 x[p][0] / a, x[p][1] / a
             );
-            // Regression bounds around the measured values (docs/verification.md, "Kirsch"):
-            // 2.953 at a/l0 = 20 (1.6 % low: issue 7 asks for 1 %, not met yet), 2.988 at 40.
+            // Issue 7's acceptance: within 1 % of 3 at a/l0 = 20 with `lsmps` on
+            // boundary-conforming particles (measured 3.006 with one layer, 2.979 with two).
+            // On the clipped lattice a regression bound around the measured 2.953 (20), 2.988 (40).
             if scheme == "lsmps" && n >= 20 {
-                assert!((edge - 3.0).abs() < if n == 20 { 0.06 } else { 0.02 }, "lsmps a/l0 = {n}: edge {edge:.4}");
+                let bound = match (layers, n) {
+                    (0, 20) => 0.06,
+                    (0, _) => 0.02,
+                    (_, 20) => 0.03,
+                    _ => 0.01,
+                };
+                assert!((edge - 3.0).abs() < bound, "lsmps layers {layers} a/l0 = {n}: edge {edge:.4}");
+            }
+            if scheme == "lsmps" && layers > 0 {
+                errors.push(err);
             }
         }
+    }
+    // Displacement convergence of `lsmps` on conforming particles, a/l0 = 10, 20, 40 per layer count.
+    for (layers, e) in [1, 2].iter().zip(errors.chunks(3)) {
+        let (p1, p2) = ((e[0] / e[1]).log2(), (e[1] / e[2]).log2());
+        println!("Kirsch lsmps layers {layers}: max U error orders {p1:.2}, {p2:.2}");
+        assert!(p2 > 1.5, "layers {layers}: order {p2:.2}");
     }
 }
