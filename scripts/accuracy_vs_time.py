@@ -1,8 +1,9 @@
 #!/usr/bin/env python3
 """Accuracy against run time (issue 6, item 2; validation.md "Accuracy against run time").
 
-Runs three elastic problems with every mpscreep scheme (paper, consistent, variational) over
-spacings through the release binary, and with scikit-fem P1 and P2 triangles on the same
+Runs three elastic problems with every mpscreep scheme (paper, consistent, variational,
+lsmps; lsmps and variational also on boundary-conforming particles, ``-conforming``: one
+``particles.boundary_layers``) over spacings through the release binary, and with scikit-fem P1 and P2 triangles on the same
 problems, and records for every run the error, the wall time and the peak memory:
 
 - ``tension``: the tension patch of ``configs/tension.yaml`` (quarter model, 0.05 m x 0.10 m,
@@ -40,7 +41,8 @@ Usage::
 
     .venv/bin/python scripts/accuracy_vs_time.py [--quick] [--out docs/benchmarks/DATE]
 
-``--quick`` runs the two coarsest levels only (a smoke test, ~1 minute).
+``--quick`` runs the two coarsest levels only (a smoke test, ~1 minute). ``--methods`` runs
+only the methods named (with ``--merge`` the other rows of the CSV are kept).
 """
 
 from __future__ import annotations
@@ -67,7 +69,15 @@ L, D, P = 0.8, 0.1, 0.1
 # plate with a hole (quarter model)
 W, A = 0.05, 0.01
 
-SCHEMES = ["paper", "consistent", "variational"]
+# (method label, kernel.scheme, particles.boundary_layers): the label is "mps-<label>".
+METHODS = [
+    ("paper", "paper", 0),
+    ("consistent", "consistent", 0),
+    ("variational", "variational", 0),
+    ("lsmps", "lsmps", 0),
+    ("lsmps-conforming", "lsmps", 1),
+    ("variational-conforming", "variational", 1),
+]
 
 # ---------------------------------------------------------------------------------------------
 # Closed forms
@@ -175,19 +185,21 @@ def timed(cmd: list[str], **kw) -> tuple[subprocess.CompletedProcess, float, int
 # mpscreep runs
 
 
-def run_mps(problem: str, scheme: str, spacing: float, work: Path, ref) -> dict:
+def run_mps(problem: str, label: str, scheme: str, layers: int, spacing: float, work: Path, ref) -> dict:
     import h5py
 
     path, text = scene_text(problem, scheme, spacing)
-    out = work / f"{problem}-{scheme}-{spacing:.6g}"
+    out = work / f"{problem}-{label}-{spacing:.6g}"
     if text:
-        scene = work / f"{problem}-{scheme}-{spacing:.6g}.yaml"
+        scene = work / f"{problem}-{label}-{spacing:.6g}.yaml"
         scene.write_text(text)
         path = str(scene)
+    radius = 3.1 if scheme == "lsmps" else 2.1
     cmd = [str(BIN), "run", path, "--set", f"particles.spacing={spacing}", "--set", f"kernel.scheme={scheme}",
+           "--set", f"kernel.radius={radius}", "--set", f"particles.boundary_layers={layers}",
            "--until", "preload", "--out", str(out), "--quiet", "--force", "--threads", "2"]
     res, wall, rss = timed(cmd)
-    row = dict(problem=problem, method=f"mps-{scheme}", level=f"{spacing:.6g}", size=0, dofs=0,
+    row = dict(problem=problem, method=f"mps-{label}", level=f"{spacing:.6g}", size=0, dofs=0,
                error=np.nan, tip_ratio=np.nan, scf=np.nan, compute_s=np.nan, wall_s=wall, peak_rss_mb=rss / 1024,
                status="ok" if res.returncode == 0 else f"exit {res.returncode}: {res.stderr.strip()[:200]}")
     if res.returncode != 0:
@@ -534,6 +546,7 @@ def plot(rows: list[dict], out: Path):
     titles = {"tension": "tension patch (max error of U)", "cantilever": "cantilever L/D = 8 (L2 error of U vs T&G)",
               "hole": "plate with hole (L2 error of U vs P2 reference)"}
     style = {"mps-paper": ("o-", "C0"), "mps-consistent": ("s-", "C1"), "mps-variational": ("^-", "C2"),
+             "mps-lsmps": ("P-", "C7"), "mps-lsmps-conforming": ("X-", "C8"), "mps-variational-conforming": ("^-.", "C9"),
              "skfem-P1": ("v--", "C3"), "skfem-P2": ("D--", "C4"), "skfem-P1-U0": ("v:", "C5"), "skfem-P2-U0": ("D:", "C6")}
     for key, xlabel, name in (("compute_s", "solver time (s): mpscreep assemble+factor+solve, scikit-fem mesh+assemble+solve", "error_vs_time.png"),
                               ("wall_s", "process wall time (s)", "error_vs_wall.png")):
@@ -563,7 +576,9 @@ def main():
     ap.add_argument("--quick", action="store_true")
     ap.add_argument("--problems", default="tension,cantilever,hole")
     ap.add_argument("--plot-only", action="store_true", help="redraw the plots from the CSV of --out")
-    ap.add_argument("--merge", action="store_true", help="keep the rows of other problems in an existing CSV of --out")
+    ap.add_argument("--merge", action="store_true", help="keep the rows of other problems and methods in an existing CSV of --out")
+    ap.add_argument("--methods", default=None,
+                    help="comma-separated methods to run (mps-<label> of METHODS, skfem-P1, skfem-P2, ...; default all)")
     ap.add_argument("--fe-worker", nargs=4, metavar=("PROBLEM", "ELEM", "LEVEL", "WORK"), help=argparse.SUPPRESS)
     ap.add_argument("--hole-reference", metavar="WORK", help=argparse.SUPPRESS)
     args = ap.parse_args()
@@ -591,6 +606,11 @@ def main():
     write_machine(out)
     write_versions(out)
     problems = args.problems.split(",")
+    methods = set(args.methods.split(",")) if args.methods else None
+
+    def wanted(method: str) -> bool:
+        return methods is None or method in methods
+
     cut = 2 if args.quick else None
     rows: list[dict] = []
     t_start = time.time()
@@ -598,7 +618,7 @@ def main():
     if args.merge and csv_path.exists():
         with open(csv_path) as f:
             for r in csv.DictReader(f):
-                if r["problem"] not in problems:
+                if r["problem"] not in problems or not wanted(r["method"]):
                     for k in ("error", "tip_ratio", "scf", "compute_s", "factor_s", "wall_s", "peak_rss_mb"):
                         r[k] = float(r[k]) if r.get(k) not in (None, "") else np.nan
                     rows.append(r)
@@ -616,13 +636,17 @@ def main():
             (out / "kirsch_check.txt").write_text((work / "kirsch_check.txt").read_text())
             ref = hole_reference_at(work)
         for pb in problems:
-            for scheme in SCHEMES:
+            for label, scheme, layers in METHODS:
+                if not wanted(f"mps-{label}"):
+                    continue
                 for sp in MPS_LEVELS[pb][:cut]:
-                    r = run_mps(pb, scheme, sp, work, ref)
+                    r = run_mps(pb, label, scheme, layers, sp, work, ref)
                     rows.append(r)
-                    print(f"{pb:10s} mps-{scheme:12s} {r['level']:>9s} N={r['size']:7d} err={r['error']:.3e} "
+                    print(f"{pb:10s} mps-{label:22s} {r['level']:>9s} N={r['size']:7d} err={r['error']:.3e} "
                           f"compute={r['compute_s']:.3f}s wall={r['wall_s']:.2f}s rss={r['peak_rss_mb']:.0f}MB {r['status']}", flush=True)
             for el in ("P1", "P2") + (("P1-U0", "P2-U0") if pb == "cantilever" else ()):
+                if not wanted(f"skfem-{el}"):
+                    continue
                 for lev in FE_LEVELS[pb][el[:2]][:cut]:
                     res, wall, rss = timed([sys.executable, __file__, "--fe-worker", pb, el, str(lev), str(work)])
                     if res.returncode == 0:

@@ -116,10 +116,16 @@ pub fn loaded_edges(scene: &Scene, particles: &ParticleSet, table: &NeighborTabl
             rule,
         };
         if rule == TractionRule::Collocated {
-            // The surface particles whose traction row has a foot point on this curve.
+            // The surface particles whose traction row has a foot point on this curve: on it,
+            // with its normal across it (a corner particle on the boundary has the same point
+            // as the foot of both its edges).
             let tol = 1e-9 * l0;
+            let on_curve = |f: &&Foot| {
+                let pr = curve.project(f.point);
+                pr.distance <= tol && math::dot(f.normal, curve.tangent_at(pr.s)).abs() < 1e-9
+            };
             for (p, fs) in feet.iter().enumerate() {
-                for f in fs.iter().filter(|f| curve.distance(f.point) <= tol) {
+                for f in fs.iter().filter(on_curve) {
                     edge.particles.push(p as u32);
                     edge.s.push(curve.project(f.point).s);
                     edge.normal.push(f.normal);

@@ -39,23 +39,6 @@ pub fn warnings(scene: &Scene) -> Vec<String> {
             scene.kernel.scheme.name()
         ));
     }
-    if scene.kernel.scheme == SchemeKind::Lsmps && scene.material.creep.is_some() {
-        let held = crate::stages::generate::held_curves(scene);
-        let tol = 1e-9 * scene.particles.spacing;
-        let curved = crate::stages::generate::free_pieces(&scene.geometry, &held, tol)
-            .iter()
-            .any(|p| matches!(p.curve, crate::geometry::Curve::Arc { .. }));
-        if curved {
-            w.push(
-                "kernel.scheme `lsmps` with a creep law on a body with a curved free or loaded boundary: the lsmps creep march \
-                 is verified on straight boundaries (validation C1, C2, the clamped creep plate) but drifts away from \
-                 equilibrium at holes and notches (a plate with a hole loses its mean stress within 100 h, docs/verification.md, \
-                 \"Creep at a hole\"); use `variational` (with particles.boundary_layers) for creep there, and lsmps for the \
-                 elastic peak stress"
-                    .to_string(),
-            );
-        }
-    }
     w
 }
 
@@ -78,9 +61,29 @@ pub struct Estimate {
     pub nnz: usize,
     /// Estimated bytes of the matrix.
     pub matrix_bytes: f64,
-    /// Estimated memory of a run with a direct solver (MiB): matrix, factor at 8x the
-    /// matrix, and 600 bytes per particle.
+    /// The linear solver the scene will use: `lu`, `cholesky` or `bicgstab+ilu0`.
+    pub solver: &'static str,
+    /// Estimated peak memory of the preload (MiB), by [`memory_model`].
     pub memory_mib: f64,
+}
+
+/// Peak memory of a preload (MiB) for `dofs` unknowns, a matrix of `matrix_bytes` and
+/// `particles` particles. Sparse direct factors of these 2-D stencils fill faster than the
+/// matrix: the model is a power law in the unknowns fitted to peak-RSS measurements of the
+/// creep plate on the square lattice (docs/benchmarks/2026-12-15/targets.txt: 19 800 and
+/// 198 000 unknowns), $M = M_0\,(n/19\,800)^{b}$ with $M_0 = 630$ MiB, $b = 1.34$ for the LU
+/// (`paper`, `consistent`, `lsmps`; an over-estimate for the one-ring `lsmps` stencil) and
+/// $M_0 = 145$ MiB, $b = 1.14$ for the Cholesky (`variational`); the iterative solver holds the
+/// matrix, its ILU(0) of the same pattern and a few vectors (626 MB measured at 198 000).
+/// 20 MiB and 600 bytes per particle are added for the process and the particle data.
+pub fn memory_model(solver: &str, dofs: usize, matrix_bytes: f64, particles: usize) -> f64 {
+    let n = dofs as f64 / 19800.0;
+    let solve = match solver {
+        "lu" => 630.0 * n.powf(1.34),
+        "cholesky" => 145.0 * n.powf(1.14),
+        _ => 2.0 * matrix_bytes / 1048576.0 + dofs as f64 * 8.0 * 10.0 / 1048576.0,
+    };
+    20.0 + solve + particles as f64 * 600.0 / 1048576.0
 }
 
 /// Generates the particles and the neighbour table in memory and estimates the size of a
@@ -108,9 +111,13 @@ fn estimate_with(scene: &Scene) -> Result<(Estimate, crate::particles::ParticleS
     };
     let nnz = dofs * 2 * stencil;
     let matrix_bytes = nnz as f64 * 12.0;
-    let factor_bytes = matrix_bytes * 8.0;
-    let memory_mib = (matrix_bytes + factor_bytes) / 1048576.0 + p.len() as f64 * 600.0 / 1048576.0;
-    let e = Estimate { particles: p.len(), free, fixed, mirror, rollers, dofs, nnz, matrix_bytes, memory_mib };
+    let solver = match (scene.solver.linear, scene.kernel.scheme) {
+        (crate::config::solver::LinearMethod::Iterative, _) => "bicgstab+ilu0",
+        (_, SchemeKind::Variational) => "cholesky",
+        _ => "lu",
+    };
+    let memory_mib = memory_model(solver, dofs, matrix_bytes, p.len());
+    let e = Estimate { particles: p.len(), free, fixed, mirror, rollers, dofs, nnz, matrix_bytes, solver, memory_mib };
     Ok((e, p, t))
 }
 
@@ -122,7 +129,7 @@ pub fn estimate(scene: &Scene) -> Result<Estimate> {
 
 fn check_inner(scene: &Scene) -> Result<String> {
     let (e, p, t) = estimate_with(scene)?;
-    let Estimate { free, fixed, mirror, rollers, dofs, nnz, matrix_bytes: k_bytes, memory_mib, .. } = e;
+    let Estimate { free, fixed, mirror, rollers, dofs, nnz, matrix_bytes: k_bytes, memory_mib, .. } = e.clone();
     let median = {
         let mut c: Vec<usize> = (0..p.len()).filter(|&i| p.kind[i] == Kind::Free).map(|i| t.of(i).len()).collect();
         c.sort_unstable();
@@ -136,7 +143,7 @@ fn check_inner(scene: &Scene) -> Result<String> {
     let _ = writeln!(s, "scheme: {}", scene.kernel.scheme.name());
     let _ = writeln!(s, "unknowns: {dofs}");
     let _ = writeln!(s, "matrix: about {nnz} non-zeros ({:.1} MiB)", k_bytes / 1048576.0);
-    let _ = writeln!(s, "memory: about {memory_mib:.0} MiB with a direct solver (factor estimated at 8x the matrix)");
+    let _ = writeln!(s, "memory: about {memory_mib:.0} MiB at the peak of the preload ({}; a model fitted to measurements, docs/benchmarks.md)", e.solver);
     if let Some(c) = &scene.material.creep {
         let hardening = crate::config::to_yaml_text(&c.hardening);
         let _ = writeln!(s, "creep: law {}, alpha {}, hardening {}", c.law_name(), c.alpha, hardening.trim());

@@ -344,6 +344,13 @@ pub struct Solution {
     pub iterations: u64,
 }
 
+/// The factorisation of an elastic system with its statistics, kept to serve a later stage of
+/// the same run (the creep march after the preload) without factorising the same matrix again.
+pub struct Factored {
+    solver: Solver,
+    stats: SolverStats,
+}
+
 impl<'a> ElasticSystem<'a> {
     /// Assembles and factorises. `prescribed` holds the displacement of every fixed particle
     /// at load factor 1, `traction` the force on every particle at load factor 1.
@@ -357,6 +364,30 @@ impl<'a> ElasticSystem<'a> {
         traction: Vec<Vec2>,
         solver: &SolverSpec,
         par: faer::Par,
+    ) -> Result<Self> {
+        Self::with_factor(particles, table, scheme, elastic, prescribed, traction, solver, par, None)
+    }
+
+    /// Gives up the system for its factorisation (see [`Factored`]).
+    pub fn into_factored(self) -> Factored {
+        Factored { solver: self.solver, stats: self.stats }
+    }
+
+    /// [`ElasticSystem::new`], taking the factorisation from `reuse` when it is one of this
+    /// system's matrix (built from the same particles, table and scene by the caller; checked
+    /// here by the method, the number of unknowns and of non-zeros), else factorising. A reused
+    /// factorisation reports `factor_seconds` 0.
+    #[allow(clippy::too_many_arguments)]
+    pub fn with_factor(
+        particles: &'a ParticleSet,
+        table: &'a NeighborTable,
+        scheme: Box<dyn Scheme + 'a>,
+        elastic: Elastic,
+        prescribed: &[Vec2],
+        traction: Vec<Vec2>,
+        solver: &SolverSpec,
+        par: faer::Par,
+        reuse: Option<Factored>,
     ) -> Result<Self> {
         DofMap::check_support(particles)?;
         let t0 = std::time::Instant::now();
@@ -373,17 +404,26 @@ impl<'a> ElasticSystem<'a> {
         let t1 = std::time::Instant::now();
         let symmetric = scheme.reduction() == Reduction::Galerkin;
         let method_err = |m: &str, e: crate::solve::SolveFailure| Error::Solver { stage: "factorisation", method: m.into(), message: e.0 };
-        let (solver_impl, method) = match solver.linear {
-            LinearMethod::Direct if symmetric => (Solver::Direct(Factorization::cholesky(&k, par).map_err(|e| method_err("cholesky", e))?), "cholesky"),
-            LinearMethod::Direct => (Solver::Direct(Factorization::lu(&k, par).map_err(|e| method_err("lu", e))?), "lu"),
-            LinearMethod::Iterative => (
-                Solver::Iterative {
-                    ilu: Ilu0::new(&k).map_err(|e| method_err("bicgstab+ilu0", e))?,
-                    tol: solver.iterative_tolerance,
-                    max_iter: solver.max_iterations,
-                },
-                "bicgstab+ilu0",
-            ),
+        let wanted = match solver.linear {
+            LinearMethod::Direct if symmetric => "cholesky",
+            LinearMethod::Direct => "lu",
+            LinearMethod::Iterative => "bicgstab+ilu0",
+        };
+        let reuse = reuse.filter(|f| f.stats.method == wanted && f.stats.dofs == dofs.ndof && f.stats.nnz == k.nnz());
+        let (solver_impl, method) = match reuse {
+            Some(f) => (f.solver, wanted),
+            None => match solver.linear {
+                LinearMethod::Direct if symmetric => (Solver::Direct(Factorization::cholesky(&k, par).map_err(|e| method_err("cholesky", e))?), "cholesky"),
+                LinearMethod::Direct => (Solver::Direct(Factorization::lu(&k, par).map_err(|e| method_err("lu", e))?), "lu"),
+                LinearMethod::Iterative => (
+                    Solver::Iterative {
+                        ilu: Ilu0::new(&k).map_err(|e| method_err("bicgstab+ilu0", e))?,
+                        tol: solver.iterative_tolerance,
+                        max_iter: solver.max_iterations,
+                    },
+                    "bicgstab+ilu0",
+                ),
+            },
         };
         let factor_seconds = t1.elapsed().as_secs_f64();
         let stats = SolverStats {

@@ -652,6 +652,27 @@ fn unchanged_rerun_skips_every_stage() {
     assert_stages(&o, &ALL_SKIPPED);
 }
 
+/// Issue 6, item 5 (found by scripts/skip_study.sh): a creep run that writes no fields
+/// (`output.fields: []`, history only) completes: it used to fail after the whole march with
+/// "cannot create a creep time series of 0 particles". Its history equals that of a run with
+/// every field. (A fresh run's march takes the preload's factorisation, a resumed one
+/// factorises again: the P1 restart tests find their results bit-identical.)
+#[test]
+fn issue6_history_only_run_completes_and_matches_a_full_run() {
+    let tmp = TempDir::new("fields-none");
+    let (a, b) = (tmp.join("none"), tmp.join("all"));
+    run_small_ok(&a, &["--set", "output.fields=[]"]);
+    run_small_ok(&b, &[]);
+    let f = hdf5::File::open(a.join("creep.h5")).unwrap();
+    assert!(f.group("fields").unwrap().member_names().unwrap().is_empty());
+    for name in ["history/time", "history/stress_axial_mean", "history/strain_creep_axial_mean", "history/stress_von_mises_surface_max"] {
+        let (x, y) = (dataset(&a.join("creep.h5"), name), dataset(&b.join("creep.h5"), name));
+        assert!(!x.is_empty());
+        assert_eq!(x.iter().map(|v| v.to_bits()).collect::<Vec<_>>(), y.iter().map(|v| v.to_bits()).collect::<Vec<_>>(), "{name}");
+    }
+    assert!(a.join("history.csv").exists() && a.join("results.vtkhdf").exists());
+}
+
 #[test]
 fn creep_change_reruns_only_creep() {
     let tmp = TempDir::new("skip-alpha");
@@ -1160,10 +1181,11 @@ fn closed_stdout_does_not_fail_the_run() {
     assert!(dir.join("creep.h5").exists() && dir.join("results.vtkhdf").exists());
 }
 
-/// Issue 7: `check` warns about boundary-conforming layers with a collocation scheme, and
-/// about `lsmps` creep at a curved free boundary (a hole), and about nothing else here.
+/// Issue 7: `check` warns about boundary-conforming layers with a collocation scheme and
+/// about nothing else here, and refuses `lsmps` creep at a curved free boundary (a hole: its
+/// march drifts out of equilibrium there) with the key named and exit code 2.
 #[test]
-fn issue7_conforming_and_lsmps_creep_scenes_are_warned_about() {
+fn issue7_conforming_scenes_are_warned_about_and_lsmps_creep_at_holes_refused() {
     let tmp = TempDir::new("conforming-warning");
     let creep = "  temperature: 650\n  creep: {law: ornl-304h}\nloading:\n  - load: {factor: 1.0}\n  - hold: {duration: 10.0}\n";
     let cases = [
@@ -1171,8 +1193,8 @@ fn issue7_conforming_and_lsmps_creep_scenes_are_warned_about() {
         ("paper", 2, false, Some("warning: particles.boundary_layers")),
         ("lsmps", 1, false, None),
         ("variational", 1, true, None),
-        ("lsmps", 0, true, Some("warning: kernel.scheme `lsmps` with a creep law")),
-        ("lsmps", 1, true, Some("warning: kernel.scheme `lsmps` with a creep law")),
+        ("lsmps", 0, true, Some("kernel.scheme: `lsmps` cannot march creep on a body with a curved free or loaded boundary")),
+        ("lsmps", 1, true, Some("kernel.scheme: `lsmps` cannot march creep on a body with a curved free or loaded boundary")),
     ];
     for (scheme, layers, with_creep, warning) in cases {
         let file = tmp.join(format!("{scheme}-{layers}-{with_creep}.yaml"));
@@ -1189,8 +1211,10 @@ fn issue7_conforming_and_lsmps_creep_scenes_are_warned_about() {
         )
         .unwrap();
         let o = mpscreep(&["check", &file.display().to_string()], &manifest());
-        assert_eq!(o.code, Some(0), "{}", o.describe());
+        let refused = scheme == "lsmps" && with_creep;
+        assert_eq!(o.code, Some(if refused { 2 } else { 0 }), "{}", o.describe());
         match warning {
+            Some(w) if refused => assert!(o.stderr.contains(w) && o.stderr.starts_with("error: "), "{scheme} {layers}:\n{}", o.describe()),
             Some(w) => assert!(o.stdout.contains(w), "{scheme} {layers} {with_creep}:\n{}", o.describe()),
             None => assert!(!o.stdout.contains("warning:"), "{scheme} {layers} {with_creep}:\n{}", o.describe()),
         }

@@ -17,3 +17,6 @@ mod sweep;
 
 #[path = "unit/conforming.rs"]
 mod conforming;
+
+#[path = "unit/report.rs"]
+mod report;

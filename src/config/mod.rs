@@ -400,7 +400,7 @@ impl Scene {
             ));
         }
         let output = output::validate(&ctx.key("output"), raw.output.as_ref(), file, &boundary, &particles, &loading)?;
-        Ok(Scene {
+        let scene = Scene {
             version,
             title: raw.title,
             geometry,
@@ -413,7 +413,19 @@ impl Scene {
             solver,
             output,
             source: file.to_path_buf(),
-        })
+        };
+        // The lsmps creep march leaves equilibrium at curved free boundaries (docs/verification.md,
+        // "Creep at a hole"): refuse rather than write drifting results.
+        if scene.kernel.scheme == SchemeKind::Lsmps && scene.material.creep.is_some() && crate::stages::generate::has_curved_free_boundary(&scene) {
+            return Err(ctx.err_at(
+                "kernel.scheme",
+                "`lsmps` cannot march creep on a body with a curved free or loaded boundary (a hole, fillet or notch): its \
+                 creep march drifts out of equilibrium there (a plate with a hole loses its mean stress within 100 h, \
+                 docs/verification.md, \"Creep at a hole\"); use `variational` with particles.boundary_layers for creep, \
+                 and lsmps for the elastic peak stress (a scene without material.creep)",
+            ));
+        }
+        Ok(scene)
     }
 
     /// The resolved scene as YAML text, all defaults filled in (enums as one-key maps, the

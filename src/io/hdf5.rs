@@ -1850,11 +1850,24 @@ pub fn write_frame(path: &Path, meta: &FileMeta, time_h: f64, f: &Fields, c: &Cr
         put_meta(file, meta, STAGE_FRAME)?;
         put_f64(file, "time", time_h)?;
         let g = file.create_group("fields")?;
+        // The particle count, also when no field is written (`output.fields: []`).
+        put_u64(&g, "n_particles", f.u.len() as u64)?;
         for col in &cols {
             put_ds(&g, col.name(), col.get(f, c).flat(), col.tail(), col.unit())?;
         }
         Ok(())
     })
+}
+
+/// The number of particles of an output frame (`/fields` attribute `n_particles`; frames
+/// written before it have the rows of `/fields/U`).
+pub fn frame_particles(path: &Path) -> Result<usize> {
+    let (r, _) = H5In::open(path, STAGE_FRAME, false)?;
+    let g = r.group("fields")?;
+    if g.attr("n_particles").is_ok() {
+        return Ok(attr_num::<u64>(path, &g, "/fields", "n_particles")? as usize);
+    }
+    Ok(r.read::<f64>("fields/U", &[2])?.0)
 }
 
 /// Reads an output frame: its time and fields (empty Vecs for those not written).

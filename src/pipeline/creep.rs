@@ -241,11 +241,12 @@ pub fn run_creep(
     progress: bool,
     start: &Start,
     stop: &StopRequest,
+    reuse: Option<crate::system::Factored>,
 ) -> Result<CreepOutcome> {
     let t0 = Instant::now();
     let hashes = stage_hashes(scene);
     let yaml = scene.to_yaml();
-    let march = March::new(scene, p, t, par)?;
+    let march = March::with_factor(scene, p, t, par, reuse)?;
     let mut frame_meta = file_meta(Stage::Creep, &hashes[3], &yaml);
     frame_meta.stage = h5::STAGE_FRAME.into();
     let mut checkpoint_meta = frame_meta.clone();
@@ -353,8 +354,8 @@ pub fn assemble(scene: &Scene, dir: &Path, hash: &str, yaml: &str, outputs: usiz
     let names: Vec<String> = HISTORY_NAMES.iter().map(|s| s.to_string()).collect();
     let meta = file_meta(Stage::Creep, hash, yaml);
     {
-        let first = h5::read_frame(&frame_path(dir, 0))?;
-        let mut w = h5::CreepWriter::create(&tmp, &meta, first.2.u.len(), &scene.output.fields, &names)?;
+        let n = h5::frame_particles(&frame_path(dir, 0))?;
+        let mut w = h5::CreepWriter::create(&tmp, &meta, n, &scene.output.fields, &names)?;
         for k in 0..outputs {
             let (_, time, f, c) = h5::read_frame(&frame_path(dir, k))?;
             w.append_output(time, &f, &c)?;

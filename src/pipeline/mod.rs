@@ -319,6 +319,8 @@ fn run_in_pool(scene: &Scene, dir: &Path, opts: &Options, log: &mut (dyn FnMut(&
     let mut ran: Option<Stage> = None;
     let mut particles: Option<ParticleSet> = None;
     let mut table: Option<NeighborTable> = None;
+    // The preload's factorisation, for the creep march of this run (one factorisation per run).
+    let mut factored: Option<crate::system::Factored> = None;
     let mut scene_written = false;
     for w in crate::report::warnings(scene) {
         log(&format!("warning: {w}"));
@@ -396,7 +398,10 @@ fn run_in_pool(scene: &Scene, dir: &Path, opts: &Options, log: &mut (dyn FnMut(&
             Stage::Preload => {
                 let p = particles.as_ref().expect("loaded above");
                 let t = table.as_ref().expect("loaded above");
-                let out = preload::preload(scene, p, t, par)?;
+                let (out, f) = preload::preload_keeping(scene, p, t, par)?;
+                if scene.material.creep.is_some() && opts.until != Some(Stage::Preload) {
+                    factored = Some(f);
+                }
                 h5::write_preload(&file, &meta, &out.fields, &out.stats, out.load_factor, &scene.output.fields, &out.surface)?;
                 let vm = out.fields.von_mises.iter().zip(&p.kind).filter(|(_, k)| **k == crate::particles::Kind::Free).map(|(v, _)| *v).fold(0.0, f64::max);
                 let umax = out.fields.u.iter().map(|u| crate::math::norm(*u)).fold(0.0, f64::max);
@@ -440,7 +445,7 @@ fn run_in_pool(scene: &Scene, dir: &Path, opts: &Options, log: &mut (dyn FnMut(&
                         format!("extended the finished run from its final checkpoint at t = {} h; ", show_number(*time))
                     }
                 };
-                let out = creep::run_creep(scene, dir, p, t, par, opts.progress, &start, &opts.stop)?;
+                let out = creep::run_creep(scene, dir, p, t, par, opts.progress, &start, &opts.stop, factored.take())?;
                 if let Some(hours) = out.stopped {
                     let seconds = t0.elapsed().as_secs_f64();
                     let line = format!(

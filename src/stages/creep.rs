@@ -167,11 +167,24 @@ struct Trial {
 impl<'a> March<'a> {
     /// Builds the march: the creep law, the factored system and the expanded schedule.
     pub fn new(scene: &'a Scene, particles: &'a ParticleSet, table: &'a NeighborTable, par: faer::Par) -> Result<March<'a>> {
+        Self::with_factor(scene, particles, table, par, None)
+    }
+
+    /// [`March::new`], taking the factorisation of the elastic system from `reuse` (the
+    /// preload's of the same run, [`crate::stages::preload::preload_keeping`]) when it is this
+    /// system's, so that a fresh run factorises its matrix once.
+    pub fn with_factor(
+        scene: &'a Scene,
+        particles: &'a ParticleSet,
+        table: &'a NeighborTable,
+        par: faer::Par,
+        reuse: Option<crate::system::Factored>,
+    ) -> Result<March<'a>> {
         let spec = scene.material.creep.as_ref().ok_or_else(|| Error::Input("the scene has no creep law (material.creep)".into()))?;
         let temperature = scene.material.temperature.ok_or_else(|| Error::Input("material.temperature is required".into()))?;
         let law = try_build(spec, temperature).map_err(|e| Error::Input(format!("material.creep: {e}")))?;
         let time = scene.time.clone().ok_or_else(|| Error::Input("the scene has no time section".into()))?;
-        let (sys, _, _) = crate::stages::preload::system(scene, particles, table, par)?;
+        let (sys, _, _) = crate::stages::preload::system_with(scene, particles, table, par, reuse)?;
         let model = CreepModel { law, hardening: spec.hardening, elastic: sys.elastic };
         let phases = expand(&scene.loading);
         let end = phases.last().map(|p| p.end).unwrap_or(0.0);

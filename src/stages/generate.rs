@@ -159,6 +159,13 @@ pub fn free_pieces(shape: &Shape, held: &[conforming::Held], tol: f64) -> Vec<cr
         .collect()
 }
 
+/// Whether the free and loaded boundary has a circular arc (a hole, fillet or notch).
+pub fn has_curved_free_boundary(scene: &Scene) -> bool {
+    let held = held_curves(scene);
+    let tol = 1e-9 * scene.particles.spacing;
+    free_pieces(&scene.geometry, &held, tol).iter().any(|p| matches!(p.curve, Curve::Arc { .. }))
+}
+
 /// Generates the particle set of a scene.
 pub fn generate(scene: &Scene) -> Result<ParticleSet> {
     let shape = &scene.geometry;

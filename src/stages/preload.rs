@@ -11,7 +11,7 @@ use crate::neighbors::NeighborTable;
 use crate::particles::ParticleSet;
 use crate::recovery::{SurfaceRecovery, SurfaceStress};
 use crate::schemes::{self, SchemeInput};
-use crate::system::ElasticSystem;
+use crate::system::{ElasticSystem, Factored};
 
 /// The result of the preload stage.
 #[derive(Debug, Clone)]
@@ -41,6 +41,18 @@ pub fn system<'a>(
     table: &'a NeighborTable,
     par: faer::Par,
 ) -> Result<(ElasticSystem<'a>, Vec<LoadedEdge>, Vec<Vec<Vec2>>)> {
+    system_with(scene, particles, table, par, None)
+}
+
+/// [`system`], taking the factorisation from `reuse` when it is this system's
+/// ([`ElasticSystem::with_factor`]).
+pub fn system_with<'a>(
+    scene: &Scene,
+    particles: &'a ParticleSet,
+    table: &'a NeighborTable,
+    par: faer::Par,
+    reuse: Option<Factored>,
+) -> Result<(ElasticSystem<'a>, Vec<LoadedEdge>, Vec<Vec<Vec2>>)> {
     let input = SchemeInput::new(scene, particles, table);
     let elastic = input.elastic;
     let scheme = schemes::build(scene.kernel.scheme, input)?;
@@ -48,12 +60,18 @@ pub fn system<'a>(
     let per_edge = edge_forces(scene, &edges);
     let traction = traction_forces(particles, &edges, &per_edge);
     let prescribed = prescribed_displacements(scene, particles);
-    let sys = ElasticSystem::new(particles, table, scheme, elastic, &prescribed, traction, &scene.solver, par)?;
+    let sys = ElasticSystem::with_factor(particles, table, scheme, elastic, &prescribed, traction, &scene.solver, par, reuse)?;
     Ok((sys, edges, per_edge))
 }
 
 /// Solves the elastic preload.
 pub fn preload(scene: &Scene, particles: &ParticleSet, table: &NeighborTable, par: faer::Par) -> Result<PreloadOutput> {
+    preload_keeping(scene, particles, table, par).map(|(out, _)| out)
+}
+
+/// [`preload`], also returning the factorisation, for a creep march of the same run
+/// ([`crate::stages::creep::March::with_factor`]).
+pub fn preload_keeping(scene: &Scene, particles: &ParticleSet, table: &NeighborTable, par: faer::Par) -> Result<(PreloadOutput, Factored)> {
     let (sys, edges, _) = system(scene, particles, table, par)?;
     let lambda = preload_factor(scene);
     let t = std::time::Instant::now();
@@ -65,5 +83,5 @@ pub fn preload(scene: &Scene, particles: &ParticleSet, table: &NeighborTable, pa
     let resultants = edges.iter().map(|e| (e.name.clone(), math::scale(nominal_resultant(scene, e), lambda))).collect();
     let surface = SurfaceRecovery::new(scene, particles, table).elastic_stress(&sys.elastic, &sol.u);
     let fields = sys.fields(sol.u, None);
-    Ok(PreloadOutput { fields, stats, load_factor: lambda, resultants, surface })
+    Ok((PreloadOutput { fields, stats, load_factor: lambda, resultants, surface }, sys.into_factored()))
 }

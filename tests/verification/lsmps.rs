@@ -280,6 +280,45 @@ fn issue7_lsmps_tension_patch_is_exact() {
     }
 }
 
+/// Issue 7 (found by the accuracy-vs-time study): the tension patch stays exact on
+/// boundary-conforming particles (layers on the loaded top edge and the free right edge).
+#[test]
+fn issue7_lsmps_tension_patch_is_exact_on_conforming_particles() {
+    let sigma = 100.0;
+    for layout in [TensionLayout::Symmetry, TensionLayout::Ghost] {
+        for lattice in LATTICES {
+            for layers in [1, 2] {
+                let yaml = tension_yaml(layout, "lsmps", lattice, "stress", 10, sigma)
+                    .replace("radius: 2.1, ", "")
+                    .replace(&format!("lattice: {lattice}}}"), &format!("lattice: {lattice}, boundary_layers: {layers}}}"));
+                assert!(yaml.contains("boundary_layers"));
+                let m = model(&fast_solver(yaml));
+                let exact = |x: Vec2| uniaxial(PlaneMode::Stress, E, NU, sigma, x);
+                let s = m.system(Some(&exact));
+                // Residual of the exact field, row by row.
+                let sch = m.scheme();
+                let f = m.apply(sch.as_ref(), &m.field(exact));
+                let load = &s.sys.traction;
+                let mut worst = (0.0, 0usize);
+                for p in m.body() {
+                    let r = norm([f[p][0] - load[p][0], f[p][1] - load[p][1]]);
+                    if r > worst.0 {
+                        worst = (r, p);
+                    }
+                }
+                let sol = s.solve();
+                let err = m.max_rel_error(&sol.u, exact);
+                let x = m.particles.position[worst.1];
+                println!(
+                    "lsmps tension {layout:?} {lattice} layers {layers}: U {err:.1e}; largest row residual {:.2e} at particle {} ({:.4}, {:.4}) (load there [{:.3e}, {:.3e}])",
+                    worst.0, worst.1, x[0], x[1], load[worst.1][0], load[worst.1][1]
+                );
+                assert!(err <= 1e-9, "{layout:?} {lattice} layers {layers}: {err:.2e}");
+            }
+        }
+    }
+}
+
 const LOAD: f64 = 0.1;
 
 fn tg(x: Vec2) -> Vec2 {

@@ -1,0 +1,36 @@
+//! `mpscreep check`'s size estimate (issue 6: the memory model follows the solver).
+
+use std::path::Path;
+
+use mpscreep::config::Scene;
+use mpscreep::report::{estimate, memory_model};
+
+fn plate(extra: &str) -> Scene {
+    let yaml = format!(
+        "version: 1\ngeometry: {{rectangle: {{min: [0, 0], max: [0.05, 0.1]}}}}\nparticles: {{spacing: 0.001}}\n{extra}\
+         material: {{plane: stress, E: 200000, nu: 0.3}}\nboundary:\n  - {{name: clamp, edge: top, clamp: true}}\n  - {{name: load, edge: bottom, traction: [0, -50]}}\n"
+    );
+    Scene::from_yaml(&yaml, Path::new("test.yaml"), &[]).expect("scene")
+}
+
+/// Issue 6: the estimate names the solver the preload will use (LU for the collocation
+/// schemes, Cholesky for `variational`, BiCGSTAB + ILU(0) when asked), and orders their peak
+/// memory as measured (LU > Cholesky > iterative at the same size), each growing with the
+/// unknowns.
+#[test]
+fn issue6_check_memory_estimate_follows_the_solver() {
+    let lu = estimate(&plate("kernel: {scheme: consistent}\n")).expect("estimate");
+    let chol = estimate(&plate("kernel: {scheme: variational}\n")).expect("estimate");
+    let it = estimate(&plate("kernel: {scheme: consistent}\nsolver: {linear: iterative}\n")).expect("estimate");
+    assert_eq!((lu.solver, chol.solver, it.solver), ("lu", "cholesky", "bicgstab+ilu0"));
+    assert_eq!(lu.dofs, chol.dofs);
+    assert!(lu.memory_mib > chol.memory_mib && chol.memory_mib > it.memory_mib, "{} {} {}", lu.memory_mib, chol.memory_mib, it.memory_mib);
+    for solver in ["lu", "cholesky", "bicgstab+ilu0"] {
+        let small = memory_model(solver, 10_000, 1e7, 5_000);
+        let large = memory_model(solver, 100_000, 1e8, 50_000);
+        assert!(large > 5.0 * small, "{solver}: {small} -> {large}");
+    }
+    // A direct factor fills faster than the matrix: more than linear in the unknowns.
+    let ratio = memory_model("lu", 1_000_000, 0.0, 0) / memory_model("lu", 100_000, 0.0, 0);
+    assert!(ratio > 10.0, "{ratio}");
+}
