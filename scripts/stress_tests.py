@@ -219,6 +219,8 @@ def creep_cases(work: Path, only):
         rc20, msg20, s20 = run(fat, ["particles.spacing=0.005"], out20)
         k += 1
         out = work / f"c{k}"
+        # The default checkpoints (every 100 steps and at every segment end: ~2 000 of them);
+        # with history chunks each stays small (restart/history-A-B.h5, pipeline::creep::CHUNK_ROWS).
         rc, msg, s = run(fat, ["particles.spacing=0.005", "loading.1.cycles.count=1000", "output.times=[100.1, 1012.1]"], out, timeout=1800)
         v, note = None, ""
         if rc == 0 and rc20 == 0:

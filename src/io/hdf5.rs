@@ -55,6 +55,8 @@ pub const STAGE_FRAME: &str = "creep-frame";
 pub const STAGE_RESULTS: &str = "results";
 /// Stage attribute of a restart checkpoint (`restart/checkpoint-S.h5`).
 pub const STAGE_CHECKPOINT: &str = "creep-checkpoint";
+/// Stage attribute of a chunk of the march's history (`restart/history-A-B.h5`, rows A..B).
+pub const STAGE_HISTORY: &str = "creep-history";
 
 /// Target size of one chunk (bytes).
 const CHUNK_BYTES: usize = 1 << 20;
@@ -667,6 +669,7 @@ fn what_file(stage: &str) -> &'static str {
         STAGE_CREEP => "creep.h5",
         STAGE_FRAME => "an output frame (frames/frame-*.h5)",
         STAGE_CHECKPOINT => "a restart checkpoint (restart/checkpoint-*.h5)",
+        STAGE_HISTORY => "a history chunk (restart/history-*.h5)",
         STAGE_RESULTS => "results.vtkhdf",
         _ => "an unknown file",
     }
@@ -1897,6 +1900,7 @@ pub fn write_checkpoint(
     meta: &FileMeta,
     st: &crate::stages::creep::MarchState,
     history_names: &[String],
+    first_row: usize,
     history: &[(f64, Vec<f64>)],
 ) -> Result<()> {
     check_stage(path, meta, STAGE_CHECKPOINT)?;
@@ -1906,7 +1910,7 @@ pub fn write_checkpoint(
     }
     let units: Vec<f64> = st.units.iter().flat_map(|u| u.e.iter().flatten().copied()).collect();
     let eq: Vec<f64> = st.units.iter().map(|u| u.eq).collect();
-    let rows: Vec<f64> = history.iter().flat_map(|(t, v)| std::iter::once(*t).chain(v.iter().copied())).collect();
+    let rows = flat_rows(history);
     atomic_write(path, |file| {
         put_meta(file, meta, STAGE_CHECKPOINT)?;
         let g = file.create_group("state")?;
@@ -1930,13 +1934,65 @@ pub fn write_checkpoint(
         put_ds(&g, "x", &st.x, &[], "m")?;
         let h = file.create_group("history")?;
         put_strs(&h, "names", history_names)?;
+        put_u64(&h, "first_row", first_row as u64)?;
         put_ds(&h, "rows", &rows, &[width + 1], "1")?;
         Ok(())
     })
 }
 
-/// Reads a restart checkpoint: the march state, the history names and rows.
-pub fn read_checkpoint(path: &Path) -> Result<(FileMeta, crate::stages::creep::MarchState, Vec<String>, Vec<(f64, Vec<f64>)>)> {
+/// History rows: (time h, values).
+pub type HistoryRows = Vec<(f64, Vec<f64>)>;
+
+fn flat_rows(history: &[(f64, Vec<f64>)]) -> Vec<f64> {
+    history.iter().flat_map(|(t, v)| std::iter::once(*t).chain(v.iter().copied())).collect()
+}
+
+fn unflat_rows(rows: &[f64], width: usize) -> HistoryRows {
+    rows.chunks_exact(width + 1).map(|row| (row[0], row[1..].to_vec())).collect()
+}
+
+/// Writes a chunk of the march's history, rows `first_row ..` (`restart/history-A-B.h5`).
+pub fn write_history_chunk(path: &Path, meta: &FileMeta, history_names: &[String], first_row: usize, history: &[(f64, Vec<f64>)]) -> Result<()> {
+    check_stage(path, meta, STAGE_HISTORY)?;
+    let width = history_names.len();
+    if let Some((t, v)) = history.iter().find(|(_, v)| v.len() != width) {
+        return Err(Error::io(path, format!("history row at t = {t} h has {} values, expected {width}", v.len())));
+    }
+    let rows = flat_rows(history);
+    atomic_write(path, |file| {
+        put_meta(file, meta, STAGE_HISTORY)?;
+        let h = file.create_group("history")?;
+        put_strs(&h, "names", history_names)?;
+        put_u64(&h, "first_row", first_row as u64)?;
+        put_ds(&h, "rows", &rows, &[width + 1], "1")?;
+        Ok(())
+    })
+}
+
+/// Reads a history chunk: its history names, first row and rows.
+pub fn read_history_chunk(path: &Path) -> Result<(Vec<String>, usize, HistoryRows)> {
+    let (r, _) = H5In::open(path, STAGE_HISTORY, false)?;
+    let h = r.group("history")?;
+    let names = attr_strs(path, &h, "/history", "names")?;
+    let first = attr_num::<u64>(path, &h, "/history", "first_row")? as usize;
+    let (_, rows) = r.read::<f64>("history/rows", &[names.len() + 1])?;
+    let rows = unflat_rows(&rows, names.len());
+    Ok((names, first, rows))
+}
+
+/// A restart checkpoint as read: the march state, the history names, and the history rows
+/// from `first_row` on (the earlier ones are in history chunks; 0 for checkpoints written
+/// before chunks, which hold every row).
+pub struct Checkpoint {
+    pub meta: FileMeta,
+    pub state: crate::stages::creep::MarchState,
+    pub names: Vec<String>,
+    pub first_row: usize,
+    pub rows: HistoryRows,
+}
+
+/// Reads a restart checkpoint.
+pub fn read_checkpoint(path: &Path) -> Result<Checkpoint> {
     use crate::integrate::UnitState;
     let (r, meta) = H5In::open(path, STAGE_CHECKPOINT, false)?;
     let g = r.group("state")?;
@@ -1955,13 +2011,9 @@ pub fn read_checkpoint(path: &Path) -> Result<(FileMeta, crate::stages::creep::M
         .collect();
     let h = r.group("history")?;
     let names = attr_strs(path, &h, "/history", "names")?;
-    let (m, rows) = r.read::<f64>("history/rows", &[names.len() + 1])?;
-    let history = (0..m)
-        .map(|i| {
-            let row = &rows[i * (names.len() + 1)..(i + 1) * (names.len() + 1)];
-            (row[0], row[1..].to_vec())
-        })
-        .collect();
+    let first_row = if h.attr("first_row").is_ok() { attr_num::<u64>(path, &h, "/history", "first_row")? as usize } else { 0 };
+    let (_, rows) = r.read::<f64>("history/rows", &[names.len() + 1])?;
+    let history = unflat_rows(&rows, names.len());
     let st = crate::stages::creep::MarchState {
         time: num("time")?,
         step: num("step")?,
@@ -1981,5 +2033,12 @@ pub fn read_checkpoint(path: &Path) -> Result<(FileMeta, crate::stages::creep::M
         next_output: int("next_output")? as usize,
         max_creep_ratio: num("max_creep_ratio")?,
     };
-    Ok((meta, st, names, history))
+    if first_row + history.len() != st.history_rows {
+        return Err(r.input(format!(
+            "/history/rows holds rows {first_row}..{} but /state says {} history rows",
+            first_row + history.len(),
+            st.history_rows
+        )));
+    }
+    Ok(Checkpoint { meta, state: st, names, first_row, rows: history })
 }

@@ -4,8 +4,11 @@
 //!
 //! Layout of a run directory during the march:
 //! - `frames/frame-K.h5`: output frame K (atomic files; frame 0 is the preload state);
-//! - `restart/checkpoint-M.h5`: the complete march state after M history rows (atomic; the
-//!   two newest are kept, and the final one stays after the run for extensions);
+//! - `restart/checkpoint-M.h5`: the complete march state after M history rows, with the history
+//!   rows since the last history chunk (atomic; the two newest are kept, and the final one
+//!   stays after the run for extensions);
+//! - `restart/history-A-B.h5`: history rows A..B, written when a checkpoint's rows reach
+//!   [`CHUNK_ROWS`] (atomic), so checkpoints stay small however long the march;
 //! - `creep.h5` and `history.csv` appear when the march ends (atomically), and `frames/` is
 //!   removed then.
 //!
@@ -75,17 +78,80 @@ pub fn checkpoints(dir: &Path) -> Vec<PathBuf> {
 }
 
 /// The newest readable checkpoint (an unreadable newer one is skipped and reported).
-pub fn newest_checkpoint(dir: &Path, log: &mut dyn FnMut(&str)) -> Option<(PathBuf, FileMeta, MarchState, Vec<(f64, Vec<f64>)>)> {
+pub fn newest_checkpoint(dir: &Path, log: &mut dyn FnMut(&str)) -> Option<(PathBuf, FileMeta, MarchState)> {
     for path in checkpoints(dir) {
         match h5::read_checkpoint(&path) {
-            Ok((meta, st, names, rows)) if names.iter().map(String::as_str).eq(HISTORY_NAMES.iter().copied()) => {
-                return Some((path, meta, st, rows))
-            }
+            Ok(ck) if ck.names.iter().map(String::as_str).eq(HISTORY_NAMES.iter().copied()) => return Some((path, ck.meta, ck.state)),
             Ok(_) => log(&format!("ignored {} (other history series)", path.display())),
             Err(e) => log(&format!("skipped an unreadable checkpoint ({e})")),
         }
     }
     None
+}
+
+/// Rows per history chunk: a checkpoint holds the history rows since the last chunk, and when
+/// they reach this many they move into a chunk of their own (`restart/history-A-B.h5`, rows
+/// A..B), so that a checkpoint's size stays bounded however long the march (every checkpoint
+/// holding the whole history made the checkpoint I/O of a run grow with the square of its steps).
+pub const CHUNK_ROWS: usize = 4096;
+
+fn chunk_path(dir: &Path, from: usize, to: usize) -> PathBuf {
+    restart_dir(dir).join(format!("history-{from:012}-{to:012}.h5"))
+}
+
+/// The history chunks of `dir`: (first row, end row, path), by first row.
+fn history_chunks(dir: &Path) -> Vec<(usize, usize, PathBuf)> {
+    let mut v: Vec<(usize, usize, PathBuf)> = std::fs::read_dir(restart_dir(dir))
+        .map(|rd| {
+            rd.filter_map(|e| e.ok().map(|e| e.path()))
+                .filter_map(|p| {
+                    let n = p.file_name()?.to_str()?.strip_prefix("history-")?.strip_suffix(".h5")?.to_string();
+                    let (a, b) = n.split_once('-')?;
+                    Some((a.parse().ok()?, b.parse().ok()?, p))
+                })
+                .collect()
+        })
+        .unwrap_or_default();
+    v.sort();
+    v
+}
+
+/// The whole history of a checkpoint: its chunks 0..first_row, then its own rows. Chunks that
+/// start at or after the checkpoint's first row (written after it, before a crash) are removed.
+fn checkpoint_history(dir: &Path, path: &Path, ck: h5::Checkpoint) -> Result<h5::HistoryRows> {
+    let mut rows = Vec::with_capacity(ck.state.history_rows);
+    for (from, to, p) in history_chunks(dir) {
+        if from >= ck.first_row {
+            let _ = std::fs::remove_file(&p);
+            continue;
+        }
+        if from != rows.len() || to > ck.first_row {
+            return Err(Error::Input(format!(
+                "{}: the history chunks do not cover rows 0..{} of {} (found {}..{}); the run cannot be continued (rerun with --force)",
+                restart_dir(dir).display(),
+                ck.first_row,
+                path.display(),
+                from,
+                to
+            )));
+        }
+        let (names, first, chunk) = h5::read_history_chunk(&p)?;
+        if first != from || first + chunk.len() != to || !names.iter().map(String::as_str).eq(HISTORY_NAMES.iter().copied()) {
+            return Err(Error::Input(format!("{}: the chunk does not hold rows {from}..{to} of these history series", p.display())));
+        }
+        rows.extend(chunk);
+    }
+    if rows.len() != ck.first_row {
+        return Err(Error::Input(format!(
+            "{}: history rows {}..{} of {} are missing; the run cannot be continued (rerun with --force)",
+            restart_dir(dir).display(),
+            rows.len(),
+            ck.first_row,
+            path.display()
+        )));
+    }
+    rows.extend(ck.rows);
+    Ok(rows)
 }
 
 /// Whether `new` continues the past of the run made with `old` up to time `t`: the same
@@ -162,7 +228,7 @@ pub fn plan(scene: &Scene, dir: &Path, force: bool, log: &mut dyn FnMut(&str)) -
         return Start::Fresh;
     }
     let hash = &stage_hashes(scene)[3];
-    let Some((path, meta, st, _)) = newest_checkpoint(dir, log) else { return Start::Fresh };
+    let Some((path, meta, st)) = newest_checkpoint(dir, log) else { return Start::Fresh };
     if &meta.inputs_hash == hash {
         return Start::Continue { checkpoint: path, time: st.time };
     }
@@ -186,6 +252,8 @@ struct Files<'a> {
     fields: Vec<crate::config::Field>,
     names: Vec<String>,
     history: Vec<(f64, Vec<f64>)>,
+    /// History rows held by chunk files (`CHUNK_ROWS`).
+    chunked: usize,
     next_frame: usize,
     bar: Option<indicatif::ProgressBar>,
     stop: &'a StopRequest,
@@ -204,8 +272,15 @@ impl Observer for Files<'_> {
         Ok(())
     }
     fn checkpoint(&mut self, st: &MarchState, _reason: CheckpointReason) -> Result<()> {
-        let path = restart_dir(self.dir).join(format!("checkpoint-{:012}.h5", st.history_rows));
-        h5::write_checkpoint(&path, &self.checkpoint_meta, st, &self.names, &self.history[..st.history_rows])?;
+        let m = st.history_rows;
+        if m - self.chunked >= CHUNK_ROWS {
+            let mut meta = self.checkpoint_meta.clone();
+            meta.stage = h5::STAGE_HISTORY.into();
+            h5::write_history_chunk(&chunk_path(self.dir, self.chunked, m), &meta, &self.names, self.chunked, &self.history[self.chunked..m])?;
+            self.chunked = m;
+        }
+        let path = restart_dir(self.dir).join(format!("checkpoint-{m:012}.h5"));
+        h5::write_checkpoint(&path, &self.checkpoint_meta, st, &self.names, self.chunked, &self.history[self.chunked..m])?;
         // Keep the two newest.
         for old in checkpoints(self.dir).into_iter().skip(2) {
             let _ = std::fs::remove_file(old);
@@ -254,16 +329,19 @@ pub fn run_creep(
     for d in [frames_dir(dir), restart_dir(dir)] {
         std::fs::create_dir_all(&d).map_err(|e| Error::io(&d, e))?;
     }
-    let (state, history) = match start {
+    let (state, history, chunked) = match start {
         Start::Fresh => {
             for d in [frames_dir(dir), restart_dir(dir)] {
                 let _ = std::fs::remove_dir_all(&d);
                 std::fs::create_dir_all(&d).map_err(|e| Error::io(&d, e))?;
             }
-            (march.initial_state()?, Vec::new())
+            (march.initial_state()?, Vec::new(), 0)
         }
         Start::Continue { checkpoint, .. } | Start::Extend { checkpoint, .. } => {
-            let (_, st, _, rows) = h5::read_checkpoint(checkpoint)?;
+            let ck = h5::read_checkpoint(checkpoint)?;
+            let first_row = ck.first_row;
+            let st = ck.state.clone();
+            let rows = checkpoint_history(dir, checkpoint, ck)?;
             if st.units.len() != p.len() || st.x.len() != march.sys.dofs.ndof {
                 return Err(Error::Input(format!(
                     "{}: the checkpoint holds {} particles and {} unknowns, the scene has {} and {}",
@@ -301,7 +379,7 @@ pub fn run_creep(
                     )));
                 }
             }
-            (march.adopt(st), rows)
+            (march.adopt(st), rows, first_row)
         }
     };
     super::write_scene_file(&restart_dir(dir), &yaml)?;
@@ -318,6 +396,7 @@ pub fn run_creep(
         fields: scene.output.fields.clone(),
         names: HISTORY_NAMES.iter().map(|s| s.to_string()).collect(),
         history,
+        chunked,
         next_frame,
         bar,
         stop,

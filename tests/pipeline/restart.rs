@@ -373,3 +373,50 @@ fn verify_detects_a_flipped_byte_in_every_dataset() {
     assert!(checked >= 20, "only {checked} datasets checked");
     ok(mpscreep(&["verify", &rs], &manifest()));
 }
+
+/// Issue 6: a long march keeps its history in chunks of `CHUNK_ROWS` rows beside small
+/// checkpoints (every checkpoint used to hold the whole history, so the checkpoint I/O grew
+/// with the square of the steps); stopped after the first chunk and resumed, the run equals
+/// the uninterrupted one bit for bit.
+#[test]
+fn issue6_history_chunks_resume_equals_the_uninterrupted_run() {
+    use mpscreep::pipeline::creep::CHUNK_ROWS;
+    let tmp = TempDir::new("chunks");
+    let args = |dir: &Path| {
+        let mut v = creep_args(dir, "0.005", "200", "[10,100,200]", "500");
+        v.extend(["--set".into(), "time.max_step=0.04".into()]);
+        v
+    };
+    let a = tmp.join("a");
+    ok(mpscreep(&args(&a), &manifest()));
+    let rows = dataset_len(&a.join("creep.h5"), "history/time");
+    assert!(rows > CHUNK_ROWS + 500, "{rows} history rows: too few for a chunk");
+    let b = tmp.join("b");
+    let mut stopped = args(&b);
+    stopped.extend(["--stop-at".into(), "190".into()]);
+    ok(mpscreep(&stopped, &manifest()));
+    let restart = b.join("restart");
+    let chunks: Vec<String> = fs::read_dir(&restart).unwrap().flatten().map(|e| e.file_name().to_string_lossy().into_owned()).filter(|n| n.starts_with("history-")).collect();
+    assert_eq!(chunks.len(), 1, "{chunks:?}");
+    for e in fs::read_dir(&restart).unwrap().flatten() {
+        let name = e.file_name().to_string_lossy().into_owned();
+        if name.starts_with("checkpoint-") {
+            let n = dataset_len(&e.path(), "history/rows");
+            assert!(n < CHUNK_ROWS, "{name} holds {n} history rows");
+        }
+        if name.ends_with(".h5") {
+            let o = mpscreep(&["inspect", &e.path().display().to_string()], &manifest());
+            assert_eq!(o.code, Some(0), "{}", o.describe());
+        }
+    }
+    let o = ok(mpscreep(&["resume", &b.display().to_string()], &manifest()));
+    assert!(o.stdout.contains("continued from the checkpoint"), "{}", o.describe());
+    assert_same_creep(&a, &b, "stopped after the first history chunk and resumed");
+    assert_no_temporaries(&b, "chunks");
+}
+
+/// Rows of a dataset (its first dimension).
+fn dataset_len(path: &Path, name: &str) -> usize {
+    let f = hdf5::File::open(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    f.dataset(name).unwrap_or_else(|e| panic!("{}: {name}: {e}", path.display())).shape()[0]
+}

@@ -190,3 +190,27 @@ fn issue7_boundary_layers_key_is_validated() {
     let total: f64 = p.volume.iter().sum::<f64>() / s.material.thickness;
     assert!((total / 1e-4 - 1.0).abs() < 1e-10, "{total}");
 }
+
+/// Issue 7: a slot narrower than the conforming layers (walls 0.3 l0 apart) keeps the minimum
+/// distance: the second wall's particles are dropped rather than placed 0.3 l0 from the first,
+/// and the volumes still sum to the area.
+#[test]
+fn issue7_conforming_particles_keep_the_minimum_distance_in_a_slot() {
+    let yaml = "version: 1\ngeometry: {rectangle: {min: [0, 0], max: [0.02, 0.02]}, holes: [{rectangle: {min: [0.01, 0.005], max: [0.0103, 0.03]}}]}\n\
+                particles: {spacing: 0.001, boundary_layers: 2}\nmaterial: {plane: stress, E: 200000, nu: 0.3}\n\
+                boundary:\n  - {name: clamp, edge: bottom, clamp: true}\n";
+    let scene = parse_scene(yaml).expect("scene");
+    let p = generate(&scene).expect("generate");
+    let n = p.len();
+    let mut dmin = f64::INFINITY;
+    for a in 0..n {
+        for b in a + 1..n {
+            dmin = dmin.min(norm(sub(p.position[a], p.position[b])));
+        }
+    }
+    let body: f64 = (0..n).filter(|&i| p.kind[i] != Kind::Mirror && scene.geometry.contains_eps(p.position[i], 1e-12)).map(|i| p.volume[i]).sum();
+    let area = 0.02 * 0.02 - 0.0003 * 0.015;
+    println!("slot: {n} particles, smallest distance {:.3} l0, volume error {:.1e}", dmin / 0.001, (body / area - 1.0).abs());
+    assert!(dmin >= 0.6 * 0.001 * (1.0 - 1e-9), "{dmin}");
+    assert!((body / area - 1.0).abs() < 1e-10);
+}
