@@ -110,11 +110,13 @@ pub fn place(pieces: &[Piece], held: &[Held], layers: usize, l0: f64, step: f64,
     let merge = 1e-6 * l0;
     let mut grid = PointGrid::new(l0);
     let mut out = Conforming::default();
+    // On a symmetry plane means within the tolerance the mirror generation uses for rollers.
+    let on_plane = 1e-9 * l0;
     let near_held = |q: Vec2| {
         held.iter().any(|h| {
             let d = h.curve.distance(q);
             if h.symmetry {
-                d > merge && d < 0.5 * dmin
+                d > on_plane && d < 0.5 * dmin
             } else {
                 d < dmin
             }

@@ -1221,6 +1221,45 @@ fn issue7_conforming_scenes_are_warned_about_and_lsmps_creep_at_holes_refused() 
     }
 }
 
+/// Issue 7: an elastic run on boundary-conforming particles writes the boundary normals into
+/// particles.h5 and results.vtkhdf (a static point array), and the boundary stresses into
+/// preload.h5 (/surface), with particles on the hole's edge that carry its outward normal.
+#[test]
+fn issue7_conforming_run_writes_normals_and_surface_stress() {
+    let tmp = TempDir::new("conforming-run");
+    let scene = tmp.join("hole.yaml");
+    fs::write(
+        &scene,
+        "version: 1\ngeometry: {rectangle: {min: [0, 0], max: [0.02, 0.02]}, holes: [{circle: {center: [0, 0], radius: 0.005}}]}\n\
+         particles: {spacing: 0.0005, boundary_layers: 1}\nkernel: {scheme: lsmps}\nmaterial: {plane: stress, E: 200000, nu: 0.3}\n\
+         boundary:\n  - {name: l, edge: {segment: [[0, 0.005], [0, 0.02]]}, symmetry: true}\n\
+         \x20 - {name: b, edge: {segment: [[0.005, 0], [0.02, 0]]}, symmetry: true}\n  - {name: r, edge: right, traction: [100, 0]}\n",
+    )
+    .unwrap();
+    let dir = tmp.join("run");
+    let o = mpscreep(&["run", &scene.display().to_string(), "--out", &dir.display().to_string(), "--threads", "1"], &manifest());
+    assert_eq!(o.code, Some(0), "{}", o.describe());
+    assert!(stage_line(&o, "preload").contains("on the surface"), "{}", o.describe());
+    let positions = dataset(&dir.join("particles.h5"), "particles/position");
+    let normals = dataset(&dir.join("particles.h5"), "particles/normal");
+    let mut on_hole = 0;
+    for (x, n) in positions.chunks(2).zip(normals.chunks(2)) {
+        let r = x[0].hypot(x[1]);
+        if (r - 0.005).abs() < 1e-12 && n != [0.0, 0.0] {
+            assert!((n[0] + x[0] / r).abs() < 1e-9 && (n[1] + x[1] / r).abs() < 1e-9, "normal {n:?} at {x:?}");
+            on_hole += 1;
+        }
+    }
+    assert!(on_hole >= 15, "{on_hole} particles on the hole");
+    let vn = dataset(&dir.join("results.vtkhdf"), "VTKHDF/PointData/normal");
+    let unit = vn.chunks(3).filter(|n| (n[0].hypot(n[1]) - 1.0).abs() < 1e-12).count();
+    assert!(unit >= on_hole, "{unit} unit normals in results.vtkhdf");
+    let vm = dataset(&dir.join("preload.h5"), "surface/von_mises");
+    assert!(!vm.is_empty() && vm.iter().all(|v| v.is_finite()));
+    let o = mpscreep(&["verify", &dir.display().to_string()], &manifest());
+    assert_eq!(o.code, Some(0), "{}", o.describe());
+}
+
 /// A jittered scene with a collocation scheme (`paper`, `consistent`) gets a warning from
 /// `check` (and `run`): those schemes are consistent on lattices only (issue 6 stress tests).
 #[test]

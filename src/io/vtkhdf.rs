@@ -14,6 +14,7 @@
 //! | array | components | unit | from |
 //! |---|---|---|---|
 //! | `particle_id` | 1 (int64, static) | – | index of the particle in `particles.h5` / `creep.h5` |
+//! | `normal` | 3 (static; only with `particles.boundary_layers`) | 1 | outward normal of a particle on the boundary, 0 elsewhere (use *Glyph*) |
 //! | `U` | 3: u, v, 0 | m | displacement (use *Warp By Vector*) |
 //! | `R`, `D` | 1 | 1 | rotation, divergence |
 //! | `strain` | 3: xx, yy, xy | 1 | total in-plane strain (tensor components) |
@@ -67,6 +68,11 @@ pub fn write_results(path: &Path, meta: &FileMeta, particles: &ParticleSet, step
         put_i64(&g, "Offsets", &(0..=nb as i64).collect::<Vec<_>>())?;
         let pd = g.create_group("PointData")?;
         put_i64(&pd, "particle_id", &body.iter().map(|&p| p as i64).collect::<Vec<_>>())?;
+        let conforming = body.iter().any(|&p| particles.normal[p] != [0.0, 0.0]);
+        if conforming {
+            let normal: Vec<f64> = body.iter().flat_map(|&p| [particles.normal[p][0], particles.normal[p][1], 0.0]).collect();
+            put_f64(&pd, "normal", &normal, 3)?;
+        }
 
         let s = g.create_group("Steps")?;
         s.new_attr::<i64>().shape(()).create("NSteps")?.write_scalar(&(steps as i64))?;
@@ -79,6 +85,9 @@ pub fn write_results(path: &Path, meta: &FileMeta, particles: &ParticleSet, step
         }
         let po = s.create_group("PointDataOffsets")?;
         put_i64(&po, "particle_id", &zeros)?;
+        if conforming {
+            put_i64(&po, "normal", &zeros)?;
+        }
 
         let mut times = Vec::with_capacity(steps);
         let mut arrays: Vec<(&'static str, usize, ::hdf5::Dataset)> = Vec::new();
