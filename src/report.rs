@@ -139,6 +139,17 @@ fn check_inner(scene: &Scene) -> Result<String> {
     let _ = writeln!(s, "scene: {} (valid)", scene.source.display());
     let _ = writeln!(s, "particles: {} ({free} body, {fixed} fixed, {mirror} mirror, {rollers} on symmetry planes)", p.len());
     let _ = writeln!(s, "lattice: {:?}, spacing {} m", p.lattice, p.spacing);
+    let layers = scene.particles.boundary_layers;
+    if layers > 0 {
+        let on = (0..p.len()).filter(|&i| p.kind[i] == Kind::Free && p.normal[i] != [0.0, 0.0]).count();
+        let body_area: f64 = (0..p.len()).filter(|&i| p.kind[i] != Kind::Mirror && scene.geometry.contains_eps(p.position[i], 1e-9 * p.spacing)).map(|i| p.volume[i]).sum::<f64>() / scene.material.thickness;
+        let _ = writeln!(
+            s,
+            "boundary-conforming: {layers} layer(s), {on} particles on the free and loaded boundary; volumes sum to {:.12e} m^2 (geometry {:.12e} m^2)",
+            body_area,
+            scene.geometry.area()
+        );
+    }
     let _ = writeln!(s, "kernel: r_e = {} l0 = {:.6e} m, n0 = {:.6}, lambda0 = {:.6e} m^2, {} neighbours (median)", scene.kernel.radius, t.re, t.n0, t.lambda0, median);
     let _ = writeln!(s, "scheme: {}", scene.kernel.scheme.name());
     let _ = writeln!(s, "unknowns: {dofs}");

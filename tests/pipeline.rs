@@ -1236,6 +1236,9 @@ fn issue7_conforming_run_writes_normals_and_surface_stress() {
          \x20 - {name: b, edge: {segment: [[0.005, 0], [0.02, 0]]}, symmetry: true}\n  - {name: r, edge: right, traction: [100, 0]}\n",
     )
     .unwrap();
+    let o = mpscreep(&["check", &scene.display().to_string()], &manifest());
+    assert_eq!(o.code, Some(0), "{}", o.describe());
+    assert!(o.stdout.contains("boundary-conforming: 1 layer(s)") && o.stdout.contains("particles on the free and loaded boundary"), "{}", o.describe());
     let dir = tmp.join("run");
     let o = mpscreep(&["run", &scene.display().to_string(), "--out", &dir.display().to_string(), "--threads", "1"], &manifest());
     assert_eq!(o.code, Some(0), "{}", o.describe());
