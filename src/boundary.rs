@@ -83,13 +83,19 @@ pub struct LoadedEdge {
 
 /// The loaded particles and weights of every traction condition.
 pub fn loaded_edges(scene: &Scene, particles: &ParticleSet, table: &NeighborTable, rule: TractionRule) -> Result<Vec<LoadedEdge>> {
+    let feet = if rule == TractionRule::Collocated { surface_feet(scene, particles, table) } else { Vec::new() };
+    loaded_edges_with(scene, particles, table, rule, &feet)
+}
+
+/// [`loaded_edges`] with the surface feet already found ([`surface_feet`]; read by the
+/// collocated rule only).
+pub fn loaded_edges_with(scene: &Scene, particles: &ParticleSet, table: &NeighborTable, rule: TractionRule, feet: &[Vec<Foot>]) -> Result<Vec<LoadedEdge>> {
     let l0 = particles.spacing;
     let thickness = scene.material.thickness;
     let shape = &scene.geometry;
     let size = shape.bbox().size();
     let h = 1e-7 * size[0].max(size[1]);
     let mut out = Vec::new();
-    let feet = if rule == TractionRule::Collocated { surface_feet(scene, particles, table) } else { Vec::new() };
     for (k, bc) in scene.boundary.iter().enumerate() {
         let (BoundaryKind::Traction(_), Selection::Edge { curve, .. }) = (&bc.kind, &bc.on) else { continue };
         let bit = 1u32 << k;

@@ -105,7 +105,8 @@ fn offset(piece: &Piece, d: f64, l0: f64) -> Option<(f64, impl Fn(f64) -> (Vec2,
 
 /// Places the conforming particles of `pieces` (the free and loaded boundary): `layers`
 /// layers `step` apart, spacing about `l0`; `inside` tells whether a point is in the body.
-pub fn place(pieces: &[Piece], held: &[Held], layers: usize, l0: f64, step: f64, inside: impl Fn(Vec2) -> bool) -> Conforming {
+/// Returns them with the grid of their positions (for [`keeps_lattice_point`]).
+pub fn place(pieces: &[Piece], held: &[Held], layers: usize, l0: f64, step: f64, inside: impl Fn(Vec2) -> bool) -> (Conforming, PointGrid) {
     let dmin = MIN_DISTANCE * l0;
     let merge = 1e-6 * l0;
     let mut grid = PointGrid::new(l0);
@@ -156,7 +157,7 @@ pub fn place(pieces: &[Piece], held: &[Held], layers: usize, l0: f64, step: f64,
             *n = math::scale(*n, 1.0 / l);
         }
     }
-    out
+    (out, grid)
 }
 
 /// Whether the interior lattice keeps point `q`: at least $d_{\min}$ from every conforming

@@ -18,7 +18,6 @@ use rayon::prelude::*;
 
 use crate::boundary::{surface_feet, Foot};
 use crate::config::Scene;
-use crate::fields::CreepStrains;
 use crate::material::elastic::Elastic;
 use crate::math::{self, Sym2, Vec2};
 use crate::neighbors::NeighborTable;
@@ -150,7 +149,8 @@ impl SurfaceRecovery {
         })
     }
 
-    /// The stresses at every point of a creep state: the particle's own stress (the scheme's,
+    /// The stresses at every point of a creep state (`eps_c(i)`: the total creep strain of
+    /// particle i): the particle's own stress (the scheme's,
     /// `stress`, `stress_zz`, from which its creep strain grew) carried to the foot by the fit,
     /// $\sigma(\mathbf{x}_f) = \sigma_i + C:\big(\varepsilon(\mathbf{x}_f) - \varepsilon(\mathbf{x}_i)\big) - C:\big(\varepsilon_c(\mathbf{x}_f) - \varepsilon_{c,i}\big)$,
     /// both differences from the fit ($\varepsilon(\mathbf{x}_i)$ its gradient at the particle).
@@ -159,17 +159,17 @@ impl SurfaceRecovery {
     /// difference between two gradient operators into a large stress error. Exact for quadratic
     /// displacements and linear creep strains when the particle stresses are (`lsmps`); at a
     /// boundary-conforming particle (its own foot) it is the particle's stress.
-    pub fn creep_stress(&self, elastic: &Elastic, u: &[Vec2], creep: &CreepStrains, stress: &[Sym2], stress_zz: &[f64]) -> SurfaceStress {
+    pub fn creep_stress(&self, elastic: &Elastic, u: &[Vec2], eps_c: impl Fn(usize) -> Sym2 + Sync + Send, stress: &[Sym2], stress_zz: &[f64]) -> SurfaceStress {
         self.collect(|pt| {
             let i = pt.particle as usize;
             let (mut dg, mut dec) = (math::ZERO, [0.0; 3]);
-            let eci = creep.total(i);
+            let eci = eps_c(i);
             for (&(j, b, l), &b0) in pt.weights.iter().zip(&pt.b0) {
                 let j = j as usize;
                 let du = math::sub(u[j], u[i]);
                 // b(δ) − b(0): the fit's gradient change from the particle to the foot.
                 dg = math::mat_add(&dg, &math::outer(du, math::sub(b, b0)));
-                let d = math::sub3(creep.total(j), eci);
+                let d = math::sub3(eps_c(j), eci);
                 for k in 0..3 {
                     dec[k] += l * d[k];
                 }

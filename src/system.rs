@@ -326,6 +326,9 @@ pub struct ElasticSystem<'a> {
     pub traction: Vec<Vec2>,
     pub solver: Solver,
     pub stats: SolverStats,
+    /// The stress recovery on the free and loaded boundary (empty unless the builder sets it:
+    /// [`crate::stages::preload::system`] does).
+    pub surface: crate::recovery::SurfaceRecovery,
     pub residual_tolerance: f64,
     gradient: GradientWeight,
     /// Number of solves (back-substitutions or iterative solves) so far.
@@ -342,6 +345,16 @@ pub struct Solution {
     /// Relative residual of the reduced system.
     pub residual: f64,
     pub iterations: u64,
+}
+
+/// The solver a system uses: `bicgstab+ilu0` when asked, else `cholesky` for a symmetric
+/// (Galerkin) matrix and `lu` for the others.
+pub fn solver_method(linear: LinearMethod, symmetric: bool) -> &'static str {
+    match linear {
+        LinearMethod::Direct if symmetric => "cholesky",
+        LinearMethod::Direct => "lu",
+        LinearMethod::Iterative => "bicgstab+ilu0",
+    }
 }
 
 /// The factorisation of an elastic system with its statistics, kept to serve a later stage of
@@ -404,11 +417,7 @@ impl<'a> ElasticSystem<'a> {
         let t1 = std::time::Instant::now();
         let symmetric = scheme.reduction() == Reduction::Galerkin;
         let method_err = |m: &str, e: crate::solve::SolveFailure| Error::Solver { stage: "factorisation", method: m.into(), message: e.0 };
-        let wanted = match solver.linear {
-            LinearMethod::Direct if symmetric => "cholesky",
-            LinearMethod::Direct => "lu",
-            LinearMethod::Iterative => "bicgstab+ilu0",
-        };
+        let wanted = solver_method(solver.linear, symmetric);
         let reuse = reuse.filter(|f| f.stats.method == wanted && f.stats.dofs == dofs.ndof && f.stats.nnz == k.nnz());
         let (solver_impl, method) = match reuse {
             Some(f) => (f.solver, wanted),
@@ -451,6 +460,7 @@ impl<'a> ElasticSystem<'a> {
             residual_tolerance: solver.residual_tolerance,
             gradient,
             solves: std::sync::atomic::AtomicU64::new(0),
+            surface: Default::default(),
         })
     }
 

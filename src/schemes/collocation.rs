@@ -17,7 +17,7 @@
 
 use rayon::prelude::*;
 
-use super::{Reduction, RowAccumulator, Scheme, SchemeInput, TractionRule};
+use super::{RowAccumulator, Scheme, SchemeInput, TractionRule};
 use crate::config::SchemeKind;
 use crate::kernel::weight;
 use crate::material::elastic::Elastic;
@@ -140,9 +140,6 @@ impl<'a> Collocation<'a> {
 impl Scheme for Collocation<'_> {
     fn kind(&self) -> SchemeKind {
         self.kind
-    }
-    fn reduction(&self) -> Reduction {
-        Reduction::Collocation
     }
     fn traction_rule(&self) -> TractionRule {
         self.rule

@@ -32,7 +32,7 @@
 
 use rayon::prelude::*;
 
-use super::{Reduction, RowAccumulator, Scheme, SchemeInput, TractionRule};
+use super::{RowAccumulator, Scheme, SchemeInput, TractionRule};
 use crate::boundary::Foot;
 use crate::config::SchemeKind;
 use crate::error::{Error, Result};
@@ -164,9 +164,6 @@ fn degenerate_fit(x: &[Vec2], table: &NeighborTable, i: usize, rcond: f64) -> Er
 impl Scheme for Lsmps<'_> {
     fn kind(&self) -> SchemeKind {
         SchemeKind::Lsmps
-    }
-    fn reduction(&self) -> Reduction {
-        Reduction::Collocation
     }
     fn traction_rule(&self) -> TractionRule {
         TractionRule::Collocated

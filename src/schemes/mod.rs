@@ -40,6 +40,14 @@ pub enum Reduction {
     Galerkin,
 }
 
+/// The reduction of a scheme: `variational` is the energy (Galerkin) form, the others collocate.
+pub fn reduction(kind: SchemeKind) -> Reduction {
+    match kind {
+        SchemeKind::Variational => Reduction::Galerkin,
+        SchemeKind::Paper | SchemeKind::Consistent | SchemeKind::Lsmps => Reduction::Collocation,
+    }
+}
+
 /// How a traction is distributed over the particles of its edge.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum TractionRule {
@@ -75,6 +83,12 @@ impl<'a> SchemeInput<'a> {
             SchemeKind::Lsmps => surface_feet(scene, particles, table),
             _ => Vec::new(),
         };
+        Self::with_surface(scene, particles, table, surface)
+    }
+
+    /// [`SchemeInput::new`] with the surface feet already found (kept only for `lsmps`).
+    pub fn with_surface(scene: &Scene, particles: &'a ParticleSet, table: &'a NeighborTable, surface: Vec<Vec<Foot>>) -> Self {
+        let surface = if scene.kernel.scheme == SchemeKind::Lsmps { surface } else { Vec::new() };
         SchemeInput {
             particles,
             table,
@@ -128,7 +142,9 @@ impl RowAccumulator {
 /// A discretisation of the Navier operator.
 pub trait Scheme: Send + Sync {
     fn kind(&self) -> SchemeKind;
-    fn reduction(&self) -> Reduction;
+    fn reduction(&self) -> Reduction {
+        reduction(self.kind())
+    }
     fn traction_rule(&self) -> TractionRule;
     /// The blocks $K_{pl}$ of row particle `p` into `out` (any column order, no duplicates).
     fn row(&self, p: usize, acc: &mut RowAccumulator, out: &mut Vec<(u32, Mat2)>);

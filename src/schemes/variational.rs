@@ -15,7 +15,7 @@
 //! vanishes for linear fields, so the tension patch and C3 hold; it removes the
 //! zero-energy modes of the corrected gradient.
 
-use super::{Reduction, RowAccumulator, Scheme, SchemeInput, TractionRule};
+use super::{RowAccumulator, Scheme, SchemeInput, TractionRule};
 use crate::config::SchemeKind;
 use crate::kernel::weight;
 use crate::material::elastic::Elastic;
@@ -103,9 +103,6 @@ fn btcb(el: &Elastic, bp: Vec2, bl: Vec2) -> Mat2 {
 impl Scheme for Variational<'_> {
     fn kind(&self) -> SchemeKind {
         SchemeKind::Variational
-    }
-    fn reduction(&self) -> Reduction {
-        Reduction::Galerkin
     }
     fn traction_rule(&self) -> TractionRule {
         TractionRule::OuterRow

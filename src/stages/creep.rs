@@ -34,7 +34,6 @@ use crate::math::{self, Sym2};
 use crate::neighbors::NeighborTable;
 use crate::particles::{Kind, ParticleSet};
 use crate::schedule::{expand, Phase, PhaseKind};
-use crate::recovery::SurfaceRecovery;
 use crate::system::ElasticSystem;
 use rayon::prelude::*;
 
@@ -148,8 +147,6 @@ pub struct March<'a> {
     /// Non-mirror particles (those that integrate creep).
     own: Vec<usize>,
     pub end: f64,
-    /// Stress recovery on the free and loaded boundary (the history's surface peak).
-    surface: SurfaceRecovery,
 }
 
 /// The result of one attempted step.
@@ -206,8 +203,7 @@ impl<'a> March<'a> {
         let region: Vec<usize> =
             (0..particles.len()).filter(|&p| particles.kind[p] == Kind::Free && bit.is_none_or(|b| particles.groups[p] & b != 0)).collect();
         let own = (0..particles.len()).filter(|&p| particles.kind[p] != Kind::Mirror).collect();
-        let surface = SurfaceRecovery::new(scene, particles, table);
-        Ok(March { scene, particles, sys, model, time, phases, times: scene.output.times.clone(), f_trac, x1, region, axis, own, end, surface })
+        Ok(March { scene, particles, sys, model, time, phases, times: scene.output.times.clone(), f_trac, x1, region, axis, own, end })
     }
 
     /// The creep stress of every particle (mirrors carry their partner's mirrored tensor).
@@ -300,11 +296,7 @@ impl<'a> March<'a> {
         let body = || (0..self.particles.len()).filter(|&p| self.particles.kind[p] == Kind::Free);
         let vm = body().map(|p| f.von_mises[p]).fold(0.0, f64::max);
         let ceq = body().map(|p| equivalent_strain(units[p].total())).fold(0.0, f64::max);
-        let surface = if self.surface.is_empty() {
-            0.0
-        } else {
-            self.surface.creep_stress(&self.model.elastic, &f.u, &Self::creep_strains(units), &f.stress, &f.stress_zz).peak_von_mises()
-        };
+        let surface = self.sys.surface.creep_stress(&self.model.elastic, &f.u, |i| units[i].total(), &f.stress, &f.stress_zz).peak_von_mises();
         vec![lambda, ss / v, st / v, (st - sc) / v, sc / v, vm, ceq, dt, surface]
     }
 

@@ -204,11 +204,7 @@ pub fn generate(scene: &Scene) -> Result<ParticleSet> {
     let conforming = (layers > 0).then(|| {
         let held = held_curves(scene);
         let pieces = free_pieces(shape, &held, tol);
-        let c = conforming::place(&pieces, &held, layers, l0, h, |q| shape.contains_eps(q, tol));
-        let mut grid = conforming::PointGrid::new(l0);
-        c.position.iter().for_each(|q| {
-            grid.insert(*q);
-        });
+        let (c, grid) = conforming::place(&pieces, &held, layers, l0, h, |q| shape.contains_eps(q, tol));
         (c, grid, pieces, held)
     });
     if let Some((c, ..)) = &conforming {

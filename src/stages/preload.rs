@@ -2,7 +2,7 @@
 //! for a scene without a schedule), with R, D, strain, stress and von Mises at every particle,
 //! and the stress recovered on the free and loaded boundary itself.
 
-use crate::boundary::{edge_forces, nominal_resultant, loaded_edges, prescribed_displacements, traction_forces, LoadedEdge};
+use crate::boundary::{edge_forces, loaded_edges_with, nominal_resultant, prescribed_displacements, surface_feet, traction_forces, LoadedEdge};
 use crate::config::{Scene, Segment};
 use crate::error::Result;
 use crate::fields::{Fields, SolverStats};
@@ -53,14 +53,19 @@ pub fn system_with<'a>(
     par: faer::Par,
     reuse: Option<Factored>,
 ) -> Result<(ElasticSystem<'a>, Vec<LoadedEdge>, Vec<Vec<Vec2>>)> {
-    let input = SchemeInput::new(scene, particles, table);
+    // The surface feet, found once: the lsmps traction rows, the collocated loads and the
+    // boundary stress recovery all read them.
+    let feet = surface_feet(scene, particles, table);
+    let surface = SurfaceRecovery::with_feet(particles, table, &feet);
+    let input = SchemeInput::with_surface(scene, particles, table, feet.clone());
     let elastic = input.elastic;
     let scheme = schemes::build(scene.kernel.scheme, input)?;
-    let edges = loaded_edges(scene, particles, table, scheme.traction_rule())?;
+    let edges = loaded_edges_with(scene, particles, table, scheme.traction_rule(), &feet)?;
     let per_edge = edge_forces(scene, &edges);
     let traction = traction_forces(particles, &edges, &per_edge);
     let prescribed = prescribed_displacements(scene, particles);
-    let sys = ElasticSystem::with_factor(particles, table, scheme, elastic, &prescribed, traction, &scene.solver, par, reuse)?;
+    let mut sys = ElasticSystem::with_factor(particles, table, scheme, elastic, &prescribed, traction, &scene.solver, par, reuse)?;
+    sys.surface = surface;
     Ok((sys, edges, per_edge))
 }
 
@@ -81,7 +86,7 @@ pub fn preload_keeping(scene: &Scene, particles: &ParticleSet, table: &NeighborT
     stats.residual = sol.residual;
     stats.iterations = sol.iterations;
     let resultants = edges.iter().map(|e| (e.name.clone(), math::scale(nominal_resultant(scene, e), lambda))).collect();
-    let surface = SurfaceRecovery::new(scene, particles, table).elastic_stress(&sys.elastic, &sol.u);
+    let surface = sys.surface.elastic_stress(&sys.elastic, &sol.u);
     let fields = sys.fields(sol.u, None);
     Ok((PreloadOutput { fields, stats, load_factor: lambda, resultants, surface }, sys.into_factored()))
 }

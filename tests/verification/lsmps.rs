@@ -210,7 +210,7 @@ fn issue7_surface_stress_is_exact_for_quadratic_fields_every_scheme() {
             // Creep: the particle stresses of `lsmps` (exact here) carried to the feet.
             let sys = m.system(None);
             let fields = sys.sys.fields(u.clone(), Some(&creep));
-            let got = rec.creep_stress(&m.elastic(), &u, &creep, &fields.stress, &fields.stress_zz);
+            let got = rec.creep_stress(&m.elastic(), &u, |i| creep.total(i), &fields.stress, &fields.stress_zz);
             assert!(!got.is_empty());
             let (mut worst, mut linear) = (0.0f64, 0);
             for k in 0..got.len() {
