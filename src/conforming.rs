@@ -19,7 +19,9 @@
 
 use std::collections::HashMap;
 
-use crate::geometry::{Curve, Piece};
+use crate::config::boundary::BoundaryKind;
+use crate::config::Scene;
+use crate::geometry::{Curve, Piece, Shape};
 use crate::math::{self, Vec2};
 
 /// The smallest distance between two particles, in spacings.
@@ -173,4 +175,34 @@ pub fn keeps_lattice_point(q: Vec2, grid: &PointGrid, pieces: &[Piece], held: &[
     }
     let reach = (layers as f64 - 1.0) * step + dmin;
     pieces.iter().all(|p| p.curve.distance(q) >= reach)
+}
+
+/// The curves whose fields ghosts (clamp, displacement) or mirrors (symmetry) carry.
+pub fn held_curves(scene: &Scene) -> Vec<Held> {
+    scene
+        .boundary
+        .iter()
+        .filter(|bc| bc.makes_ghosts() || matches!(bc.kind, BoundaryKind::Symmetry))
+        .filter_map(|bc| bc.curve().map(|c| Held { curve: *c, symmetry: matches!(bc.kind, BoundaryKind::Symmetry) }))
+        .collect()
+}
+
+/// The free and loaded boundary: the shape's boundary pieces that do not run along a held curve.
+pub fn free_pieces(shape: &Shape, held: &[Held], tol: f64) -> Vec<Piece> {
+    shape
+        .boundary_pieces()
+        .into_iter()
+        .filter(|p| {
+            let s = 0.5 * p.length();
+            let (m, t) = (p.point_at(s), p.tangent_at(s));
+            !held.iter().any(|h| h.curve.runs_along(m, t, tol))
+        })
+        .collect()
+}
+
+/// Whether the free and loaded boundary has a circular arc (a hole, fillet or notch).
+pub fn has_curved_free_boundary(scene: &Scene) -> bool {
+    let held = held_curves(scene);
+    let tol = 1e-9 * scene.particles.spacing;
+    free_pieces(&scene.geometry, &held, tol).iter().any(|p| matches!(p.curve, Curve::Arc { .. }))
 }

@@ -416,7 +416,7 @@ impl Scene {
         };
         // The lsmps creep march leaves equilibrium at curved free boundaries (docs/verification.md,
         // "Creep at a hole"): refuse rather than write drifting results.
-        if scene.kernel.scheme == SchemeKind::Lsmps && scene.material.creep.is_some() && crate::stages::generate::has_curved_free_boundary(&scene) {
+        if scene.kernel.scheme == SchemeKind::Lsmps && scene.material.creep.is_some() && crate::conforming::has_curved_free_boundary(&scene) {
             return Err(ctx.err_at(
                 "kernel.scheme",
                 "`lsmps` cannot march creep on a body with a curved free or loaded boundary (a hole, fillet or notch): its \

@@ -136,36 +136,6 @@ pub fn conforming_anchor(scene: &Scene) -> Vec2 {
     [bb.min[0], y]
 }
 
-/// The curves whose fields ghosts (clamp, displacement) or mirrors (symmetry) carry.
-pub fn held_curves(scene: &Scene) -> Vec<conforming::Held> {
-    scene
-        .boundary
-        .iter()
-        .filter(|bc| bc.makes_ghosts() || matches!(bc.kind, BoundaryKind::Symmetry))
-        .filter_map(|bc| bc.curve().map(|c| conforming::Held { curve: *c, symmetry: matches!(bc.kind, BoundaryKind::Symmetry) }))
-        .collect()
-}
-
-/// The free and loaded boundary: the shape's boundary pieces that do not run along a held curve.
-pub fn free_pieces(shape: &Shape, held: &[conforming::Held], tol: f64) -> Vec<crate::geometry::Piece> {
-    shape
-        .boundary_pieces()
-        .into_iter()
-        .filter(|p| {
-            let s = 0.5 * p.length();
-            let (m, t) = (p.point_at(s), p.tangent_at(s));
-            !held.iter().any(|h| h.curve.runs_along(m, t, tol))
-        })
-        .collect()
-}
-
-/// Whether the free and loaded boundary has a circular arc (a hole, fillet or notch).
-pub fn has_curved_free_boundary(scene: &Scene) -> bool {
-    let held = held_curves(scene);
-    let tol = 1e-9 * scene.particles.spacing;
-    free_pieces(&scene.geometry, &held, tol).iter().any(|p| matches!(p.curve, Curve::Arc { .. }))
-}
-
 /// Generates the particle set of a scene.
 pub fn generate(scene: &Scene) -> Result<ParticleSet> {
     let shape = &scene.geometry;
@@ -202,8 +172,8 @@ pub fn generate(scene: &Scene) -> Result<ParticleSet> {
     let layers = spec.boundary_layers as usize;
     // Boundary-conforming layers on the free and loaded boundary, then the lattice blended in.
     let conforming = (layers > 0).then(|| {
-        let held = held_curves(scene);
-        let pieces = free_pieces(shape, &held, tol);
+        let held = conforming::held_curves(scene);
+        let pieces = conforming::free_pieces(shape, &held, tol);
         let (c, grid) = conforming::place(&pieces, &held, layers, l0, h, |q| shape.contains_eps(q, tol));
         (c, grid, pieces, held)
     });
