@@ -16,6 +16,9 @@
 //! - `exponential`: the exact solution at the frozen stress of the step's start
 //!   ($\varepsilon_k \leftarrow C_k\mathbf{n} + (\varepsilon_k - C_k\mathbf{n})e^{-r_k\Delta t}$; time and strain hardening: the exact
 //!   increment of each term along the curve);
+//! - `heun`: the mean of the `exponential` updates at the start stress and at the stress of
+//!   the exponential predictor (second order; the corrector needs a second global solve, so
+//!   it lives in [`crate::stages::creep`]; here every non-Euler increment is exponential);
 //! - `implicit`: backward Euler, the rates at the step's end, solved locally by Newton for
 //!   the end stress given the end total strain ([`CreepModel::implicit_local`]).
 

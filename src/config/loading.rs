@@ -91,6 +91,21 @@ pub enum Integrator {
     Exponential,
     /// Backward Euler of every unit with the global equilibrium iterated at constant stiffness.
     Implicit,
+    /// Heun's predictor–corrector on the exponential updates: the mean of the exact unit
+    /// updates at the start stress and at the stress the exponential predictor gives at the
+    /// step's end (the trapezoidal rule along the stress path; second order, two solves per step).
+    Heun,
+}
+
+impl Integrator {
+    /// Order of the local error of a step: $\mathcal O(\Delta t^{k})$, the exponent the step
+    /// control uses.
+    pub fn error_order(self) -> f64 {
+        match self {
+            Integrator::Heun => 3.0,
+            _ => 2.0,
+        }
+    }
 }
 
 /// Validated `time` section.
@@ -220,7 +235,8 @@ pub fn validate(
         None | Some("exponential") => Integrator::Exponential,
         Some("euler") => Integrator::Euler,
         Some("implicit") => Integrator::Implicit,
-        Some(o) => return Err(tc.err_at("integrator", format!("expected `euler`, `exponential` or `implicit`, got {o:?}"))),
+        Some("heun") => Integrator::Heun,
+        Some(o) => return Err(tc.err_at("integrator", format!("expected `euler`, `exponential`, `heun` or `implicit`, got {o:?}"))),
     };
     let tolerance = tc.number("tolerance", t.tolerance, Some(1e-4), 0.0, 0.1, true, false, "")?;
     let creep_ratio = tc.number("creep_ratio", t.creep_ratio, Some(0.1), 0.0, 10.0, true, false, "")?;

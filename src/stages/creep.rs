@@ -13,7 +13,8 @@
 //! is at most `time.creep_ratio` times the particle's equivalent elastic strain. The estimate
 //! compares the step's increment with the one the end-of-step stress (and state) would give:
 //! Heun against Euler for `euler`, the frozen-stress update at the end stress for
-//! `exponential`, forward against backward Euler for `implicit`. Steps land exactly on
+//! `exponential`, forward against backward Euler for `implicit`; `heun` (second order, two
+//! solves per step) compares the corrector at the predicted and at the corrected end stress. Steps land exactly on
 //! output times, segment ends and checkpoint times. NaN/Inf, a stress above the law's
 //! range, an unstable fixed explicit step or a collapsing step stop the run with a diagnosis;
 //! nothing is written from a rejected or failed step.
@@ -376,6 +377,9 @@ impl<'a> March<'a> {
         self.mirror_units(&mut units);
         let (x, lambda) = self.equilibrium(&units, lambda_new, dir_new, held, Some(&st.x))?;
         let f_new = self.fields(&x, dir_new, &units);
+        if integ == Integrator::Heun {
+            return self.heun(st, fields, &incs, x, f_new, lambda_new, dir_new, held, t_new);
+        }
         // Error estimate, creep ratio and (fixed steps) explicit gain.
         let scale = self.strain_scale(fields);
         let per: Vec<(f64, f64, f64)> = self
@@ -409,6 +413,72 @@ impl<'a> March<'a> {
             ratio = ratio.max(r);
             gain = gain.max(g);
         }
+        Ok(Trial { units, x, lambda, dirichlet: dir_new, fields: f_new, err: err / (self.time.tolerance * scale), ratio, gain })
+    }
+
+    /// Heun's method on the exponential updates (the trapezoidal rule along the stress path).
+    /// With $D(\sigma)$ the exact increment of the units over the step at the frozen stress σ
+    /// (the `exponential` update), $\sigma_n$ the start stress and $\sigma_p$ the stress after
+    /// the predictor $D(\sigma_n)$, the step is
+    /// $\Delta\varepsilon_c = \tfrac12\big(D(\sigma_n) + D(\sigma_p)\big)$: second order in Δt, at the
+    /// cost of a second solve (for the corrected state). The local error is estimated by one
+    /// more corrector pass, $\tfrac12\lVert D(\sigma_c) - D(\sigma_p)\rVert_{eq}$ with $\sigma_c$ the
+    /// corrected end stress, $\mathcal O(\Delta t^3)$: [`Integrator::error_order`] gives the step
+    /// control that order. The real stability interval is Euler's ($\rho\,\Delta t \le 2$).
+    #[allow(clippy::too_many_arguments)]
+    fn heun(
+        &self,
+        st: &MarchState,
+        fields: &Fields,
+        predictor: &[std::result::Result<[Sym2; 3], String>],
+        x_pred: Vec<f64>,
+        f_pred: Fields,
+        lambda_new: f64,
+        dir_new: f64,
+        held: Option<f64>,
+        t_new: f64,
+    ) -> Result<Trial> {
+        let t = st.time;
+        let dt = t_new - t;
+        let fail = |m: String| Error::Numerics { stage: "creep", message: m, time_h: t, step: st.accepted };
+        let exp = Integrator::Exponential;
+        let at = |stress: &[Sym2], stress_zz: &[f64]| -> Vec<std::result::Result<[Sym2; 3], String>> {
+            self.own
+                .par_iter()
+                .with_min_len(1024)
+                .map(|&p| self.model.increment(exp, &st.units[p], stress[p], stress_zz[p], t, dt).map_err(|e| e.0))
+                .collect()
+        };
+        let at_pred = at(&f_pred.stress, &f_pred.stress_zz);
+        let mut units = st.units.clone();
+        let mut mean = Vec::with_capacity(self.own.len());
+        for (k, &p) in self.own.iter().enumerate() {
+            let d0 = predictor[k].as_ref().expect("checked by the predictor");
+            let d1 = at_pred[k].as_ref().map_err(|m| fail(format!("particle {p}: {m}")))?;
+            let d: [Sym2; 3] = std::array::from_fn(|u| std::array::from_fn(|c| 0.5 * (d0[u][c] + d1[u][c])));
+            units[p] = st.units[p].plus(&d);
+            mean.push(d);
+        }
+        self.mirror_units(&mut units);
+        let (x, lambda) = self.equilibrium(&units, lambda_new, dir_new, held, Some(&x_pred))?;
+        let f_new = self.fields(&x, dir_new, &units);
+        let at_corr = at(&f_new.stress, &f_new.stress_zz);
+        let scale = self.strain_scale(fields);
+        let (mut err, mut ratio) = (0.0f64, 0.0f64);
+        for (k, &p) in self.own.iter().enumerate() {
+            let e = match (&at_corr[k], &at_pred[k]) {
+                (Ok(a), Ok(b)) => 0.5 * equivalent_strain(math::sub3(sum3(a), sum3(b))),
+                _ => f64::INFINITY,
+            };
+            err = err.max(e);
+            let ee = fields.von_mises[p] / self.model.elastic.e;
+            ratio = ratio.max(equivalent_strain(sum3(&mean[k])) / ee.max(1e-3 * scale).max(1e-300));
+        }
+        let gain = if self.time.fixed_step {
+            self.own.iter().map(|&p| self.gain(exp, &st.units[p], fields.stress[p], fields.stress_zz[p], t, dt)).fold(0.0, f64::max)
+        } else {
+            0.0
+        };
         Ok(Trial { units, x, lambda, dirichlet: dir_new, fields: f_new, err: err / (self.time.tolerance * scale), ratio, gain })
     }
 
@@ -682,12 +752,16 @@ impl<'a> March<'a> {
                 let ok = trial.err <= 1.0 && trial.ratio <= self.time.creep_ratio && self.check(&trial, t_new, st.accepted).is_ok();
 
                 // PI control (Gustafsson): the error exponent 0.7/k and the memory exponent 0.4/k
-                // with k = 2 for these first-order methods; plain I control after a rejection.
+                // with k the order of the local error estimate (2 for the first-order methods,
+                // 3 for heun); plain I control after a rejection.
+                let k = self.time.integrator.error_order();
                 let factor_err = if trial.err > 0.0 {
                     if ok && !st.after_rejection {
-                        0.9 * trial.err.powf(-0.35) * st.last_error.max(1e-4).powf(0.2)
-                    } else {
+                        0.9 * trial.err.powf(-0.35 * 2.0 / k) * st.last_error.max(1e-4).powf(0.2 * 2.0 / k)
+                    } else if k == 2.0 {
                         0.9 / trial.err.sqrt()
+                    } else {
+                        0.9 * trial.err.powf(-1.0 / k)
                     }
                 } else {
                     4.0

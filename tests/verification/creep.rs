@@ -288,6 +288,56 @@ fn c4_integrators_converge_at_first_order() {
     }
 }
 
+/// C4 for `heun` (issue 6: fewer steps at equal accuracy): the same relaxation at fixed steps;
+/// the error at 10 h falls like Δt² (second order), and is below the first-order
+/// `exponential` error at every step size. Automatic steps at the default tolerance reach the
+/// reference with fewer steps than `exponential` and a smaller error.
+#[test]
+fn issue6_heun_converges_at_second_order() {
+    let (e, s0) = (148919.0, 104.0);
+    let law = law(600.0, Hardening::Units);
+    let t_end = 10.0;
+    let want = relaxation_reference(law.as_ref(), Hardening::Units, e, s0, &[t_end])[0];
+    let schedule = "  - load: {factor: 1.0}\n  - hold: {duration: 10.0, control: displacement}";
+    let error_at = |integrator: &str, dt: f64| -> f64 {
+        let time = format!("{{integrator: {integrator}, fixed_step: true, first_step: {dt}, max_step: {dt}}}");
+        let yaml = plate(0.01, "symmetric", 600.0, e, s0, schedule, &time, "units").replace("  times: [1, 10, 100, 1000]", "  times: [10]");
+        let (obs, _) = run(&yaml).expect("march");
+        (obs.at("stress_axial_mean", t_end).expect("end") - want).abs()
+    };
+    let steps = [0.5, 0.25, 0.125];
+    let errors: Vec<f64> = steps.iter().map(|&dt| error_at("heun", dt)).collect();
+    let orders: Vec<f64> = errors.windows(2).map(|w| (w[0] / w[1]).log2()).collect();
+    println!("C4 heun: errors {errors:?}, observed orders {orders:.3?}");
+    for q in &orders {
+        assert!((1.7..2.4).contains(q), "heun: order {q}");
+    }
+    for (&dt, &eh) in steps.iter().zip(&errors) {
+        let ee = error_at("exponential", dt);
+        println!("C4 dt = {dt} h: heun {eh:.3e}, exponential {ee:.3e} MPa");
+        assert!(eh < 0.2 * ee, "dt {dt}: heun {eh} vs exponential {ee}");
+    }
+    // Automatic steps, default tolerance, to 1000 h.
+    let want = relaxation_reference(law.as_ref(), Hardening::Units, e, s0, &[1000.0])[0];
+    let auto = |integrator: &str| {
+        let time = format!("{{integrator: {integrator}}}");
+        let yaml = plate(0.01, "symmetric", 600.0, e, s0, RELAX, &time, "units");
+        let (obs, summary) = run(&yaml).expect("march");
+        ((obs.at("stress_axial_mean", 1000.0).expect("end") - want).abs(), summary)
+    };
+    let (eh, sh) = auto("heun");
+    let (ee, se) = auto("exponential");
+    println!("C4 automatic: heun {} steps {} solves, error {eh:.3e}; exponential {} steps {} solves, error {ee:.3e} MPa", sh.accepted, sh.solves, se.accepted, se.solves);
+    assert_eq!(sh.solves, 2 * sh.accepted + sh.rejected * 2, "heun: two solves per attempted step");
+    assert!(sh.accepted < se.accepted && eh < ee, "heun {} steps {eh}; exponential {} steps {ee}", sh.accepted, se.accepted);
+    // Heun's real stability interval is Euler's: a fixed step far beyond it is refused.
+    let time = "{integrator: heun, fixed_step: true, first_step: 40.0, max_step: 40.0}";
+    let yaml = plate(0.01, "symmetric", 600.0, e, s0, RELAX, time, "units");
+    let err = run(&yaml).expect_err("an unstable fixed heun step must fail");
+    println!("C4 heun fixed 40 h: {err}");
+    assert!(matches!(err, Error::Numerics { .. }) && err.to_string().contains("unstable"), "{err}");
+}
+
 /// C5: a fixed forward-Euler step far above the explicit limit is detected and reported;
 /// automatic steps avoid it and stay accurate.
 #[test]
