@@ -34,6 +34,7 @@
 //! Units: length m, stress MPa, force MN, time h, temperature °C. Tensors are stored as
 //! `[xx, yy, xy]` tensor components.
 
+pub mod amg;
 pub mod boundary;
 pub mod config;
 pub mod conforming;

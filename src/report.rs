@@ -111,7 +111,7 @@ fn estimate_with(scene: &Scene) -> Result<(Estimate, crate::particles::ParticleS
     };
     let nnz = dofs * 2 * stencil;
     let matrix_bytes = nnz as f64 * 12.0;
-    let solver = crate::system::solver_method(scene.solver.linear, crate::schemes::reduction(scene.kernel.scheme) == crate::schemes::Reduction::Galerkin);
+    let solver = crate::system::solver_method(scene.solver.linear, scene.solver.preconditioner, crate::schemes::reduction(scene.kernel.scheme) == crate::schemes::Reduction::Galerkin);
     let memory_mib = memory_model(solver, dofs, matrix_bytes, p.len());
     let e = Estimate { particles: p.len(), free, fixed, mirror, rollers, dofs, nnz, matrix_bytes, solver, memory_mib };
     Ok((e, p, t))

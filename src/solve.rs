@@ -307,12 +307,12 @@ pub struct IterativeResult {
     pub residual: f64,
 }
 
-fn dotp(a: &[f64], b: &[f64]) -> f64 {
-    a.iter().zip(b).map(|(x, y)| x * y).sum()
-}
+use crate::amg::{dot as dotp, Preconditioner};
+use rayon::prelude::*;
 
-/// Right-preconditioned BiCGSTAB with ILU(0): solves A x = b from the initial guess in `x`.
-pub fn bicgstab(a: &Csr, m: &Ilu0, b: &[f64], x: &mut [f64], tol: f64, max_iter: u64) -> Result<IterativeResult, SolveFailure> {
+/// Right-preconditioned BiCGSTAB (with ILU(0) or the AMG V-cycle): solves A x = b from the
+/// initial guess in `x`.
+pub fn bicgstab<M: Preconditioner + ?Sized>(a: &Csr, m: &M, b: &[f64], x: &mut [f64], tol: f64, max_iter: u64) -> Result<IterativeResult, SolveFailure> {
     let n = a.n;
     let bnorm = dotp(b, b).sqrt();
     if bnorm == 0.0 {
@@ -321,9 +321,7 @@ pub fn bicgstab(a: &Csr, m: &Ilu0, b: &[f64], x: &mut [f64], tol: f64, max_iter:
     }
     let mut r = vec![0.0; n];
     a.mul(x, &mut r);
-    for i in 0..n {
-        r[i] = b[i] - r[i];
-    }
+    r.par_iter_mut().zip(b.par_iter()).for_each(|(ri, bi)| *ri = bi - *ri);
     let r0 = r.clone();
     let (mut rho, mut alpha, mut omega) = (1.0, 1.0, 1.0);
     let mut v = vec![0.0; n];
@@ -339,29 +337,21 @@ pub fn bicgstab(a: &Csr, m: &Ilu0, b: &[f64], x: &mut [f64], tol: f64, max_iter:
         }
         let beta = (rho_new / rho) * (alpha / omega);
         rho = rho_new;
-        for i in 0..n {
-            p[i] = r[i] + beta * (p[i] - omega * v[i]);
-        }
+        p.par_iter_mut().zip(r.par_iter().zip(v.par_iter())).for_each(|(pi, (ri, vi))| *pi = ri + beta * (*pi - omega * vi));
         m.apply(&p, &mut phat);
         a.mul(&phat, &mut v);
         alpha = rho / dotp(&r0, &v);
-        for i in 0..n {
-            s[i] = r[i] - alpha * v[i];
-        }
+        s.par_iter_mut().zip(r.par_iter().zip(v.par_iter())).for_each(|(si, (ri, vi))| *si = ri - alpha * vi);
         let snorm = dotp(&s, &s).sqrt();
         if snorm / bnorm < tol {
-            for i in 0..n {
-                x[i] += alpha * phat[i];
-            }
+            x.par_iter_mut().zip(phat.par_iter()).for_each(|(xi, pi)| *xi += alpha * pi);
             return Ok(IterativeResult { iterations: it, residual: snorm / bnorm });
         }
         m.apply(&s, &mut shat);
         a.mul(&shat, &mut t);
         omega = dotp(&t, &s) / dotp(&t, &t);
-        for i in 0..n {
-            x[i] += alpha * phat[i] + omega * shat[i];
-            r[i] = s[i] - omega * t[i];
-        }
+        x.par_iter_mut().zip(phat.par_iter().zip(shat.par_iter())).for_each(|(xi, (pi, si))| *xi += alpha * pi + omega * si);
+        r.par_iter_mut().zip(s.par_iter().zip(t.par_iter())).for_each(|(ri, (si, ti))| *ri = si - omega * ti);
         let rn = dotp(&r, &r).sqrt() / bnorm;
         if rn < tol {
             return Ok(IterativeResult { iterations: it, residual: rn });

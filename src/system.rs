@@ -15,7 +15,8 @@
 
 use rayon::prelude::*;
 
-use crate::config::{LinearMethod, SolverSpec};
+use crate::amg::{cg, Amg, AmgParams, AmgPreconditioner};
+use crate::config::{LinearMethod, PreconditionerKind, SolverSpec};
 use crate::error::{Error, Result};
 use crate::fields::{CreepStrains, Fields, SolverStats};
 use crate::material::elastic::{von_mises, Elastic};
@@ -306,10 +307,54 @@ pub fn assemble(scheme: &dyn Scheme, dofs: &DofMap) -> (Csr, Vec<f64>) {
     (k, rhs)
 }
 
+/// The preconditioner of the iterative solver.
+pub enum Precond {
+    Ilu0(Ilu0),
+    Amg(Amg),
+}
+
+/// The Krylov method of the iterative solver.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Krylov {
+    Cg,
+    Bicgstab,
+}
+
 /// The linear solver of a system.
 pub enum Solver {
     Direct(Factorization),
-    Iterative { ilu: Ilu0, tol: f64, max_iter: u64 },
+    Iterative { pre: Precond, krylov: Krylov, tol: f64, max_iter: u64 },
+}
+
+/// The AMG input of a reduced system: the unknowns grouped by particle (`node_ptr`: particle
+/// k of the owners owns unknowns `node_ptr[k]..node_ptr[k + 1]`) and the three rigid-body
+/// modes (translations along x and y, rotation about the body's centroid in coordinates scaled
+/// by the body's size) at every unknown, interleaved (`b[3 d + m]`): the displacement
+/// T_p x of particle p is projected on its basis columns.
+pub fn near_null_space(particles: &ParticleSet, dofs: &DofMap) -> (Vec<usize>, Vec<f64>) {
+    let n = dofs.first.len();
+    let owners: Vec<usize> = (0..n).filter(|&q| dofs.count[q] > 0 && dofs.sources[q].first() == Some(&(q as u32))).collect();
+    let nb = owners.len().max(1) as f64;
+    let c = owners.iter().fold([0.0; 2], |s, &p| math::add(s, particles.position[p]));
+    let c = math::scale(c, 1.0 / nb);
+    let size = owners.iter().map(|&p| math::norm(math::sub(particles.position[p], c))).fold(0.0, f64::max).max(1e-300);
+    let mut ptr = Vec::with_capacity(owners.len() + 1);
+    ptr.push(0usize);
+    let mut b = vec![0.0; 3 * dofs.ndof];
+    for &p in &owners {
+        let f = dofs.first[p] as usize;
+        debug_assert_eq!(f, *ptr.last().unwrap());
+        let x = math::scale(math::sub(particles.position[p], c), 1.0 / size);
+        let modes: [Vec2; 3] = [[1.0, 0.0], [0.0, 1.0], [-x[1], x[0]]];
+        let t = &dofs.basis[p];
+        for col in 0..dofs.count[p] as usize {
+            for (m, u) in modes.iter().enumerate() {
+                b[3 * (f + col) + m] = t[0][col] * u[0] + t[1][col] * u[1];
+            }
+        }
+        ptr.push(f + dofs.count[p] as usize);
+    }
+    (ptr, b)
 }
 
 /// An assembled and factorised elastic system, ready for any number of solves.
@@ -347,13 +392,16 @@ pub struct Solution {
     pub iterations: u64,
 }
 
-/// The solver a system uses: `bicgstab+ilu0` when asked, else `cholesky` for a symmetric
-/// (Galerkin) matrix and `lu` for the others.
-pub fn solver_method(linear: LinearMethod, symmetric: bool) -> &'static str {
-    match linear {
-        LinearMethod::Direct if symmetric => "cholesky",
-        LinearMethod::Direct => "lu",
-        LinearMethod::Iterative => "bicgstab+ilu0",
+/// The solver a system uses: `cholesky` for a symmetric (Galerkin) matrix and `lu` for the
+/// others when direct; when iterative, `cg+amg` (symmetric) or `bicgstab+amg` with the AMG
+/// preconditioner, `bicgstab+ilu0` with ILU(0).
+pub fn solver_method(linear: LinearMethod, preconditioner: PreconditionerKind, symmetric: bool) -> &'static str {
+    match (linear, preconditioner) {
+        (LinearMethod::Direct, _) if symmetric => "cholesky",
+        (LinearMethod::Direct, _) => "lu",
+        (LinearMethod::Iterative, PreconditionerKind::Amg) if symmetric => "cg+amg",
+        (LinearMethod::Iterative, PreconditionerKind::Amg) => "bicgstab+amg",
+        (LinearMethod::Iterative, PreconditionerKind::Ilu0) => "bicgstab+ilu0",
     }
 }
 
@@ -417,21 +465,24 @@ impl<'a> ElasticSystem<'a> {
         let t1 = std::time::Instant::now();
         let symmetric = scheme.reduction() == Reduction::Galerkin;
         let method_err = |m: &str, e: crate::solve::SolveFailure| Error::Solver { stage: "factorisation", method: m.into(), message: e.0 };
-        let wanted = solver_method(solver.linear, symmetric);
+        let wanted = solver_method(solver.linear, solver.preconditioner, symmetric);
         let reuse = reuse.filter(|f| f.stats.method == wanted && f.stats.dofs == dofs.ndof && f.stats.nnz == k.nnz());
         let (solver_impl, method) = match reuse {
             Some(f) => (f.solver, wanted),
             None => match solver.linear {
                 LinearMethod::Direct if symmetric => (Solver::Direct(Factorization::cholesky(&k, par).map_err(|e| method_err("cholesky", e))?), "cholesky"),
                 LinearMethod::Direct => (Solver::Direct(Factorization::lu(&k, par).map_err(|e| method_err("lu", e))?), "lu"),
-                LinearMethod::Iterative => (
-                    Solver::Iterative {
-                        ilu: Ilu0::new(&k).map_err(|e| method_err("bicgstab+ilu0", e))?,
-                        tol: solver.iterative_tolerance,
-                        max_iter: solver.max_iterations,
-                    },
-                    "bicgstab+ilu0",
-                ),
+                LinearMethod::Iterative => {
+                    let pre = match solver.preconditioner {
+                        PreconditionerKind::Ilu0 => Precond::Ilu0(Ilu0::new(&k).map_err(|e| method_err(wanted, e))?),
+                        PreconditionerKind::Amg => {
+                            let (ptr, b) = near_null_space(particles, &dofs);
+                            Precond::Amg(Amg::new(&k, ptr, b, 3, &AmgParams::default()).map_err(|e| method_err(wanted, e))?)
+                        }
+                    };
+                    let krylov = if wanted.starts_with("cg") { Krylov::Cg } else { Krylov::Bicgstab };
+                    (Solver::Iterative { pre, krylov, tol: solver.iterative_tolerance, max_iter: solver.max_iterations }, wanted)
+                }
             },
         };
         let factor_seconds = t1.elapsed().as_secs_f64();
@@ -483,13 +534,14 @@ impl<'a> ElasticSystem<'a> {
                 f.solve_in_place(&mut x);
                 (x, 0)
             }
-            Solver::Iterative { ilu, tol, max_iter } => {
+            Solver::Iterative { pre, krylov, tol, max_iter } => {
                 let mut x = guess.map(|g| g.to_vec()).unwrap_or_else(|| vec![0.0; rhs.len()]);
-                let r = bicgstab(&self.k, ilu, rhs, &mut x, *tol, *max_iter).map_err(|e| Error::Solver {
-                    stage: "linear solve",
-                    method: "bicgstab+ilu0".into(),
-                    message: e.0,
-                })?;
+                let r = match (pre, krylov) {
+                    (Precond::Ilu0(m), _) => bicgstab(&self.k, m, rhs, &mut x, *tol, *max_iter),
+                    (Precond::Amg(amg), Krylov::Cg) => cg(&self.k, &AmgPreconditioner { amg, a: &self.k }, rhs, &mut x, *tol, *max_iter),
+                    (Precond::Amg(amg), Krylov::Bicgstab) => bicgstab(&self.k, &AmgPreconditioner { amg, a: &self.k }, rhs, &mut x, *tol, *max_iter),
+                };
+                let r = r.map_err(|e| Error::Solver { stage: "linear solve", method: self.stats.method.clone(), message: e.0 })?;
                 (x, r.iterations)
             }
         };

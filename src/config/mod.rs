@@ -35,7 +35,7 @@ pub use loading::{Schedule, Segment, TimeSpec};
 pub use material::{Material, PlaneMode};
 pub use output::{Field, OutputSpec};
 pub use particles::{Lattice, ParticleSpec};
-pub use solver::{LinearMethod, SolverSpec};
+pub use solver::{LinearMethod, PreconditionerKind, SolverSpec};
 
 /// The scene file version this build reads.
 pub const SCENE_VERSION: u32 = 1;

@@ -9,6 +9,7 @@ use crate::error::SceneError;
 #[serde(deny_unknown_fields)]
 pub struct SolverRaw {
     pub linear: Option<String>,
+    pub preconditioner: Option<String>,
     pub residual_tolerance: Option<f64>,
     pub iterative_tolerance: Option<f64>,
     pub max_iterations: Option<u64>,
@@ -20,14 +21,28 @@ pub struct SolverRaw {
 pub enum LinearMethod {
     /// Sparse LU (`paper`, `consistent`) or sparse Cholesky (`variational`), faer.
     Direct,
-    /// Preconditioned Krylov iteration (BiCGSTAB with ILU(0); CG with IC(0) for `variational`).
+    /// Preconditioned Krylov iteration: CG (`variational`, symmetric) or BiCGSTAB (the
+    /// collocation schemes), preconditioned by [`PreconditionerKind`].
     Iterative,
+}
+
+/// Preconditioner of the iterative solver.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Hash)]
+#[serde(rename_all = "lowercase")]
+pub enum PreconditionerKind {
+    /// Smoothed-aggregation algebraic multigrid (one V-cycle), [`crate::amg`]: CG for the
+    /// symmetric `variational` matrix, BiCGSTAB for the others.
+    Amg,
+    /// Incomplete LU with zero fill, with BiCGSTAB for every scheme.
+    Ilu0,
 }
 
 /// Validated `solver` section.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct SolverSpec {
     pub linear: LinearMethod,
+    /// Preconditioner of `iterative`; default `amg`.
+    pub preconditioner: PreconditionerKind,
     /// Largest accepted relative residual ‖K U − f‖ / ‖f‖ of a solve, in (0, 1e-2]; default 1e-8.
     pub residual_tolerance: f64,
     /// Stopping tolerance of the iterative solver (relative residual), in (0, 1e-2]; default 1e-10.
@@ -44,11 +59,16 @@ pub fn validate(ctx: &Ctx, raw: Option<&SolverRaw>) -> Result<SolverSpec, SceneE
         Some("iterative") => LinearMethod::Iterative,
         Some(o) => return Err(ctx.err_at("linear", format!("expected `direct` or `iterative`, got {o:?}"))),
     };
+    let preconditioner = match raw.preconditioner.as_deref() {
+        None | Some("amg") => PreconditionerKind::Amg,
+        Some("ilu0") => PreconditionerKind::Ilu0,
+        Some(o) => return Err(ctx.err_at("preconditioner", format!("expected `amg` or `ilu0`, got {o:?}"))),
+    };
     let residual_tolerance = ctx.number("residual_tolerance", raw.residual_tolerance, Some(1e-8), 0.0, 1e-2, true, false, "")?;
     let iterative_tolerance = ctx.number("iterative_tolerance", raw.iterative_tolerance, Some(1e-10), 0.0, 1e-2, true, false, "")?;
     let max_iterations = raw.max_iterations.unwrap_or(20000);
     if max_iterations == 0 {
         return Err(ctx.err_at("max_iterations", "expected an integer >= 1"));
     }
-    Ok(SolverSpec { linear, residual_tolerance, iterative_tolerance, max_iterations })
+    Ok(SolverSpec { linear, preconditioner, residual_tolerance, iterative_tolerance, max_iterations })
 }

@@ -407,7 +407,7 @@ fn run_in_pool(scene: &Scene, dir: &Path, opts: &Options, log: &mut (dyn FnMut(&
                 let umax = out.fields.u.iter().map(|u| crate::math::norm(*u)).fold(0.0, f64::max);
                 let res: Vec<String> = out.resultants.iter().map(|(n, r)| format!("{n} [{:.6e}, {:.6e}] MN", r[0], r[1])).collect();
                 format!(
-                    "{} DOFs, {} ({} non-zeros): assemble {:.2} s, factor {:.2} s, solve {:.3} s, residual {:.1e}; \
+                    "{} DOFs, {} ({} non-zeros): assemble {:.2} s, factor {:.2} s, solve {:.3} s{}, residual {:.1e}; \
                      max |U| {:.4e} m, max von Mises {:.4} MPa{}{}{}",
                     out.stats.dofs,
                     out.stats.method,
@@ -415,6 +415,7 @@ fn run_in_pool(scene: &Scene, dir: &Path, opts: &Options, log: &mut (dyn FnMut(&
                     out.stats.assemble_seconds,
                     out.stats.factor_seconds,
                     out.stats.solve_seconds,
+                    if out.stats.method.contains('+') { format!(" ({} iterations)", out.stats.iterations) } else { String::new() },
                     out.stats.residual,
                     umax,
                     vm,
