@@ -619,10 +619,6 @@ impl Amg {
         if node_ptr.last().copied() != Some(a.n) || b.len() != a.n * nb {
             return Err(SolveFailure(format!("AMG: {} nodes ending at {:?} and {} near-null values for {} unknowns", node_ptr.len().saturating_sub(1), node_ptr.last(), b.len(), a.n)));
         }
-        let mut params = params.clone();
-        if let Ok(t) = std::env::var("AMG_THETA") { params.strength = t.parse().unwrap(); }
-        if std::env::var_os("AMG_NOFILTER").is_some() { params.filter = false; }
-        let params = &params;
         let mut levels: Vec<Level> = Vec::new();
         let mut nodes = Nodes::new(node_ptr);
         let mut b = b;
@@ -630,8 +626,6 @@ impl Amg {
         let mut nnzs = vec![a.nnz()];
         let mut transfer_nnz = 0;
         let mut current: Option<Csr> = None; // None: the finest
-        let verbose = std::env::var_os("AMG_DEBUG").is_some();
-        let tt = std::time::Instant::now();
         loop {
             let op = current.as_ref().unwrap_or(a);
             let nlev = levels.len() + 1;
@@ -645,7 +639,6 @@ impl Amg {
             if naggs == 0 || naggs >= nodes.len() {
                 break; // no coarsening
             }
-            if verbose { eprintln!("  strength+agg {:.3}s: {} nodes -> {} aggs", tt.elapsed().as_secs_f64(), nodes.len(), naggs); }
             let (t, cnodes, bc) = tentative(&nodes, &agg, naggs, &b, nb);
             if t.ncols as f64 > 0.9 * op.n as f64 && !must {
                 break;
@@ -666,7 +659,6 @@ impl Amg {
             let r = transpose(View::of(&p));
             let ap = spgemm(View::of_csr(op), View::of(&p));
             let ac = spgemm(View::of(&r), View::of(&ap)).into_csr();
-            if verbose { eprintln!("  level {} done {:.3}s: n {} nnz {} rho {:.3} P nnz {} AP nnz {}", nlev, tt.elapsed().as_secs_f64(), op.n, op.nnz(), rho, p.nnz(), ap.nnz()); }
             drop(ap);
             transfer_nnz += p.nnz() + r.nnz();
             sizes.push(ac.n);
@@ -678,7 +670,6 @@ impl Amg {
             b = bc;
         }
         let coarse_a = current.as_ref().unwrap_or(a);
-        if verbose { eprintln!("  coarse n {} nnz {} at {:.3}s", coarse_a.n, coarse_a.nnz(), tt.elapsed().as_secs_f64()); }
         let coarse = Factorization::lu(coarse_a, faer::Par::Seq).map_err(|e| SolveFailure(format!("AMG coarsest level ({} unknowns): {}", coarse_a.n, e.0)))?;
         Ok(Amg { levels, coarse, sweeps: params.sweeps.max(1), n: a.n, sizes, nnzs, transfer_nnz })
     }

@@ -20,3 +20,6 @@ mod conforming;
 
 #[path = "unit/report.rs"]
 mod report;
+
+#[path = "unit/amg.rs"]
+mod amg;

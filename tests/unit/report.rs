@@ -21,11 +21,17 @@ fn plate(extra: &str) -> Scene {
 fn issue6_check_memory_estimate_follows_the_solver() {
     let lu = estimate(&plate("kernel: {scheme: consistent}\n")).expect("estimate");
     let chol = estimate(&plate("kernel: {scheme: variational}\n")).expect("estimate");
-    let it = estimate(&plate("kernel: {scheme: consistent}\nsolver: {linear: iterative}\n")).expect("estimate");
+    let it = estimate(&plate("kernel: {scheme: consistent}\nsolver: {linear: iterative, preconditioner: ilu0}\n")).expect("estimate");
     assert_eq!((lu.solver, chol.solver, it.solver), ("lu", "cholesky", "bicgstab+ilu0"));
+    // the default preconditioner is AMG: CG for the symmetric matrix, BiCGSTAB for the others
+    let amg = estimate(&plate("kernel: {scheme: consistent}\nsolver: {linear: iterative}\n")).expect("estimate");
+    let amg_cg = estimate(&plate("kernel: {scheme: variational}\nsolver: {linear: iterative}\n")).expect("estimate");
+    assert_eq!((amg.solver, amg_cg.solver), ("bicgstab+amg", "cg+amg"));
+    // the AMG hierarchy costs more than ILU(0) but far less than the direct factors
+    assert!(chol.memory_mib > amg_cg.memory_mib && amg.memory_mib > it.memory_mib, "{} {} {}", chol.memory_mib, amg_cg.memory_mib, it.memory_mib);
     assert_eq!(lu.dofs, chol.dofs);
     assert!(lu.memory_mib > chol.memory_mib && chol.memory_mib > it.memory_mib, "{} {} {}", lu.memory_mib, chol.memory_mib, it.memory_mib);
-    for solver in ["lu", "cholesky", "bicgstab+ilu0"] {
+    for solver in ["lu", "cholesky", "bicgstab+ilu0", "cg+amg", "bicgstab+amg"] {
         let small = memory_model(solver, 10_000, 1e7, 5_000);
         let large = memory_model(solver, 100_000, 1e8, 50_000);
         assert!(large > 5.0 * small, "{solver}: {small} -> {large}");
