@@ -24,7 +24,7 @@ pub struct Fields {
 /// Statistics of one linear solve.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct SolverStats {
-    /// `lu`, `cholesky`, `bicgstab+ilu0`, `cg+ic0`.
+    /// `lu`, `cholesky`, `cg+amg`, `bicgstab+amg`, `bicgstab+ilu0`.
     pub method: String,
     /// Number of unknowns.
     pub dofs: usize,

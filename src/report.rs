@@ -61,7 +61,8 @@ pub struct Estimate {
     pub nnz: usize,
     /// Estimated bytes of the matrix.
     pub matrix_bytes: f64,
-    /// The linear solver the scene will use: `lu`, `cholesky` or `bicgstab+ilu0`.
+    /// The linear solver the scene will use: `lu`, `cholesky`, `cg+amg`, `bicgstab+amg` or
+    /// `bicgstab+ilu0`.
     pub solver: &'static str,
     /// Estimated peak memory of the preload (MiB), by [`memory_model`].
     pub memory_mib: f64,
@@ -75,13 +76,20 @@ pub struct Estimate {
 /// (`paper`, `consistent`, `lsmps`; an over-estimate for the one-ring `lsmps` stencil) and
 /// $M_0 = 145$ MiB, $b = 1.14$ for the Cholesky (`variational`); the iterative solver holds the
 /// matrix, its ILU(0) of the same pattern and a few vectors (626 MB measured at 198 000).
+/// With the AMG preconditioner (`cg+amg`, `bicgstab+amg`) the peak is the matrix, the
+/// assembly's row buffers or the hierarchy's setup (the filtered matrix, A P, the coarse
+/// operators), linear in the size: 1.95 × the estimated matrix bytes, fitted to the peak RSS of
+/// the plate's preload (docs/benchmarks/2026-12-16/amg: 569 / 618 MiB measured at 200 256
+/// unknowns for `variational` / `consistent`, 5491 MiB at 1 999 396 unknowns, `variational`).
 /// 20 MiB and 600 bytes per particle are added for the process and the particle data.
 pub fn memory_model(solver: &str, dofs: usize, matrix_bytes: f64, particles: usize) -> f64 {
     let n = dofs as f64 / 19800.0;
+    let vectors = dofs as f64 * 8.0 * 10.0 / 1048576.0;
     let solve = match solver {
         "lu" => 630.0 * n.powf(1.34),
         "cholesky" => 145.0 * n.powf(1.14),
-        _ => 2.0 * matrix_bytes / 1048576.0 + dofs as f64 * 8.0 * 10.0 / 1048576.0,
+        "cg+amg" | "bicgstab+amg" => 1.95 * matrix_bytes / 1048576.0 + vectors,
+        _ => 2.0 * matrix_bytes / 1048576.0 + vectors,
     };
     20.0 + solve + particles as f64 * 600.0 / 1048576.0
 }

@@ -195,6 +195,16 @@
   command: check
   exit: 2
   message: "particles.lattice: expected `square` or `hex`, got \"triangle\""
+- file: solver_preconditioner_unknown.yaml
+  command: check
+  exit: 2
+  message: "solver.preconditioner: expected `amg` or `ilu0`, got \"multigrid\""
+- name: set_solver_preconditioner_unknown
+  file: base_valid.yaml
+  command: run
+  args: ["--set", "solver.linear=iterative", "--set", "solver.preconditioner=jacobi"]
+  exit: 2
+  message: "solver.preconditioner: expected `amg` or `ilu0`, got \"jacobi\""
 
 # --- geometry and boundary
 - file: geometry_two_shapes.yaml

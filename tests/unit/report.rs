@@ -14,7 +14,7 @@ fn plate(extra: &str) -> Scene {
 }
 
 /// Issue 6: the estimate names the solver the preload will use (LU for the collocation
-/// schemes, Cholesky for `variational`, BiCGSTAB + ILU(0) when asked), and orders their peak
+/// schemes, Cholesky for `variational`, CG or BiCGSTAB with AMG or ILU(0) when asked), and orders their peak
 /// memory as measured (LU > Cholesky > iterative at the same size), each growing with the
 /// unknowns.
 #[test]
@@ -27,8 +27,10 @@ fn issue6_check_memory_estimate_follows_the_solver() {
     let amg = estimate(&plate("kernel: {scheme: consistent}\nsolver: {linear: iterative}\n")).expect("estimate");
     let amg_cg = estimate(&plate("kernel: {scheme: variational}\nsolver: {linear: iterative}\n")).expect("estimate");
     assert_eq!((amg.solver, amg_cg.solver), ("bicgstab+amg", "cg+amg"));
-    // the AMG hierarchy costs more than ILU(0) but far less than the direct factors
-    assert!(chol.memory_mib > amg_cg.memory_mib && amg.memory_mib > it.memory_mib, "{} {} {}", chol.memory_mib, amg_cg.memory_mib, it.memory_mib);
+    // the AMG hierarchy needs far less than the direct factors, and is linear in the size
+    assert!(lu.memory_mib > amg.memory_mib && chol.memory_mib > amg_cg.memory_mib, "{} {} {} {}", lu.memory_mib, amg.memory_mib, chol.memory_mib, amg_cg.memory_mib);
+    let ratio = memory_model("cg+amg", 1_000_000, 1e9, 500_000) / memory_model("cg+amg", 100_000, 1e8, 50_000);
+    assert!(ratio > 9.0 && ratio < 10.5, "{ratio}");
     assert_eq!(lu.dofs, chol.dofs);
     assert!(lu.memory_mib > chol.memory_mib && chol.memory_mib > it.memory_mib, "{} {} {}", lu.memory_mib, chol.memory_mib, it.memory_mib);
     for solver in ["lu", "cholesky", "bicgstab+ilu0", "cg+amg", "bicgstab+amg"] {
