@@ -823,6 +823,7 @@ pub fn cg<M: Preconditioner + ?Sized>(a: &Csr, m: &M, b: &[f64], x: &mut [f64], 
     let mut p = z.clone();
     let mut rz = dot(&r, &z);
     let mut q = vec![0.0; n];
+    let mut restarts = 0u32;
     for it in 1..=max_iter {
         a.mul(&p, &mut q);
         let pq = dot(&p, &q);
@@ -835,11 +836,23 @@ pub fn cg<M: Preconditioner + ?Sized>(a: &Csr, m: &M, b: &[f64], x: &mut [f64], 
         x.par_iter_mut().zip(p.par_iter()).for_each(|(xi, pi)| *xi += alpha * pi);
         r.par_iter_mut().zip(q.par_iter()).for_each(|(ri, qi)| *ri -= alpha * qi);
         rn = norm(&r) / bnorm;
-        if rn < tol {
-            return Ok(IterativeResult { iterations: it, residual: rn });
-        }
         if !rn.is_finite() {
             return Err(SolveFailure(format!("CG broke down at iteration {it} (residual {rn:e})")));
+        }
+        if rn < tol {
+            // the recursive residual drifts from the true one: check it, and restart from it
+            // (at most 5 times; then the caller checks the true residual)
+            a.mul(x, &mut r);
+            r.par_iter_mut().zip(b.par_iter()).for_each(|(ri, bi)| *ri = bi - *ri);
+            rn = norm(&r) / bnorm;
+            if rn < tol || restarts >= 5 {
+                return Ok(IterativeResult { iterations: it, residual: rn });
+            }
+            restarts += 1;
+            m.apply(&r, &mut z);
+            rz = dot(&r, &z);
+            p.copy_from_slice(&z);
+            continue;
         }
         m.apply(&r, &mut z);
         let rz_new = dot(&r, &z);

@@ -39,6 +39,16 @@ pub fn warnings(scene: &Scene) -> Vec<String> {
             scene.kernel.scheme.name()
         ));
     }
+    if j > 0.0
+        && scene.kernel.scheme == SchemeKind::Lsmps
+        && scene.solver.linear == crate::config::LinearMethod::Iterative
+        && scene.solver.preconditioner == crate::config::PreconditionerKind::Amg
+    {
+        w.push(format!(
+            "particles.jitter = {j} with kernel.scheme `lsmps` and solver.preconditioner `amg`: AMG-BiCGSTAB did not converge \
+             on the lsmps matrix of jittered particles (a jitter-0.2 cantilever); use solver.preconditioner `ilu0` or solver.linear `direct`"
+        ));
+    }
     w
 }
 

@@ -319,49 +319,78 @@ pub fn bicgstab<M: Preconditioner + ?Sized>(a: &Csr, m: &M, b: &[f64], x: &mut [
         x.iter_mut().for_each(|v| *v = 0.0);
         return Ok(IterativeResult { iterations: 0, residual: 0.0 });
     }
+    // The recursive residual drifts from the true one b − A x, and BiCGSTAB can stagnate
+    // (ρ = 0): both restart from the true residual of the current x, at most RESTARTS times.
+    const RESTARTS: u32 = 5;
+    let true_residual = |x: &[f64], r: &mut [f64]| {
+        a.mul(x, r);
+        r.par_iter_mut().zip(b.par_iter()).for_each(|(ri, bi)| *ri = bi - *ri);
+        dotp(r, r).sqrt() / bnorm
+    };
     let mut r = vec![0.0; n];
-    a.mul(x, &mut r);
-    r.par_iter_mut().zip(b.par_iter()).for_each(|(ri, bi)| *ri = bi - *ri);
-    let r0 = r.clone();
-    let (mut rho, mut alpha, mut omega) = (1.0, 1.0, 1.0);
     let mut v = vec![0.0; n];
     let mut p = vec![0.0; n];
     let mut phat = vec![0.0; n];
     let mut s = vec![0.0; n];
     let mut shat = vec![0.0; n];
     let mut t = vec![0.0; n];
-    for it in 1..=max_iter {
-        let rho_new = dotp(&r0, &r);
-        if rho_new == 0.0 || !rho_new.is_finite() {
-            return Err(SolveFailure(format!("BiCGSTAB broke down at iteration {it} (rho = {rho_new:e})")));
-        }
-        let beta = (rho_new / rho) * (alpha / omega);
-        rho = rho_new;
-        p.par_iter_mut().zip(r.par_iter().zip(v.par_iter())).for_each(|(pi, (ri, vi))| *pi = ri + beta * (*pi - omega * vi));
-        m.apply(&p, &mut phat);
-        a.mul(&phat, &mut v);
-        alpha = rho / dotp(&r0, &v);
-        s.par_iter_mut().zip(r.par_iter().zip(v.par_iter())).for_each(|(si, (ri, vi))| *si = ri - alpha * vi);
-        let snorm = dotp(&s, &s).sqrt();
-        if snorm / bnorm < tol {
-            x.par_iter_mut().zip(phat.par_iter()).for_each(|(xi, pi)| *xi += alpha * pi);
-            return Ok(IterativeResult { iterations: it, residual: snorm / bnorm });
-        }
-        m.apply(&s, &mut shat);
-        a.mul(&shat, &mut t);
-        omega = dotp(&t, &s) / dotp(&t, &t);
-        x.par_iter_mut().zip(phat.par_iter().zip(shat.par_iter())).for_each(|(xi, (pi, si))| *xi += alpha * pi + omega * si);
-        r.par_iter_mut().zip(s.par_iter().zip(t.par_iter())).for_each(|(ri, (si, ti))| *ri = si - omega * ti);
-        let rn = dotp(&r, &r).sqrt() / bnorm;
+    let mut it = 0u64;
+    let mut restarts = 0u32;
+    loop {
+        let rn = true_residual(x, &mut r);
         if rn < tol {
             return Ok(IterativeResult { iterations: it, residual: rn });
         }
-        if !rn.is_finite() || omega == 0.0 {
-            return Err(SolveFailure(format!("BiCGSTAB broke down at iteration {it} (residual {rn:e})")));
+        if restarts > RESTARTS {
+            // converged by the recursive residual every time: the caller checks the true one
+            return Ok(IterativeResult { iterations: it, residual: rn });
+        }
+        restarts += 1;
+        let r0 = r.clone();
+        let (mut rho, mut alpha, mut omega) = (1.0, 1.0, 1.0);
+        v.iter_mut().for_each(|e| *e = 0.0);
+        p.iter_mut().for_each(|e| *e = 0.0);
+        loop {
+            it += 1;
+            if it > max_iter {
+                let res = true_residual(x, &mut r);
+                return Err(SolveFailure(format!("BiCGSTAB did not converge in {max_iter} iterations (relative residual {res:.3e})")));
+            }
+            let rho_new = dotp(&r0, &r);
+            if !rho_new.is_finite() {
+                return Err(SolveFailure(format!("BiCGSTAB broke down at iteration {it} (rho = {rho_new:e})")));
+            }
+            if rho_new == 0.0 {
+                if restarts > RESTARTS {
+                    let res = true_residual(x, &mut r);
+                    return Err(SolveFailure(format!("BiCGSTAB broke down at iteration {it} (rho = 0 after {RESTARTS} restarts; relative residual {res:.3e})")));
+                }
+                break; // restart
+            }
+            let beta = (rho_new / rho) * (alpha / omega);
+            rho = rho_new;
+            p.par_iter_mut().zip(r.par_iter().zip(v.par_iter())).for_each(|(pi, (ri, vi))| *pi = ri + beta * (*pi - omega * vi));
+            m.apply(&p, &mut phat);
+            a.mul(&phat, &mut v);
+            alpha = rho / dotp(&r0, &v);
+            s.par_iter_mut().zip(r.par_iter().zip(v.par_iter())).for_each(|(si, (ri, vi))| *si = ri - alpha * vi);
+            let snorm = dotp(&s, &s).sqrt();
+            if snorm / bnorm < tol {
+                x.par_iter_mut().zip(phat.par_iter()).for_each(|(xi, pi)| *xi += alpha * pi);
+                break; // check the true residual
+            }
+            m.apply(&s, &mut shat);
+            a.mul(&shat, &mut t);
+            omega = dotp(&t, &s) / dotp(&t, &t);
+            x.par_iter_mut().zip(phat.par_iter().zip(shat.par_iter())).for_each(|(xi, (pi, si))| *xi += alpha * pi + omega * si);
+            r.par_iter_mut().zip(s.par_iter().zip(t.par_iter())).for_each(|(ri, (si, ti))| *ri = si - omega * ti);
+            let rn = dotp(&r, &r).sqrt() / bnorm;
+            if !rn.is_finite() {
+                return Err(SolveFailure(format!("BiCGSTAB broke down at iteration {it} (residual {rn:e})")));
+            }
+            if rn < tol || omega == 0.0 {
+                break; // check the true residual, or restart
+            }
         }
     }
-    let mut ax = vec![0.0; n];
-    a.mul(x, &mut ax);
-    let res = ax.iter().zip(b).map(|(p, q)| (p - q) * (p - q)).sum::<f64>().sqrt() / bnorm;
-    Err(SolveFailure(format!("BiCGSTAB did not converge in {max_iter} iterations (relative residual {res:.3e})")))
 }

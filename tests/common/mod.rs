@@ -290,9 +290,12 @@ pub fn cantilever_yaml(scheme: &str, nh: usize, load: f64) -> String {
 /// residual is then checked against the default `residual_tolerance` (1e-8), since
 /// BiCGSTAB's recursive residual drifts from the true one (3e-10 measured on the nh = 20
 /// cantilever). Release builds keep the default direct solver.
+/// ILU(0), not the default AMG: AMG-BiCGSTAB does not converge on the `lsmps` matrix of
+/// jittered particles (the jitter-0.2 cantilever of `issue7_lsmps_cantilever_converges_at_second_order`,
+/// radius 2.1: relative residual 1.9 after 20 000 iterations).
 pub fn fast_solver(yaml: String) -> String {
     if cfg!(debug_assertions) {
-        yaml + "solver: {linear: iterative, iterative_tolerance: 1.0e-13}\n"
+        yaml + "solver: {linear: iterative, preconditioner: ilu0, iterative_tolerance: 1.0e-13}\n"
     } else {
         yaml
     }
