@@ -169,6 +169,15 @@ fn check_inner(scene: &Scene) -> Result<String> {
     let _ = writeln!(s, "unknowns: {dofs}");
     let _ = writeln!(s, "matrix: about {nnz} non-zeros ({:.1} MiB)", k_bytes / 1048576.0);
     let _ = writeln!(s, "memory: about {memory_mib:.0} MiB at the peak of the preload ({}; a model fitted to measurements, docs/benchmarks.md)", e.solver);
+    if scene.solver.linear == crate::config::LinearMethod::Direct {
+        // The alternative for a model whose factor is large: AMG (its preload is also far
+        // faster at 10⁵ particles; a creep step costs an iterative solve instead of a
+        // back-substitution).
+        let galerkin = crate::schemes::reduction(scene.kernel.scheme) == crate::schemes::Reduction::Galerkin;
+        let alt = crate::system::solver_method(crate::config::LinearMethod::Iterative, crate::config::PreconditionerKind::Amg, galerkin);
+        let alt_mib = memory_model(alt, dofs, k_bytes, p.len());
+        let _ = writeln!(s, "memory with solver.linear: iterative: about {alt_mib:.0} MiB ({alt})");
+    }
     if let Some(c) = &scene.material.creep {
         let hardening = crate::config::to_yaml_text(&c.hardening);
         let _ = writeln!(s, "creep: law {}, alpha {}, hardening {}", c.law_name(), c.alpha, hardening.trim());

@@ -42,3 +42,15 @@ fn issue6_check_memory_estimate_follows_the_solver() {
     let ratio = memory_model("lu", 1_000_000, 0.0, 0) / memory_model("lu", 100_000, 0.0, 0);
     assert!(ratio > 10.0, "{ratio}");
 }
+
+/// Issue 6: for a direct solver `check` also prints what `solver.linear: iterative` (AMG)
+/// would need, the estimate of that solver itself; an iterative scene prints no alternative.
+#[test]
+fn issue6_check_names_the_iterative_alternative() {
+    let text = mpscreep::report::check(&plate("kernel: {scheme: consistent}\n")).expect("check");
+    let amg = estimate(&plate("kernel: {scheme: consistent}\nsolver: {linear: iterative}\n")).expect("estimate");
+    let want = format!("memory with solver.linear: iterative: about {:.0} MiB (bicgstab+amg)", amg.memory_mib);
+    assert!(text.contains(&want), "{text}");
+    let text = mpscreep::report::check(&plate("kernel: {scheme: variational}\nsolver: {linear: iterative}\n")).expect("check");
+    assert!(!text.contains("memory with solver.linear"), "{text}");
+}
