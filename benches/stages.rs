@@ -26,6 +26,9 @@
 //!   (tolerance 0.1, creep_ratio 10, first_step = max_step = 0.01 h: every step accepted); the
 //!   difference / 4 is the marginal cost of one step, the fixed part is the t = 0 output and
 //!   the final checkpoint;
+//! - `amg` — the iterative solver's smoothed-aggregation AMG (`variational`): its setup and one
+//!   CG + AMG solve to 1e-10 from zero, at the sizes above and, with `MPSCREEP_BENCH_LARGE=1`,
+//!   at 10⁶ (where the direct factors do not fit in 16 GiB);
 //! - `ordering` — the Cholesky (`variational`) with faer's AMD against a geometric nested
 //!   dissection (ND) of the matrix graph (`SymmetricOrdering::Custom`), factorisation and
 //!   solve, criterion-timed; for the LU (`consistent`) faer's high-level LU always orders with
@@ -505,5 +508,43 @@ fn bench_ordering(cr: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, bench_neighbors, bench_assembly, bench_factor, bench_solve_and_step, bench_ordering);
+// ---------------------------------------------------------------------------------------
+// The iterative solver (`solver.linear: iterative`, AMG): setup and one solve, where the
+// direct factors do not fit (10⁶).
+
+/// Sizes of the AMG group: `sizes()` plus 10⁶ with `MPSCREEP_BENCH_LARGE=1`.
+fn amg_sizes() -> Vec<usize> {
+    let mut s = sizes();
+    if env_flag("MPSCREEP_BENCH_LARGE", false) && !s.contains(&1_000_000) {
+        s.push(1_000_000);
+    }
+    s
+}
+
+fn bench_amg(cr: &mut Criterion) {
+    use mpscreep::amg::{cg, Amg, AmgParams, AmgPreconditioner};
+    let mut g = cr.benchmark_group("amg");
+    g.sample_size(10).warm_up_time(Duration::from_millis(1)).measurement_time(Duration::from_secs(5));
+    for n in amg_sizes() {
+        let c = case(n, "variational", 1);
+        let (k, dofs) = matrix(&c);
+        let (ptr, b) = mpscreep::system::near_null_space(&c.particles, &dofs);
+        let id = format!("variational/{}", label(n));
+        let t = Instant::now();
+        let amg = Amg::new(&k, ptr.clone(), b.clone(), 3, &AmgParams::default()).expect("AMG setup");
+        eprintln!("amg/{id}: {} DOFs, {} levels, setup {:.2} s", k.n, amg.levels(), t.elapsed().as_secs_f64());
+        g.bench_function(format!("setup/{id}"), |bn| bn.iter(|| black_box(Amg::new(&k, ptr.clone(), b.clone(), 3, &AmgParams::default()).unwrap())));
+        let rhs: Vec<f64> = (0..k.n).map(|i| ((i * 7919) % 1000) as f64 / 1000.0 - 0.5).collect();
+        let m = AmgPreconditioner { amg: &amg, a: &k };
+        g.bench_function(format!("cg_solve/{id}"), |bn| {
+            bn.iter(|| {
+                let mut x = vec![0.0; k.n];
+                black_box(cg(&k, &m, &rhs, &mut x, 1e-10, 1000).unwrap())
+            })
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(benches, bench_neighbors, bench_assembly, bench_factor, bench_solve_and_step, bench_ordering, bench_amg);
 criterion_main!(benches);
