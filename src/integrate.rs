@@ -132,6 +132,31 @@ impl CreepModel {
 
     /// Explicit increment (euler or exponential) over [t, t + dt] at the frozen stress σ.
     pub fn increment(&self, integrator: Integrator, s: &UnitState, sigma: Sym2, szz: f64, t: f64, dt: f64) -> Result<[Sym2; 3], LocalFailure> {
+        self.increment_with(integrator, s, sigma, szz, t, dt, None)
+    }
+
+    /// The law's unit parameters at the equivalent stress of σ, the costly part of an
+    /// exponential increment (transcendental functions of σ_eq). A pure function of σ, so a
+    /// caller may keep it for a later increment at the same stress (the creep march does:
+    /// the end stress of a step is the start stress of the next one).
+    pub fn params_at(&self, sigma: Sym2, szz: f64) -> Option<UnitParams> {
+        self.law.units(flow_direction(sigma, szz).1)
+    }
+
+    /// [`CreepModel::increment`] with the unit parameters at σ given (`params`: the result of
+    /// [`CreepModel::params_at`] for the same σ; None computes them). Bit-identical to
+    /// `increment`.
+    #[allow(clippy::too_many_arguments)]
+    pub fn increment_with(
+        &self,
+        integrator: Integrator,
+        s: &UnitState,
+        sigma: Sym2,
+        szz: f64,
+        t: f64,
+        dt: f64,
+        params: Option<&Option<UnitParams>>,
+    ) -> Result<[Sym2; 3], LocalFailure> {
         if integrator == Integrator::Euler {
             let r = self.rates(s, sigma, szz, t)?;
             return Ok([scale(r[0], dt), scale(r[1], dt), scale(r[2], dt)]);
@@ -139,7 +164,10 @@ impl CreepModel {
         let (n, seq) = flow_direction(sigma, szz);
         let out = match self.hardening {
             Hardening::Units => {
-                let p = self.units(seq)?;
+                let p = match params {
+                    Some(Some(p)) => *p,
+                    _ => self.units(seq)?,
+                };
                 // ε_k + (C_k n − ε_k)(1 − e^{−r_k dt})
                 let f1 = -(-p.r1 * dt).exp_m1();
                 let f2 = -(-p.r2 * dt).exp_m1();
@@ -157,7 +185,7 @@ impl CreepModel {
                 if !th.is_finite() {
                     return Ok([[0.0; 3]; 3]);
                 }
-                match self.law.units(seq) {
+                match params.copied().unwrap_or_else(|| self.law.units(seq)) {
                     Some(p) => {
                         let d1 = p.c1 * (-p.r1 * th).exp() * -(-p.r1 * dt).exp_m1();
                         let d2 = p.c2 * (-p.r2 * th).exp() * -(-p.r2 * dt).exp_m1();

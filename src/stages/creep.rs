@@ -29,6 +29,7 @@ use crate::config::{Scene, TimeSpec};
 use crate::error::{Error, Result};
 use crate::fields::{CreepStrains, Fields};
 use crate::integrate::{sum3, CreepModel, UnitState};
+use crate::material::creep::UnitParams;
 use crate::material::creep::try_build;
 use crate::material::elastic::{equivalent_strain, von_mises};
 use crate::math::{self, Sym2};
@@ -152,6 +153,9 @@ pub struct March<'a> {
 
 /// The result of one attempted step.
 struct Trial {
+    /// The law's unit parameters at the end stress of every own particle (exponential and
+    /// heun), for the next step's start: see [`CreepModel::params_at`].
+    end_params: Option<Vec<Option<UnitParams>>>,
     units: Vec<UnitState>,
     x: Vec<f64>,
     lambda: f64,
@@ -348,7 +352,10 @@ impl<'a> March<'a> {
     }
 
     /// One attempted step from `st` over [t, t_new].
-    fn attempt(&self, st: &MarchState, fields: &Fields, phase: &Phase, t_new: f64) -> Result<Trial> {
+    /// `start`: the law's unit parameters at `fields`' stress of every own particle, when the
+    /// last accepted step computed them (they are the same numbers; computing them is the
+    /// costly part of an exponential increment).
+    fn attempt(&self, st: &MarchState, fields: &Fields, start: Option<&[Option<UnitParams>]>, phase: &Phase, t_new: f64) -> Result<Trial> {
         let t = st.time;
         let dt = t_new - t;
         let integ = self.time.integrator;
@@ -367,7 +374,8 @@ impl<'a> March<'a> {
             .own
             .par_iter()
             .with_min_len(1024)
-            .map(|&p| self.model.increment(integ, &st.units[p], fields.stress[p], fields.stress_zz[p], t, dt).map_err(|e| e.0))
+            .enumerate()
+            .map(|(k, &p)| self.model.increment_with(integ, &st.units[p], fields.stress[p], fields.stress_zz[p], t, dt, start.map(|c| &c[k])).map_err(|e| e.0))
             .collect();
         let mut units = st.units.clone();
         for (k, &p) in self.own.iter().enumerate() {
@@ -382,16 +390,23 @@ impl<'a> March<'a> {
         }
         // Error estimate, creep ratio and (fixed steps) explicit gain.
         let scale = self.strain_scale(fields);
-        let per: Vec<(f64, f64, f64)> = self
+        let keep = integ == Integrator::Exponential && self.model.hardening == Hardening::Units;
+        let per: Vec<(f64, f64, f64, Option<UnitParams>)> = self
             .own
             .par_iter()
             .enumerate()
             .with_min_len(1024)
             .map(|(k, &p)| {
+                let mut end = None;
                 let d0 = incs[k].as_ref().expect("checked");
                 let d1 = match integ {
                     Integrator::Euler => self.model.rates(&units[p], f_new.stress[p], f_new.stress_zz[p], t_new).map(|r| r.map(|v| [v[0] * dt, v[1] * dt, v[2] * dt])),
-                    _ => self.model.increment(integ, &st.units[p], f_new.stress[p], f_new.stress_zz[p], t, dt),
+                    _ => {
+                        let q = self.model.params_at(f_new.stress[p], f_new.stress_zz[p]);
+                        let d = self.model.increment_with(integ, &st.units[p], f_new.stress[p], f_new.stress_zz[p], t, dt, Some(&q));
+                        end = q;
+                        d
+                    }
                 };
                 let err = match d1 {
                     Ok(d1) => {
@@ -404,16 +419,20 @@ impl<'a> March<'a> {
                 let ee = fields.von_mises[p] / self.model.elastic.e;
                 let ratio = inc / ee.max(1e-3 * scale).max(1e-300);
                 let gain = if self.time.fixed_step { self.gain(integ, &st.units[p], fields.stress[p], fields.stress_zz[p], t, dt) } else { 0.0 };
-                (err, ratio, gain)
+                (err, ratio, gain, end)
             })
             .collect();
         let (mut err, mut ratio, mut gain) = (0.0f64, 0.0f64, 0.0f64);
-        for (e, r, g) in per {
+        let mut end_params = Vec::with_capacity(if keep { per.len() } else { 0 });
+        for (e, r, g, q) in per {
             err = err.max(e);
             ratio = ratio.max(r);
             gain = gain.max(g);
+            if keep {
+                end_params.push(q);
+            }
         }
-        Ok(Trial { units, x, lambda, dirichlet: dir_new, fields: f_new, err: err / (self.time.tolerance * scale), ratio, gain })
+        Ok(Trial { end_params: keep.then_some(end_params), units, x, lambda, dirichlet: dir_new, fields: f_new, err: err / (self.time.tolerance * scale), ratio, gain })
     }
 
     /// Heun's method on the exponential updates (the trapezoidal rule along the stress path).
@@ -450,6 +469,7 @@ impl<'a> March<'a> {
                 .collect()
         };
         let at_pred = at(&f_pred.stress, &f_pred.stress_zz);
+        let keep = self.model.hardening == Hardening::Units;
         let mut units = st.units.clone();
         let mut mean = Vec::with_capacity(self.own.len());
         for (k, &p) in self.own.iter().enumerate() {
@@ -462,7 +482,17 @@ impl<'a> March<'a> {
         self.mirror_units(&mut units);
         let (x, lambda) = self.equilibrium(&units, lambda_new, dir_new, held, Some(&x_pred))?;
         let f_new = self.fields(&x, dir_new, &units);
-        let at_corr = at(&f_new.stress, &f_new.stress_zz);
+        // D(σ_c), keeping the unit parameters at σ_c for the next step's predictor.
+        let (at_corr, end_params): (Vec<_>, Vec<_>) = self
+            .own
+            .par_iter()
+            .with_min_len(1024)
+            .map(|&p| {
+                let q = if keep { self.model.params_at(f_new.stress[p], f_new.stress_zz[p]) } else { None };
+                let d = self.model.increment_with(exp, &st.units[p], f_new.stress[p], f_new.stress_zz[p], t, dt, keep.then_some(&q)).map_err(|e| e.0);
+                (d, q)
+            })
+            .unzip();
         let scale = self.strain_scale(fields);
         let (mut err, mut ratio) = (0.0f64, 0.0f64);
         for (k, &p) in self.own.iter().enumerate() {
@@ -479,7 +509,7 @@ impl<'a> March<'a> {
         } else {
             0.0
         };
-        Ok(Trial { units, x, lambda, dirichlet: dir_new, fields: f_new, err: err / (self.time.tolerance * scale), ratio, gain })
+        Ok(Trial { end_params: keep.then_some(end_params), units, x, lambda, dirichlet: dir_new, fields: f_new, err: err / (self.time.tolerance * scale), ratio, gain })
     }
 
     /// The explicit step's amplification of a stress error at one particle:
@@ -627,7 +657,7 @@ impl<'a> March<'a> {
             let ee = f_new.von_mises[p] / self.model.elastic.e;
             ratio = ratio.max(equivalent_strain(sum3(&d_be)) / ee.max(1e-3 * scale).max(1e-300));
         }
-        Ok(Trial { units, x, lambda, dirichlet: dir_new, fields: f_new, err: err / (self.time.tolerance * scale), ratio, gain: 0.0 })
+        Ok(Trial { end_params: None, units, x, lambda, dirichlet: dir_new, fields: f_new, err: err / (self.time.tolerance * scale), ratio, gain: 0.0 })
     }
 
     /// Checks a trial for non-finite values and stresses outside the law's range.
@@ -663,6 +693,8 @@ impl<'a> March<'a> {
     /// Runs the march from `state` (a fresh [`March::initial_state`] or a restart) to the end.
     pub fn run(&self, mut st: MarchState, obs: &mut dyn Observer) -> Result<CreepSummary> {
         let mut fields = self.fields(&st.x, st.dirichlet_factor, &st.units);
+        // The unit parameters at `fields`' stress, when the last accepted step computed them.
+        let mut start_params: Option<Vec<Option<UnitParams>>> = None;
         if st.outputs == 0 && st.history_rows == 0 {
             obs.output(0.0, &fields, &Self::creep_strains(&st.units))?;
             st.outputs = 1;
@@ -682,6 +714,7 @@ impl<'a> March<'a> {
                 st.load_factor = lam;
                 st.dirichlet_factor = to;
                 fields = self.fields(&st.x, to, &st.units);
+                start_params = None;
                 obs.history(st.time, &self.history_values(&fields, &st.units, st.load_factor, 0.0))?;
                 st.history_rows += 1;
                 st.phase += 1;
@@ -720,7 +753,7 @@ impl<'a> March<'a> {
             let dt_wanted = if self.time.fixed_step { self.time.max_step } else { st.step.min(self.time.max_step) };
             let (t_new, landed) = if st.time + dt_wanted >= event - 1e-9 * dt_wanted { (event, true) } else { (st.time + dt_wanted, false) };
             let dt = t_new - st.time;
-            let trial = self.attempt(&st, &fields, &phase, t_new);
+            let trial = self.attempt(&st, &fields, start_params.as_deref(), &phase, t_new);
             let trial = match trial {
                 Ok(tr) => tr,
                 Err(e) if !self.time.fixed_step && matches!(e, Error::Numerics { .. }) => {
@@ -809,6 +842,7 @@ impl<'a> March<'a> {
             min_step = min_step.min(dt);
             max_step = max_step.max(dt);
             fields = trial.fields;
+            start_params = trial.end_params;
             obs.history(st.time, &self.history_values(&fields, &st.units, st.load_factor, dt))?;
             st.history_rows += 1;
             if let Some(&to) = self.times.get(st.next_output) {
