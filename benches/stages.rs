@@ -522,7 +522,8 @@ fn amg_sizes() -> Vec<usize> {
 }
 
 fn bench_amg(cr: &mut Criterion) {
-    use mpscreep::amg::{cg, Amg, AmgParams, AmgPreconditioner};
+    use mpscreep::amg::{Amg, AmgParams, AmgPreconditioner};
+    use mpscreep::solve::cg;
     let mut g = cr.benchmark_group("amg");
     g.sample_size(10).warm_up_time(Duration::from_millis(1)).measurement_time(Duration::from_secs(5));
     for n in amg_sizes() {

@@ -1,6 +1,6 @@
-//! Smoothed-aggregation algebraic multigrid (SA-AMG) for the reduced elastic systems, and the
-//! preconditioned Krylov methods that use it (CG for the symmetric `variational` matrix,
-//! BiCGSTAB for the collocation schemes).
+//! Smoothed-aggregation algebraic multigrid (SA-AMG) for the reduced elastic systems: the
+//! preconditioner of the Krylov methods in [`crate::solve`] (CG for the symmetric
+//! `variational` matrix, BiCGSTAB for the collocation schemes).
 //!
 //! **Setup** (Vaněk, Mandel & Brezina 1996), on every level:
 //! 1. *strength of connection* between nodes (a node is the one to three unknowns of a particle
@@ -30,7 +30,7 @@
 
 use rayon::prelude::*;
 
-use crate::solve::{Csr, Factorization, IterativeResult, SolveFailure};
+use crate::solve::{norm, Csr, Factorization, Preconditioner, SolveFailure};
 
 /// Parameters of the AMG hierarchy (passed in, never global).
 #[derive(Debug, Clone, PartialEq)]
@@ -57,33 +57,6 @@ impl Default for AmgParams {
     fn default() -> Self {
         AmgParams { strength: 0.04, max_coarse: 2000, max_levels: 12, min_levels: 2, power_iterations: 15, sweeps: 1, filter: true }
     }
-}
-
-/// A preconditioner: z = M⁻¹ r.
-pub trait Preconditioner: Sync {
-    fn apply(&self, r: &[f64], z: &mut [f64]);
-}
-
-impl Preconditioner for crate::solve::Ilu0 {
-    fn apply(&self, r: &[f64], z: &mut [f64]) {
-        crate::solve::Ilu0::apply(self, r, z)
-    }
-}
-
-// ---------------------------------------------------------------------------------------------
-// Deterministic vector kernels.
-
-/// Chunk length of the deterministic reductions (independent of the thread count).
-const CHUNK: usize = 8192;
-
-/// Σ a_i b_i, summed in fixed chunks combined in order.
-pub fn dot(a: &[f64], b: &[f64]) -> f64 {
-    let parts: Vec<f64> = a.par_chunks(CHUNK).zip(b.par_chunks(CHUNK)).map(|(x, y)| x.iter().zip(y).map(|(p, q)| p * q).sum::<f64>()).collect();
-    parts.iter().sum()
-}
-
-fn norm(a: &[f64]) -> f64 {
-    dot(a, a).sqrt()
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -150,27 +123,8 @@ impl Rect {
 
 /// The transpose (serial counting sort: deterministic, rows sorted).
 fn transpose(a: View) -> Rect {
-    let mut count = vec![0usize; a.ncols + 1];
-    for &c in a.col {
-        count[c as usize + 1] += 1;
-    }
-    for i in 0..a.ncols {
-        count[i + 1] += count[i];
-    }
-    let mut next = count.clone();
-    let nnz = a.val.len();
-    let mut col = vec![0u32; nnz];
-    let mut val = vec![0.0; nnz];
-    for i in 0..a.nrows {
-        for k in a.row_ptr[i]..a.row_ptr[i + 1] {
-            let c = a.col[k] as usize;
-            let d = next[c];
-            col[d] = i as u32;
-            val[d] = a.val[k];
-            next[c] += 1;
-        }
-    }
-    Rect { nrows: a.ncols, ncols: a.nrows, row_ptr: count, col, val }
+    let (row_ptr, col, val) = crate::solve::transpose_parts(a.nrows, a.ncols, a.row_ptr, a.col, a.val);
+    Rect { nrows: a.ncols, ncols: a.nrows, row_ptr, col, val }
 }
 
 /// Rows of a matrix built in parallel in fixed chunks of rows: `row(i, cols, vals, scratch)`
@@ -758,9 +712,9 @@ fn forward_gs_from_zero(a: &Csr, dinv: &[f64], b: &[f64], x: &mut [f64], res: &m
     });
 }
 
-/// One forward Gauss–Seidel sweep.
-fn forward_gs(a: &Csr, dinv: &[f64], b: &[f64], x: &mut [f64]) {
-    for i in 0..a.n {
+/// One Gauss–Seidel sweep over the rows in the order `rows` (forward or backward).
+fn gs_sweep(a: &Csr, dinv: &[f64], b: &[f64], x: &mut [f64], rows: impl Iterator<Item = usize>) {
+    for i in rows {
         let mut s = b[i];
         for k in a.row_ptr[i]..a.row_ptr[i + 1] {
             let j = a.col[k] as usize;
@@ -772,18 +726,14 @@ fn forward_gs(a: &Csr, dinv: &[f64], b: &[f64], x: &mut [f64]) {
     }
 }
 
+/// One forward Gauss–Seidel sweep.
+fn forward_gs(a: &Csr, dinv: &[f64], b: &[f64], x: &mut [f64]) {
+    gs_sweep(a, dinv, b, x, 0..a.n);
+}
+
 /// One backward Gauss–Seidel sweep.
 fn backward_gs(a: &Csr, dinv: &[f64], b: &[f64], x: &mut [f64]) {
-    for i in (0..a.n).rev() {
-        let mut s = b[i];
-        for k in a.row_ptr[i]..a.row_ptr[i + 1] {
-            let j = a.col[k] as usize;
-            if j != i {
-                s -= a.val[k] * x[j];
-            }
-        }
-        x[i] = s * dinv[i];
-    }
+    gs_sweep(a, dinv, b, x, (0..a.n).rev());
 }
 
 /// The AMG V-cycle as a preconditioner of its finest matrix.
@@ -796,69 +746,4 @@ impl Preconditioner for AmgPreconditioner<'_> {
     fn apply(&self, r: &[f64], z: &mut [f64]) {
         self.amg.vcycle(self.a, r, z);
     }
-}
-
-// ---------------------------------------------------------------------------------------------
-// Krylov methods.
-
-/// Preconditioned conjugate gradients for a symmetric positive definite A (and a symmetric
-/// positive definite preconditioner): solves A x = b from the initial guess in `x`, until the
-/// relative residual ‖r‖/‖b‖ is below `tol`.
-pub fn cg<M: Preconditioner + ?Sized>(a: &Csr, m: &M, b: &[f64], x: &mut [f64], tol: f64, max_iter: u64) -> Result<IterativeResult, SolveFailure> {
-    let n = a.n;
-    let bnorm = norm(b);
-    if bnorm == 0.0 {
-        x.iter_mut().for_each(|v| *v = 0.0);
-        return Ok(IterativeResult { iterations: 0, residual: 0.0 });
-    }
-    let mut r = vec![0.0; n];
-    a.mul(x, &mut r);
-    r.par_iter_mut().zip(b.par_iter()).for_each(|(ri, bi)| *ri = bi - *ri);
-    let mut rn = norm(&r) / bnorm;
-    if rn < tol {
-        return Ok(IterativeResult { iterations: 0, residual: rn });
-    }
-    let mut z = vec![0.0; n];
-    m.apply(&r, &mut z);
-    let mut p = z.clone();
-    let mut rz = dot(&r, &z);
-    let mut q = vec![0.0; n];
-    let mut restarts = 0u32;
-    for it in 1..=max_iter {
-        a.mul(&p, &mut q);
-        let pq = dot(&p, &q);
-        if !(pq > 0.0) || !pq.is_finite() || !(rz > 0.0) {
-            return Err(SolveFailure(format!(
-                "CG broke down at iteration {it} (pᵀAp = {pq:e}, rᵀz = {rz:e}; relative residual {rn:.3e}): the matrix or the preconditioner is not positive definite"
-            )));
-        }
-        let alpha = rz / pq;
-        x.par_iter_mut().zip(p.par_iter()).for_each(|(xi, pi)| *xi += alpha * pi);
-        r.par_iter_mut().zip(q.par_iter()).for_each(|(ri, qi)| *ri -= alpha * qi);
-        rn = norm(&r) / bnorm;
-        if !rn.is_finite() {
-            return Err(SolveFailure(format!("CG broke down at iteration {it} (residual {rn:e})")));
-        }
-        if rn < tol {
-            // the recursive residual drifts from the true one: check it, and restart from it
-            // (at most 5 times; then the caller checks the true residual)
-            a.mul(x, &mut r);
-            r.par_iter_mut().zip(b.par_iter()).for_each(|(ri, bi)| *ri = bi - *ri);
-            rn = norm(&r) / bnorm;
-            if rn < tol || restarts >= 5 {
-                return Ok(IterativeResult { iterations: it, residual: rn });
-            }
-            restarts += 1;
-            m.apply(&r, &mut z);
-            rz = dot(&r, &z);
-            p.copy_from_slice(&z);
-            continue;
-        }
-        m.apply(&r, &mut z);
-        let rz_new = dot(&r, &z);
-        let beta = rz_new / rz;
-        rz = rz_new;
-        p.par_iter_mut().zip(z.par_iter()).for_each(|(pi, zi)| *pi = zi + beta * *pi);
-    }
-    Err(SolveFailure(format!("CG did not converge in {max_iter} iterations (relative residual {rn:.3e})")))
 }

@@ -36,27 +36,8 @@ impl Csr {
 
     /// The transpose, which is this matrix in compressed sparse column form.
     pub fn transpose(&self) -> Csr {
-        let n = self.n;
-        let mut count = vec![0usize; n + 1];
-        for &c in &self.col {
-            count[c as usize + 1] += 1;
-        }
-        for i in 0..n {
-            count[i + 1] += count[i];
-        }
-        let mut next = count.clone();
-        let mut col = vec![0u32; self.nnz()];
-        let mut val = vec![0.0; self.nnz()];
-        for i in 0..n {
-            for k in self.row_ptr[i]..self.row_ptr[i + 1] {
-                let c = self.col[k] as usize;
-                let dst = next[c];
-                col[dst] = i as u32;
-                val[dst] = self.val[k];
-                next[c] += 1;
-            }
-        }
-        Csr { n, row_ptr: count, col, val }
+        let (row_ptr, col, val) = transpose_parts(self.n, self.n, &self.row_ptr, &self.col, &self.val);
+        Csr { n: self.n, row_ptr, col, val }
     }
 
     /// max |A − Aᵀ| / max |A|: zero for a symmetric matrix.
@@ -102,6 +83,32 @@ impl Csr {
             })
             .collect()
     }
+}
+
+/// The transpose of an `nrows × ncols` CSR matrix given by its parts: the CSR parts
+/// (`row_ptr`, `col`, `val`) of the `ncols × nrows` transpose, each row in increasing column
+/// order.
+pub(crate) fn transpose_parts(nrows: usize, ncols: usize, row_ptr: &[usize], col: &[u32], val: &[f64]) -> (Vec<usize>, Vec<u32>, Vec<f64>) {
+    let mut count = vec![0usize; ncols + 1];
+    for &c in col {
+        count[c as usize + 1] += 1;
+    }
+    for i in 0..ncols {
+        count[i + 1] += count[i];
+    }
+    let mut next = count.clone();
+    let mut t_col = vec![0u32; val.len()];
+    let mut t_val = vec![0.0; val.len()];
+    for i in 0..nrows {
+        for k in row_ptr[i]..row_ptr[i + 1] {
+            let c = col[k] as usize;
+            let d = next[c];
+            t_col[d] = i as u32;
+            t_val[d] = val[k];
+            next[c] += 1;
+        }
+    }
+    (count, t_col, t_val)
 }
 
 /// Why a factorisation or solve failed.
@@ -307,14 +314,41 @@ pub struct IterativeResult {
     pub residual: f64,
 }
 
-use crate::amg::{dot as dotp, Preconditioner};
 use rayon::prelude::*;
+
+/// A preconditioner: z = M⁻¹ r.
+pub trait Preconditioner: Sync {
+    fn apply(&self, r: &[f64], z: &mut [f64]);
+}
+
+impl Preconditioner for Ilu0 {
+    fn apply(&self, r: &[f64], z: &mut [f64]) {
+        Ilu0::apply(self, r, z)
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Deterministic vector kernels.
+
+/// Chunk length of the deterministic reductions (independent of the thread count).
+const CHUNK: usize = 8192;
+
+/// Σ a_i b_i, summed in fixed chunks combined in order.
+pub fn dot(a: &[f64], b: &[f64]) -> f64 {
+    let parts: Vec<f64> = a.par_chunks(CHUNK).zip(b.par_chunks(CHUNK)).map(|(x, y)| x.iter().zip(y).map(|(p, q)| p * q).sum::<f64>()).collect();
+    parts.iter().sum()
+}
+
+pub fn norm(a: &[f64]) -> f64 {
+    dot(a, a).sqrt()
+}
+
 
 /// Right-preconditioned BiCGSTAB (with ILU(0) or the AMG V-cycle): solves A x = b from the
 /// initial guess in `x`.
 pub fn bicgstab<M: Preconditioner + ?Sized>(a: &Csr, m: &M, b: &[f64], x: &mut [f64], tol: f64, max_iter: u64) -> Result<IterativeResult, SolveFailure> {
     let n = a.n;
-    let bnorm = dotp(b, b).sqrt();
+    let bnorm = dot(b, b).sqrt();
     if bnorm == 0.0 {
         x.iter_mut().for_each(|v| *v = 0.0);
         return Ok(IterativeResult { iterations: 0, residual: 0.0 });
@@ -325,7 +359,7 @@ pub fn bicgstab<M: Preconditioner + ?Sized>(a: &Csr, m: &M, b: &[f64], x: &mut [
     let true_residual = |x: &[f64], r: &mut [f64]| {
         a.mul(x, r);
         r.par_iter_mut().zip(b.par_iter()).for_each(|(ri, bi)| *ri = bi - *ri);
-        dotp(r, r).sqrt() / bnorm
+        dot(r, r).sqrt() / bnorm
     };
     let mut r = vec![0.0; n];
     let mut v = vec![0.0; n];
@@ -356,7 +390,7 @@ pub fn bicgstab<M: Preconditioner + ?Sized>(a: &Csr, m: &M, b: &[f64], x: &mut [
                 let res = true_residual(x, &mut r);
                 return Err(SolveFailure(format!("BiCGSTAB did not converge in {max_iter} iterations (relative residual {res:.3e})")));
             }
-            let rho_new = dotp(&r0, &r);
+            let rho_new = dot(&r0, &r);
             if !rho_new.is_finite() {
                 return Err(SolveFailure(format!("BiCGSTAB broke down at iteration {it} (rho = {rho_new:e})")));
             }
@@ -372,19 +406,19 @@ pub fn bicgstab<M: Preconditioner + ?Sized>(a: &Csr, m: &M, b: &[f64], x: &mut [
             p.par_iter_mut().zip(r.par_iter().zip(v.par_iter())).for_each(|(pi, (ri, vi))| *pi = ri + beta * (*pi - omega * vi));
             m.apply(&p, &mut phat);
             a.mul(&phat, &mut v);
-            alpha = rho / dotp(&r0, &v);
+            alpha = rho / dot(&r0, &v);
             s.par_iter_mut().zip(r.par_iter().zip(v.par_iter())).for_each(|(si, (ri, vi))| *si = ri - alpha * vi);
-            let snorm = dotp(&s, &s).sqrt();
+            let snorm = dot(&s, &s).sqrt();
             if snorm / bnorm < tol {
                 x.par_iter_mut().zip(phat.par_iter()).for_each(|(xi, pi)| *xi += alpha * pi);
                 break; // check the true residual
             }
             m.apply(&s, &mut shat);
             a.mul(&shat, &mut t);
-            omega = dotp(&t, &s) / dotp(&t, &t);
+            omega = dot(&t, &s) / dot(&t, &t);
             x.par_iter_mut().zip(phat.par_iter().zip(shat.par_iter())).for_each(|(xi, (pi, si))| *xi += alpha * pi + omega * si);
             r.par_iter_mut().zip(s.par_iter().zip(t.par_iter())).for_each(|(ri, (si, ti))| *ri = si - omega * ti);
-            let rn = dotp(&r, &r).sqrt() / bnorm;
+            let rn = dot(&r, &r).sqrt() / bnorm;
             if !rn.is_finite() {
                 return Err(SolveFailure(format!("BiCGSTAB broke down at iteration {it} (residual {rn:e})")));
             }
@@ -393,4 +427,66 @@ pub fn bicgstab<M: Preconditioner + ?Sized>(a: &Csr, m: &M, b: &[f64], x: &mut [
             }
         }
     }
+}
+
+/// Preconditioned conjugate gradients for a symmetric positive definite A (and a symmetric
+/// positive definite preconditioner): solves A x = b from the initial guess in `x`, until the
+/// relative residual ‖r‖/‖b‖ is below `tol`.
+pub fn cg<M: Preconditioner + ?Sized>(a: &Csr, m: &M, b: &[f64], x: &mut [f64], tol: f64, max_iter: u64) -> Result<IterativeResult, SolveFailure> {
+    let n = a.n;
+    let bnorm = norm(b);
+    if bnorm == 0.0 {
+        x.iter_mut().for_each(|v| *v = 0.0);
+        return Ok(IterativeResult { iterations: 0, residual: 0.0 });
+    }
+    let mut r = vec![0.0; n];
+    a.mul(x, &mut r);
+    r.par_iter_mut().zip(b.par_iter()).for_each(|(ri, bi)| *ri = bi - *ri);
+    let mut rn = norm(&r) / bnorm;
+    if rn < tol {
+        return Ok(IterativeResult { iterations: 0, residual: rn });
+    }
+    let mut z = vec![0.0; n];
+    m.apply(&r, &mut z);
+    let mut p = z.clone();
+    let mut rz = dot(&r, &z);
+    let mut q = vec![0.0; n];
+    let mut restarts = 0u32;
+    for it in 1..=max_iter {
+        a.mul(&p, &mut q);
+        let pq = dot(&p, &q);
+        if !(pq > 0.0) || !pq.is_finite() || !(rz > 0.0) {
+            return Err(SolveFailure(format!(
+                "CG broke down at iteration {it} (pᵀAp = {pq:e}, rᵀz = {rz:e}; relative residual {rn:.3e}): the matrix or the preconditioner is not positive definite"
+            )));
+        }
+        let alpha = rz / pq;
+        x.par_iter_mut().zip(p.par_iter()).for_each(|(xi, pi)| *xi += alpha * pi);
+        r.par_iter_mut().zip(q.par_iter()).for_each(|(ri, qi)| *ri -= alpha * qi);
+        rn = norm(&r) / bnorm;
+        if !rn.is_finite() {
+            return Err(SolveFailure(format!("CG broke down at iteration {it} (residual {rn:e})")));
+        }
+        if rn < tol {
+            // the recursive residual drifts from the true one: check it, and restart from it
+            // (at most 5 times; then the caller checks the true residual)
+            a.mul(x, &mut r);
+            r.par_iter_mut().zip(b.par_iter()).for_each(|(ri, bi)| *ri = bi - *ri);
+            rn = norm(&r) / bnorm;
+            if rn < tol || restarts >= 5 {
+                return Ok(IterativeResult { iterations: it, residual: rn });
+            }
+            restarts += 1;
+            m.apply(&r, &mut z);
+            rz = dot(&r, &z);
+            p.copy_from_slice(&z);
+            continue;
+        }
+        m.apply(&r, &mut z);
+        let rz_new = dot(&r, &z);
+        let beta = rz_new / rz;
+        rz = rz_new;
+        p.par_iter_mut().zip(z.par_iter()).for_each(|(pi, zi)| *pi = zi + beta * *pi);
+    }
+    Err(SolveFailure(format!("CG did not converge in {max_iter} iterations (relative residual {rn:.3e})")))
 }

@@ -15,7 +15,7 @@
 
 use rayon::prelude::*;
 
-use crate::amg::{cg, Amg, AmgParams, AmgPreconditioner};
+use crate::amg::{Amg, AmgParams, AmgPreconditioner};
 use crate::config::{LinearMethod, PreconditionerKind, SolverSpec};
 use crate::error::{Error, Result};
 use crate::fields::{CreepStrains, Fields, SolverStats};
@@ -25,7 +25,7 @@ use crate::neighbors::NeighborTable;
 use crate::operators::{displacement_gradients, div_rot, strain, GradientWeight};
 use crate::particles::{Kind, ParticleSet};
 use crate::schemes::{Reduction, RowAccumulator, Scheme};
-use crate::solve::{bicgstab, relative_residual, Csr, Factorization, Ilu0};
+use crate::solve::{bicgstab, cg, relative_residual, Csr, Factorization, Ilu0};
 
 /// How every particle's displacement depends on the unknowns.
 #[derive(Debug, Clone, PartialEq)]
@@ -525,14 +525,18 @@ impl<'a> ElasticSystem<'a> {
         self.solves.load(std::sync::atomic::Ordering::Relaxed)
     }
 
-    /// Solves K x = rhs, checks the residual, and expands U at load factor `lambda`.
+    /// Solves K x = rhs, checks the residual, and expands U at load factor `lambda`. The
+    /// residual is the true one, ‖K x − rhs‖ / ‖rhs‖: computed here after a back-substitution,
+    /// and the Krylov methods' own last one (they end on the true residual) after an
+    /// iterative solve.
     pub fn solve_rhs(&self, rhs: &[f64], lambda: f64, guess: Option<&[f64]>) -> Result<Solution> {
         self.solves.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-        let (x, iterations) = match &self.solver {
+        let (x, iterations, residual) = match &self.solver {
             Solver::Direct(f) => {
                 let mut x = rhs.to_vec();
                 f.solve_in_place(&mut x);
-                (x, 0)
+                let residual = relative_residual(&self.k, &x, rhs);
+                (x, 0, residual)
             }
             Solver::Iterative { pre, krylov, tol, max_iter } => {
                 let mut x = guess.map(|g| g.to_vec()).unwrap_or_else(|| vec![0.0; rhs.len()]);
@@ -542,10 +546,9 @@ impl<'a> ElasticSystem<'a> {
                     (Precond::Amg(amg), Krylov::Bicgstab) => bicgstab(&self.k, &AmgPreconditioner { amg, a: &self.k }, rhs, &mut x, *tol, *max_iter),
                 };
                 let r = r.map_err(|e| Error::Solver { stage: "linear solve", method: self.stats.method.clone(), message: e.0 })?;
-                (x, r.iterations)
+                (x, r.iterations, r.residual)
             }
         };
-        let residual = relative_residual(&self.k, &x, rhs);
         if !(residual <= self.residual_tolerance) {
             return Err(Error::Solver {
                 stage: "linear solve",

@@ -461,15 +461,21 @@ impl<'a> March<'a> {
         let dt = t_new - t;
         let fail = |m: String| Error::Numerics { stage: "creep", message: m, time_h: t, step: st.accepted };
         let exp = Integrator::Exponential;
-        let at = |stress: &[Sym2], stress_zz: &[f64]| -> Vec<std::result::Result<[Sym2; 3], String>> {
+        // D(σ) at every own particle, with the law's unit parameters at σ (kept for the next
+        // step's predictor when σ is the corrected end stress).
+        let keep = self.model.hardening == Hardening::Units;
+        let at = |stress: &[Sym2], stress_zz: &[f64]| -> (Vec<std::result::Result<[Sym2; 3], String>>, Vec<Option<UnitParams>>) {
             self.own
                 .par_iter()
                 .with_min_len(1024)
-                .map(|&p| self.model.increment(exp, &st.units[p], stress[p], stress_zz[p], t, dt).map_err(|e| e.0))
-                .collect()
+                .map(|&p| {
+                    let q = if keep { self.model.params_at(stress[p], stress_zz[p]) } else { None };
+                    let d = self.model.increment_with(exp, &st.units[p], stress[p], stress_zz[p], t, dt, keep.then_some(&q)).map_err(|e| e.0);
+                    (d, q)
+                })
+                .unzip()
         };
-        let at_pred = at(&f_pred.stress, &f_pred.stress_zz);
-        let keep = self.model.hardening == Hardening::Units;
+        let (at_pred, _) = at(&f_pred.stress, &f_pred.stress_zz);
         let mut units = st.units.clone();
         let mut mean = Vec::with_capacity(self.own.len());
         for (k, &p) in self.own.iter().enumerate() {
@@ -482,17 +488,7 @@ impl<'a> March<'a> {
         self.mirror_units(&mut units);
         let (x, lambda) = self.equilibrium(&units, lambda_new, dir_new, held, Some(&x_pred))?;
         let f_new = self.fields(&x, dir_new, &units);
-        // D(σ_c), keeping the unit parameters at σ_c for the next step's predictor.
-        let (at_corr, end_params): (Vec<_>, Vec<_>) = self
-            .own
-            .par_iter()
-            .with_min_len(1024)
-            .map(|&p| {
-                let q = if keep { self.model.params_at(f_new.stress[p], f_new.stress_zz[p]) } else { None };
-                let d = self.model.increment_with(exp, &st.units[p], f_new.stress[p], f_new.stress_zz[p], t, dt, keep.then_some(&q)).map_err(|e| e.0);
-                (d, q)
-            })
-            .unzip();
+        let (at_corr, end_params) = at(&f_new.stress, &f_new.stress_zz);
         let scale = self.strain_scale(fields);
         let (mut err, mut ratio) = (0.0f64, 0.0f64);
         for (k, &p) in self.own.iter().enumerate() {

@@ -6,7 +6,8 @@
 mod common;
 
 use common::{block_yaml, model};
-use mpscreep::amg::{cg, Amg, AmgParams, AmgPreconditioner};
+use mpscreep::amg::{Amg, AmgParams, AmgPreconditioner};
+use mpscreep::solve::cg;
 use mpscreep::solve::{bicgstab, relative_residual, Csr, Factorization};
 use mpscreep::system::near_null_space;
 
