@@ -22,7 +22,7 @@
 //! - `factor` — `solve::Factorization::{lu, cholesky}` (faer, sequential, as the library);
 //! - `back_substitution` — `Factorization::solve_in_place` of one right-hand side, and
 //!   `ElasticSystem::solve_rhs` (back-substitution + true-residual check + expansion to U);
-//! - `creep_step` — `stages::creep::March::run` over a schedule of one step and of five steps
+//! - `creep_step` — `mpscreep_core::march::March::run` over a schedule of one step and of five steps
 //!   (tolerance 0.1, creep_ratio 10, first_step = max_step = 0.01 h: every step accepted); the
 //!   difference / 4 is the marginal cost of one step, the fixed part is the t = 0 output and
 //!   the final checkpoint;
@@ -52,15 +52,15 @@ use faer::sparse::linalg::lu::simplicial::{self as slu, SimplicialLu};
 use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
 use faer::{Conj, MatMut, Par, Side};
 
-use mpscreep::boundary::prescribed_displacements;
+use mpscreep_core::boundary::prescribed_displacements;
 use mpscreep::config::{load_scene, Scene};
-use mpscreep::neighbors::NeighborTable;
-use mpscreep::particles::{Kind, ParticleSet};
-use mpscreep::schemes::{self, SchemeInput};
-use mpscreep::solve::{Csr, Factorization};
-use mpscreep::stages::creep::{March, MemoryObserver};
+use mpscreep_core::neighbors::NeighborTable;
+use mpscreep_core::particles::{Kind, ParticleSet};
+use mpscreep_core::schemes::{self, SchemeInput};
+use mpscreep_core::solve::{Csr, Factorization};
+use mpscreep_core::march::MemoryObserver;
 use mpscreep::stages::{generate, neighbors};
-use mpscreep::system::{assemble, DofMap, Solver};
+use mpscreep_core::system::{assemble, DofMap, Solver};
 
 fn env_flag(name: &str, default: bool) -> bool {
     std::env::var(name).map(|v| !matches!(v.as_str(), "" | "0" | "false")).unwrap_or(default)
@@ -105,9 +105,9 @@ fn case(n: usize, scheme: &str, steps: usize) -> Case {
 }
 
 fn label(n: usize) -> String {
-    if n >= 1_000_000 && n % 1_000_000 == 0 {
+    if n >= 1_000_000 && n.is_multiple_of(1_000_000) {
         format!("{}e6", n / 1_000_000)
-    } else if n >= 1000 && n % 1000 == 0 {
+    } else if n >= 1000 && n.is_multiple_of(1000) {
         format!("{}k", n / 1000)
     } else {
         n.to_string()
@@ -116,9 +116,9 @@ fn label(n: usize) -> String {
 
 /// The reduced matrix of a case (as the preload stage assembles it).
 fn matrix(c: &Case) -> (Csr, DofMap) {
-    let input = SchemeInput::new(&c.scene, &c.particles, &c.table);
+    let input = SchemeInput::new(&c.scene.problem(), &c.particles, &c.table);
     let scheme = schemes::build(c.scene.kernel.scheme, input).expect("scheme");
-    let prescribed = prescribed_displacements(&c.scene, &c.particles);
+    let prescribed = prescribed_displacements(&c.scene.boundary, &c.particles);
     let dofs = DofMap::new(&c.particles, &prescribed, scheme.reduction());
     let (k, _) = assemble(scheme.as_ref(), &dofs);
     (k, dofs)
@@ -188,7 +188,7 @@ fn bench_solve_and_step(cr: &mut Criterion) {
             for steps in [1usize, 5] {
                 let c = case(n, scheme, steps);
                 let t = Instant::now();
-                let march = March::new(&c.scene, &c.particles, &c.table, Par::Seq).expect("march");
+                let march = mpscreep::stages::creep::march(&c.scene, &c.particles, &c.table, Par::Seq, None).expect("march");
                 let state = march.initial_state().expect("initial state");
                 eprintln!("creep_step/{id}: March::new {:.2} s ({} DOFs)", t.elapsed().as_secs_f64(), march.sys.dofs.ndof);
                 {
@@ -429,7 +429,7 @@ impl Llt {
 }
 
 fn residual(k: &Csr, x: &[f64], b: &[f64]) -> f64 {
-    mpscreep::solve::relative_residual(k, x, b)
+    mpscreep_core::solve::relative_residual(k, x, b)
 }
 
 fn time<T>(f: impl FnOnce() -> T) -> (T, f64) {
@@ -522,14 +522,14 @@ fn amg_sizes() -> Vec<usize> {
 }
 
 fn bench_amg(cr: &mut Criterion) {
-    use mpscreep::amg::{Amg, AmgParams, AmgPreconditioner};
-    use mpscreep::solve::cg;
+    use mpscreep_core::amg::{Amg, AmgParams, AmgPreconditioner};
+    use mpscreep_core::solve::cg;
     let mut g = cr.benchmark_group("amg");
     g.sample_size(10).warm_up_time(Duration::from_millis(1)).measurement_time(Duration::from_secs(5));
     for n in amg_sizes() {
         let c = case(n, "variational", 1);
         let (k, dofs) = matrix(&c);
-        let (ptr, b) = mpscreep::system::near_null_space(&c.particles, &dofs);
+        let (ptr, b) = mpscreep_core::system::near_null_space(&c.particles, &dofs);
         let id = format!("variational/{}", label(n));
         let t = Instant::now();
         let amg = Amg::new(&k, ptr.clone(), b.clone(), 3, &AmgParams::default()).expect("AMG setup");

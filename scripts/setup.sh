@@ -116,6 +116,18 @@ mps_ensure_cargo() {
         mps_die "cargo not found; install the Rust toolchain (https://rustup.rs) and open a new shell"
 }
 
+# The formatter and linter of scripts/test: rustup components, added when missing.
+mps_ensure_rust_tools() {
+    local c
+    for c in rustfmt clippy; do
+        if ! cargo "${c/rustfmt/fmt}" --version >/dev/null 2>&1; then
+            command -v rustup >/dev/null 2>&1 || mps_die "cargo $c is missing and rustup is not installed to add it"
+            mps_say "installing the Rust component $c (rustup component add $c)"
+            mps_logged "rustup component add $c" rustup component add "$c" || mps_die "could not add the Rust component $c"
+        fi
+    done
+}
+
 mps_requirements_hash() {
     sha256sum "$MPS_REQUIREMENTS" | cut -d' ' -f1
 }

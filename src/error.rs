@@ -94,5 +94,27 @@ impl Error {
     }
 }
 
+impl From<mpscreep_core::Error> for Error {
+    fn from(e: mpscreep_core::Error) -> Self {
+        use mpscreep_core::Error as C;
+        match e {
+            C::Input(m) => Error::Input(m),
+            C::Model { key, message } => Error::Model { key, message },
+            C::Solver { stage, method, message } => Error::Solver { stage, method, message },
+            C::Numerics { stage, message, time_h, step } => Error::Numerics { stage, message, time_h, step },
+            C::Interrupted(m) => Error::Interrupted(m),
+        }
+    }
+}
+
+impl From<mpscreep_io::Error> for Error {
+    fn from(e: mpscreep_io::Error) -> Self {
+        match e {
+            mpscreep_io::Error::Input(m) => Error::Input(m),
+            mpscreep_io::Error::Io { path, message } => Error::Io { path, message },
+        }
+    }
+}
+
 /// Result type of the library.
 pub type Result<T, E = Error> = std::result::Result<T, E>;

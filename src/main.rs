@@ -192,7 +192,7 @@ fn run(cli: Cli) -> anyhow::Result<u8> {
             Ok(0)
         }
         Command::Inspect { file } => {
-            say(&mpscreep::io::hdf5::inspect(&file)?);
+            say(&mpscreep_io::hdf5::inspect(&file).map_err(mpscreep::Error::from)?);
             Ok(0)
         }
     }

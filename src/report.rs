@@ -5,7 +5,7 @@ use std::fmt::Write;
 
 use crate::config::{Scene, SchemeKind};
 use crate::error::Result;
-use crate::particles::Kind;
+use mpscreep_core::particles::Kind;
 use crate::stages::{generate, neighbors};
 
 /// The text `mpscreep check` prints. Generates the particles and the neighbour table in
@@ -106,9 +106,9 @@ pub fn memory_model(solver: &str, dofs: usize, matrix_bytes: f64, particles: usi
 
 /// Generates the particles and the neighbour table in memory and estimates the size of a
 /// run; also returns them for the report.
-fn estimate_with(scene: &Scene) -> Result<(Estimate, crate::particles::ParticleSet, crate::neighbors::NeighborTable)> {
+fn estimate_with(scene: &Scene) -> Result<(Estimate, mpscreep_core::particles::ParticleSet, mpscreep_core::neighbors::NeighborTable)> {
     let p = generate::generate(scene)?;
-    crate::system::DofMap::check_support(&p)?;
+    mpscreep_core::system::DofMap::check_support(&p)?;
     let t = neighbors::build(&p, &scene.kernel)?;
     let (free, fixed, mirror) = p.counts();
     let rollers = (0..p.len()).filter(|&i| p.kind[i] == Kind::Free && p.roller[i] != [0.0, 0.0]).count();
@@ -129,7 +129,7 @@ fn estimate_with(scene: &Scene) -> Result<(Estimate, crate::particles::ParticleS
     };
     let nnz = dofs * 2 * stencil;
     let matrix_bytes = nnz as f64 * 12.0;
-    let solver = crate::system::solver_method(scene.solver.linear, scene.solver.preconditioner, crate::schemes::reduction(scene.kernel.scheme) == crate::schemes::Reduction::Galerkin);
+    let solver = mpscreep_core::system::solver_method(scene.solver.linear, scene.solver.preconditioner, mpscreep_core::schemes::reduction(scene.kernel.scheme) == mpscreep_core::schemes::Reduction::Galerkin);
     let memory_mib = memory_model(solver, dofs, matrix_bytes, p.len());
     let e = Estimate { particles: p.len(), free, fixed, mirror, rollers, dofs, nnz, matrix_bytes, solver, memory_mib };
     Ok((e, p, t))
@@ -173,15 +173,15 @@ fn check_inner(scene: &Scene) -> Result<String> {
         // The alternative for a model whose factor is large: AMG (its preload is also far
         // faster at 10⁵ particles; a creep step costs an iterative solve instead of a
         // back-substitution).
-        let galerkin = crate::schemes::reduction(scene.kernel.scheme) == crate::schemes::Reduction::Galerkin;
-        let alt = crate::system::solver_method(crate::config::LinearMethod::Iterative, crate::config::PreconditionerKind::Amg, galerkin);
+        let galerkin = mpscreep_core::schemes::reduction(scene.kernel.scheme) == mpscreep_core::schemes::Reduction::Galerkin;
+        let alt = mpscreep_core::system::solver_method(crate::config::LinearMethod::Iterative, crate::config::PreconditionerKind::Amg, galerkin);
         let alt_mib = memory_model(alt, dofs, k_bytes, p.len());
         let _ = writeln!(s, "memory with solver.linear: iterative: about {alt_mib:.0} MiB ({alt})");
     }
     if let Some(c) = &scene.material.creep {
         let hardening = crate::config::to_yaml_text(&c.hardening);
         let _ = writeln!(s, "creep: law {}, alpha {}, hardening {}", c.law_name(), c.alpha, hardening.trim());
-        let phases = crate::schedule::expand(&scene.loading);
+        let phases = mpscreep_core::schedule::expand(&scene.loading);
         let end = phases.last().map(|p| p.end).unwrap_or(0.0);
         let _ = writeln!(s, "schedule: {} h in {} phases ({} segments)", crate::config::show_number(end), phases.len(), scene.loading.len());
     }

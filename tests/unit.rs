@@ -1,5 +1,7 @@
 //! Unit tests of the library modules, one file per module under `tests/unit/`.
 
+mod common;
+
 #[path = "unit/hdf5_io.rs"]
 mod hdf5_io;
 

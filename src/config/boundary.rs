@@ -1,14 +1,14 @@
 //! `boundary`: named edge or region selectors with a condition each: `clamp`, `displacement`,
 //! `symmetry` or `traction`.
 
-use serde::ser::SerializeMap;
-use serde::{Deserialize, Serialize, Serializer};
+use serde::{Deserialize, Serialize};
 
 use super::geometry::{self as geo_cfg, ShapeRaw};
-use super::particles::ParticleSpec;
 use super::{check_name, Ctx};
 use crate::error::SceneError;
-use crate::geometry::{Curve, Shape};
+use mpscreep_core::boundary::{BoundaryCondition, BoundaryKind, EdgeSelector, Selection, Side, Traction};
+use mpscreep_core::geometry::{Curve, Shape};
+use mpscreep_core::particles::ParticleSpec;
 
 #[derive(Debug, Default, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
@@ -20,155 +20,6 @@ pub struct BoundaryRaw {
     pub symmetry: Option<bool>,
     pub displacement: Option<[f64; 2]>,
     pub traction: Option<serde_yaml::Value>,
-}
-
-/// A side of the geometry's bounding box.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
-#[serde(rename_all = "lowercase")]
-pub enum Side {
-    Left,
-    Right,
-    Bottom,
-    Top,
-}
-
-/// How the scene named an edge (kept for the resolved scene).
-#[derive(Debug, Clone, PartialEq)]
-pub enum EdgeSelector {
-    /// A side of the bounding box: `left`, `right`, `bottom`, `top`.
-    Side(Side),
-    /// `{segment: [[x0, y0], [x1, y1]]}` (m).
-    Segment([[f64; 2]; 2]),
-    /// `{arc: {center, radius, from, to}}` (m, degrees, counter-clockwise from `from` to `to`).
-    Arc { center: [f64; 2], radius: f64, from_deg: f64, to_deg: f64 },
-    /// `{circle: {center, radius}}`: a whole circle, for example the rim of a hole.
-    Circle { center: [f64; 2], radius: f64 },
-}
-
-/// Where a condition acts.
-#[derive(Debug, Clone, PartialEq)]
-pub enum Selection {
-    /// Particles along a boundary curve (and ghost or mirror particles behind it).
-    Edge { selector: EdgeSelector, curve: Curve },
-    /// The body's particles inside a region (for `clamp` and `displacement`).
-    Region(Shape),
-}
-
-/// Traction on an edge.
-#[derive(Debug, Clone, PartialEq)]
-pub enum Traction {
-    /// Constant vector t̄ (MPa): `traction: [tx, ty]`.
-    Uniform([f64; 2]),
-    /// Constant normal traction p (MPa), positive in tension (along the outward normal):
-    /// `traction: {normal: p}`.
-    Normal(f64),
-    /// Parabolic profile over a straight edge, zero at its ends, with the given resultant
-    /// force (MN, over the whole thickness): `traction: {parabolic: {resultant: [Fx, Fy]}}`.
-    Parabolic { resultant: [f64; 2] },
-}
-
-/// The kind of a condition.
-#[derive(Debug, Clone, PartialEq)]
-pub enum BoundaryKind {
-    /// U = 0 on ghost layers behind the edge (or on the region's particles).
-    Clamp,
-    /// U = the given vector (m) on ghost layers behind the edge (or on the region's particles).
-    Displacement([f64; 2]),
-    /// A symmetry (roller) plane through a straight edge: mirror particles behind it.
-    Symmetry,
-    /// A traction on the edge's particles, scaled by the load schedule's factor.
-    Traction(Traction),
-}
-
-/// A validated boundary condition.
-#[derive(Debug, Clone, PartialEq)]
-pub struct BoundaryCondition {
-    pub name: String,
-    pub on: Selection,
-    pub kind: BoundaryKind,
-}
-
-impl BoundaryCondition {
-    /// The boundary curve of an edge condition.
-    pub fn curve(&self) -> Option<&Curve> {
-        match &self.on {
-            Selection::Edge { curve, .. } => Some(curve),
-            Selection::Region(_) => None,
-        }
-    }
-    /// Whether the condition creates ghost particles (clamp or displacement on an edge).
-    pub fn makes_ghosts(&self) -> bool {
-        matches!(self.on, Selection::Edge { .. }) && matches!(self.kind, BoundaryKind::Clamp | BoundaryKind::Displacement(_))
-    }
-}
-
-impl Serialize for BoundaryCondition {
-    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
-        let mut m = s.serialize_map(None)?;
-        m.serialize_entry("name", &self.name)?;
-        match &self.on {
-            Selection::Edge { selector, .. } => match selector {
-                EdgeSelector::Side(side) => m.serialize_entry("edge", side)?,
-                EdgeSelector::Segment(seg) => m.serialize_entry("edge", &Seg { segment: *seg })?,
-                EdgeSelector::Arc { center, radius, from_deg, to_deg } => m.serialize_entry(
-                    "edge",
-                    &ArcOut { arc: ArcBody { center: *center, radius: *radius, from: *from_deg, to: *to_deg } },
-                )?,
-                EdgeSelector::Circle { center, radius } => {
-                    m.serialize_entry("edge", &CircOut { circle: CircBody { center: *center, radius: *radius } })?
-                }
-            },
-            Selection::Region(shape) => m.serialize_entry("region", shape)?,
-        }
-        match &self.kind {
-            BoundaryKind::Clamp => m.serialize_entry("clamp", &true)?,
-            BoundaryKind::Symmetry => m.serialize_entry("symmetry", &true)?,
-            BoundaryKind::Displacement(u) => m.serialize_entry("displacement", u)?,
-            BoundaryKind::Traction(Traction::Uniform(t)) => m.serialize_entry("traction", t)?,
-            BoundaryKind::Traction(Traction::Normal(p)) => m.serialize_entry("traction", &NormalOut { normal: *p })?,
-            BoundaryKind::Traction(Traction::Parabolic { resultant }) => {
-                m.serialize_entry("traction", &ParabolicOut { parabolic: ParabolicBody { resultant: *resultant } })?
-            }
-        }
-        m.end()
-    }
-}
-
-#[derive(Serialize)]
-struct Seg {
-    segment: [[f64; 2]; 2],
-}
-#[derive(Serialize)]
-struct ArcBody {
-    center: [f64; 2],
-    radius: f64,
-    from: f64,
-    to: f64,
-}
-#[derive(Serialize)]
-struct ArcOut {
-    arc: ArcBody,
-}
-#[derive(Serialize)]
-struct CircBody {
-    center: [f64; 2],
-    radius: f64,
-}
-#[derive(Serialize)]
-struct CircOut {
-    circle: CircBody,
-}
-#[derive(Serialize)]
-struct NormalOut {
-    normal: f64,
-}
-#[derive(Serialize)]
-struct ParabolicBody {
-    resultant: [f64; 2],
-}
-#[derive(Serialize)]
-struct ParabolicOut {
-    parabolic: ParabolicBody,
 }
 
 fn get<'v>(map: &'v serde_yaml::Mapping, key: &str) -> Option<&'v serde_yaml::Value> {

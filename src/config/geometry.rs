@@ -4,7 +4,7 @@ use serde::{Deserialize, Serialize};
 
 use super::Ctx;
 use crate::error::SceneError;
-pub use crate::geometry::Shape;
+pub use mpscreep_core::geometry::Shape;
 
 /// Raw shape: exactly one of `rectangle`, `circle`, `polygon`, `union`, `difference`, with
 /// optional `holes` subtracted from it.
@@ -94,11 +94,11 @@ pub fn validate(ctx: &Ctx, raw: &ShapeRaw) -> Result<Shape, SceneError> {
                 return Err(c.key("points").index(i).err("expected finite coordinates (m)"));
             }
         }
-        let area = crate::geometry::polygon_signed_area(&points);
+        let area = mpscreep_core::geometry::polygon_signed_area(&points);
         if area.abs() < 1e-300 {
             return Err(c.err_at("points", "the polygon has zero area"));
         }
-        if crate::geometry::polygon_self_intersects(&points) {
+        if mpscreep_core::geometry::polygon_self_intersects(&points) {
             return Err(c.err_at("points", "the polygon intersects itself"));
         }
         // Store counter-clockwise.

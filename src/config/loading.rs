@@ -2,10 +2,13 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::boundary::{BoundaryCondition, BoundaryKind};
-use super::material::Material;
 use super::Ctx;
 use crate::error::SceneError;
+use mpscreep_core::boundary::{BoundaryCondition, BoundaryKind};
+use mpscreep_core::integrate::Integrator;
+use mpscreep_core::march::TimeSpec;
+use mpscreep_core::material::Material;
+use mpscreep_core::schedule::{schedule_end, visit, HoldControl, Segment};
 
 #[derive(Debug, Default, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
@@ -54,90 +57,6 @@ pub struct TimeRaw {
     pub min_step: Option<f64>,
     pub max_steps: Option<u64>,
     pub fixed_step: Option<bool>,
-}
-
-/// What a hold keeps constant.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Hash)]
-#[serde(rename_all = "lowercase")]
-pub enum HoldControl {
-    /// The load factor (creep at constant load).
-    Load,
-    /// The work-conjugate displacement of the traction edges (stress relaxation): the
-    /// tractions keep their shape and their magnitude follows from the held displacement.
-    Displacement,
-}
-
-/// A segment of the load schedule. The load factor scales every traction condition.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-#[serde(rename_all = "lowercase")]
-pub enum Segment {
-    /// Change the load factor to `factor`, linearly over `ramp` hours (0: a step).
-    Load { factor: f64, ramp: f64 },
-    /// Hold for `duration` hours.
-    Hold { duration: f64, control: HoldControl },
-    /// Change the load factor to 0 over `ramp` hours.
-    Unload { ramp: f64 },
-    /// Repeat `segments` `count` times.
-    Cycles { count: u64, segments: Vec<Segment> },
-}
-
-/// Time integrator of the creep units.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Hash)]
-#[serde(rename_all = "lowercase")]
-pub enum Integrator {
-    /// Forward Euler with the stress frozen over the step (the paper).
-    Euler,
-    /// Exact update of each unit at the frozen stress of the step's start.
-    Exponential,
-    /// Backward Euler of every unit with the global equilibrium iterated at constant stiffness.
-    Implicit,
-    /// Heun's predictor–corrector on the exponential updates: the mean of the exact unit
-    /// updates at the start stress and at the stress the exponential predictor gives at the
-    /// step's end (the trapezoidal rule along the stress path; second order, two solves per step).
-    Heun,
-}
-
-impl Integrator {
-    /// Order of the local error of a step: $\mathcal O(\Delta t^{k})$, the exponent the step
-    /// control uses.
-    pub fn error_order(self) -> f64 {
-        match self {
-            Integrator::Heun => 3.0,
-            _ => 2.0,
-        }
-    }
-}
-
-/// Validated `time` section.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct TimeSpec {
-    pub integrator: Integrator,
-    /// Local error tolerance of a step, relative to the largest elastic strain, in (0, 0.1]; default 1e-4.
-    pub tolerance: f64,
-    /// Largest equivalent creep-strain increment per step over the equivalent elastic strain, in (0, 10]; default 0.1.
-    pub creep_ratio: f64,
-    /// First step (h), > 0; default 1e-3.
-    pub first_step: f64,
-    /// Largest step (h), ≥ first_step; default 100.
-    pub max_step: f64,
-    /// Smallest step (h) before the run stops as collapsed, > 0; default 1e-9.
-    pub min_step: f64,
-    /// Largest number of accepted steps, ≥ 1; default 10000000.
-    pub max_steps: u64,
-    /// Fixed steps of `max_step` hours with no error control (convergence studies); default false.
-    pub fixed_step: bool,
-}
-
-/// Total duration of a schedule (h).
-pub fn schedule_end(segments: &[Segment]) -> f64 {
-    segments
-        .iter()
-        .map(|s| match s {
-            Segment::Load { ramp, .. } | Segment::Unload { ramp } => *ramp,
-            Segment::Hold { duration, .. } => *duration,
-            Segment::Cycles { count, segments } => *count as f64 * schedule_end(segments),
-        })
-        .sum()
 }
 
 fn segment(ctx: &Ctx, raw: &SegmentRaw, depth: usize) -> Result<Segment, SceneError> {
@@ -226,6 +145,8 @@ pub fn validate(
     if end <= 0.0 {
         return Err(c.err("the schedule has zero duration: add a `hold`"));
     }
+    // Negated on purpose: a NaN duration is refused too.
+    #[allow(clippy::neg_cmp_op_on_partial_ord)]
     if !(end <= 1e8) {
         return Err(c.err(format!("the schedule lasts {} h; more than 1e8 h (11 400 years) is refused", super::show_number(end))));
     }
@@ -257,16 +178,3 @@ pub fn validate(
     Ok((segments, Some(TimeSpec { integrator, tolerance, creep_ratio, first_step, max_step, min_step, max_steps, fixed_step })))
 }
 
-/// Calls `f` on every segment, cycles included (not expanded).
-pub fn visit(segments: &[Segment], f: &mut impl FnMut(&Segment)) {
-    for s in segments {
-        f(s);
-        if let Segment::Cycles { segments, .. } = s {
-            visit(segments, f);
-        }
-    }
-}
-
-pub use Segment as LoadSegment;
-/// A load schedule.
-pub type Schedule = Vec<Segment>;

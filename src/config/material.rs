@@ -2,9 +2,10 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::creep::{self, CreepRaw, CreepSpec};
+use super::creep::{self, CreepRaw};
 use super::Ctx;
 use crate::error::SceneError;
+use mpscreep_core::material::{Material, PlaneMode};
 
 #[derive(Debug, Default, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
@@ -16,32 +17,6 @@ pub struct MaterialRaw {
     pub thickness: Option<f64>,
     pub temperature: Option<f64>,
     pub creep: Option<CreepRaw>,
-}
-
-/// Plane stress (σ_zz = 0) or plane strain (ε_zz = 0).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Hash)]
-#[serde(rename_all = "lowercase")]
-pub enum PlaneMode {
-    Stress,
-    Strain,
-}
-
-/// Validated `material` section.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct Material {
-    pub plane: PlaneMode,
-    /// Young's modulus E (MPa), > 0.
-    #[serde(rename = "E")]
-    pub e: f64,
-    /// Poisson's ratio ν, in (−1, 0.5).
-    pub nu: f64,
-    /// Thickness (m), > 0; default 1.
-    pub thickness: f64,
-    /// Temperature (°C), in (−273.15, 2000]; required with a creep law.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub temperature: Option<f64>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub creep: Option<CreepSpec>,
 }
 
 pub fn validate(ctx: &Ctx, raw: Option<&MaterialRaw>) -> Result<Material, SceneError> {

@@ -27,15 +27,19 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 
 use crate::error::SceneError;
+use mpscreep_core::problem::Problem;
 
-pub use boundary::{BoundaryCondition, BoundaryKind, EdgeSelector, Traction};
-pub use geometry::Shape;
-pub use kernel::{KernelSpec, SchemeKind};
-pub use loading::{Schedule, Segment, TimeSpec};
-pub use material::{Material, PlaneMode};
-pub use output::{Field, OutputSpec};
-pub use particles::{Lattice, ParticleSpec};
-pub use solver::{LinearMethod, PreconditionerKind, SolverSpec};
+// The validated types of the scene's sections are the core's (config only builds them).
+pub use mpscreep_core::boundary::{BoundaryCondition, BoundaryKind, EdgeSelector, Traction};
+pub use mpscreep_core::fields::Field;
+pub use mpscreep_core::geometry::Shape;
+pub use mpscreep_core::kernel::{KernelSpec, Lattice, SchemeKind};
+pub use mpscreep_core::march::TimeSpec;
+pub use mpscreep_core::material::{Material, PlaneMode};
+pub use mpscreep_core::particles::ParticleSpec;
+pub use mpscreep_core::schedule::Segment;
+pub use mpscreep_core::solve::{LinearMethod, PreconditionerKind, SolverSpec};
+pub use output::OutputSpec;
 
 /// The scene file version this build reads.
 pub const SCENE_VERSION: u32 = 1;
@@ -416,7 +420,7 @@ impl Scene {
         };
         // The lsmps creep march leaves equilibrium at curved free boundaries (docs/verification.md,
         // "Creep at a hole"): refuse rather than write drifting results.
-        if scene.kernel.scheme == SchemeKind::Lsmps && scene.material.creep.is_some() && crate::conforming::has_curved_free_boundary(&scene) {
+        if scene.kernel.scheme == SchemeKind::Lsmps && scene.material.creep.is_some() && mpscreep_core::conforming::has_curved_free_boundary(&scene.geometry, &scene.boundary, scene.particles.spacing) {
             return Err(ctx.err_at(
                 "kernel.scheme",
                 "`lsmps` cannot march creep on a body with a curved free or loaded boundary (a hole, fillet or notch): its \
@@ -436,8 +440,18 @@ impl Scene {
 
     /// Group names in bit order: one per boundary condition, then the named particle groups.
     pub fn group_names(&self) -> Vec<String> {
-        let mut names: Vec<String> = self.boundary.iter().map(|b| b.name.clone()).collect();
-        names.extend(self.particles.groups.iter().map(|g| g.name.clone()));
-        names
+        self.problem().group_names()
+    }
+
+    /// The discrete problem of the scene: what generation, assembly and the march read.
+    pub fn problem(&self) -> Problem<'_> {
+        Problem {
+            geometry: &self.geometry,
+            particles: &self.particles,
+            kernel: &self.kernel,
+            material: &self.material,
+            boundary: &self.boundary,
+            solver: &self.solver,
+        }
     }
 }

@@ -4,11 +4,13 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
-use super::boundary::BoundaryCondition;
-use super::loading::Segment;
-use super::particles::ParticleSpec;
 use super::Ctx;
 use crate::error::SceneError;
+use mpscreep_core::boundary::BoundaryCondition;
+use mpscreep_core::fields::Field;
+use mpscreep_core::march::{Axis, CheckpointEvery, History};
+use mpscreep_core::particles::ParticleSpec;
+use mpscreep_core::schedule::Segment;
 
 #[derive(Debug, Default, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
@@ -32,71 +34,6 @@ pub struct CheckpointRaw {
 pub struct HistoryRaw {
     pub region: Option<String>,
     pub axis: Option<String>,
-}
-
-/// A per-particle output field.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize)]
-pub enum Field {
-    /// Displacement (m).
-    U,
-    /// Rotation ∂v/∂x − ∂u/∂y.
-    R,
-    /// Divergence ∂u/∂x + ∂v/∂y.
-    D,
-    /// Total strain (xx, yy, xy tensor components).
-    #[serde(rename = "strain")]
-    Strain,
-    /// Stress (xx, yy, xy; MPa).
-    #[serde(rename = "stress")]
-    Stress,
-    /// Von Mises stress (MPa), including σ_zz in plane strain.
-    #[serde(rename = "von_mises")]
-    VonMises,
-    /// The three creep unit strains `eps_c1`, `eps_c2`, `eps_c3` (creep stage).
-    #[serde(rename = "eps_c")]
-    EpsC,
-}
-
-impl Field {
-    pub const ALL: [Field; 7] = [Field::U, Field::R, Field::D, Field::Strain, Field::Stress, Field::VonMises, Field::EpsC];
-    pub fn name(self) -> &'static str {
-        match self {
-            Field::U => "U",
-            Field::R => "R",
-            Field::D => "D",
-            Field::Strain => "strain",
-            Field::Stress => "stress",
-            Field::VonMises => "von_mises",
-            Field::EpsC => "eps_c",
-        }
-    }
-}
-
-/// When the creep march writes a restart checkpoint.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-#[serde(rename_all = "lowercase")]
-pub enum CheckpointEvery {
-    /// Every n accepted steps.
-    Steps(u64),
-    /// Every so many simulated hours.
-    Hours(f64),
-}
-
-/// History probes: means over a region along an axis.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct History {
-    /// A group name (a boundary condition or a `particles.groups` entry), or `body` for all
-    /// particles of the body.
-    pub region: String,
-    /// The axial direction of the mean stress and strain: `x` or `y`.
-    pub axis: Axis,
-}
-
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
-#[serde(rename_all = "lowercase")]
-pub enum Axis {
-    X,
-    Y,
 }
 
 /// Validated `output` section.
@@ -162,7 +99,7 @@ pub fn validate(
             return Err(ctx.key("times").index(i).err(format!("expected increasing times (h), got {} after {}", t, times[i - 1])));
         }
     }
-    let end = super::loading::schedule_end(loading);
+    let end = mpscreep_core::schedule::schedule_end(loading);
     if let Some(last) = times.last() {
         if *last > end * (1.0 + 1e-12) {
             return Err(ctx.err_at("times", format!("the last output time {last} h is after the end of the load schedule ({end} h)")));

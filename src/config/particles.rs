@@ -5,7 +5,9 @@ use serde::{Deserialize, Serialize};
 use super::geometry::{self as geo_cfg, ShapeRaw};
 use super::{check_name, Ctx};
 use crate::error::SceneError;
-use crate::geometry::Shape;
+use mpscreep_core::geometry::Shape;
+use mpscreep_core::kernel::Lattice;
+use mpscreep_core::particles::{Group, ParticleSpec};
 
 #[derive(Debug, Default, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
@@ -24,46 +26,6 @@ pub struct ParticlesRaw {
 pub struct GroupRaw {
     pub name: Option<String>,
     pub region: Option<ShapeRaw>,
-}
-
-/// Lattice of the particle arrangement.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Hash)]
-#[serde(rename_all = "lowercase")]
-pub enum Lattice {
-    /// Square lattice, spacing l0, cell area l0².
-    Square,
-    /// Hexagonal (triangular) lattice, rows √3/2·l0 apart, cell area √3/2·l0².
-    Hex,
-}
-
-/// A named group of particles: those of the body inside `region`.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct Group {
-    pub name: String,
-    pub region: Shape,
-}
-
-/// Validated `particles` section.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct ParticleSpec {
-    /// Lattice spacing l0 (m), > 0.
-    pub spacing: f64,
-    pub lattice: Lattice,
-    /// Random displacement of interior particles, as a fraction of l0, in [0, 0.45).
-    pub jitter: f64,
-    /// Seed of the jitter's random numbers.
-    pub seed: u64,
-    /// A lattice point (m); by default the lattice is cell-centred in the bounding box, or has
-    /// a point on the bounding box's lower-left corner with boundary-conforming layers.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub anchor: Option<[f64; 2]>,
-    /// Layers of boundary-conforming particles on the free and loaded boundary, 0 (none: the
-    /// lattice clipped to the geometry) to 4 ([`crate::conforming`]); with layers, volumes come
-    /// from a Voronoi partition clipped to the geometry ([`crate::voronoi`]).
-    #[serde(skip_serializing_if = "is_zero")]
-    pub boundary_layers: u32,
-    #[serde(skip_serializing_if = "Vec::is_empty")]
-    pub groups: Vec<Group>,
 }
 
 pub fn validate(ctx: &Ctx, raw: Option<&ParticlesRaw>, geometry: &Shape) -> Result<ParticleSpec, SceneError> {
@@ -136,6 +98,3 @@ pub fn validate(ctx: &Ctx, raw: Option<&ParticlesRaw>, geometry: &Shape) -> Resu
     Ok(ParticleSpec { spacing, lattice, jitter, seed, anchor, boundary_layers, groups })
 }
 
-fn is_zero(k: &u32) -> bool {
-    *k == 0
-}

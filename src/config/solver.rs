@@ -4,6 +4,7 @@ use serde::{Deserialize, Serialize};
 
 use super::Ctx;
 use crate::error::SceneError;
+use mpscreep_core::solve::{LinearMethod, PreconditionerKind, SolverSpec};
 
 #[derive(Debug, Default, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
@@ -13,42 +14,6 @@ pub struct SolverRaw {
     pub residual_tolerance: Option<f64>,
     pub iterative_tolerance: Option<f64>,
     pub max_iterations: Option<u64>,
-}
-
-/// Linear solver.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Hash)]
-#[serde(rename_all = "lowercase")]
-pub enum LinearMethod {
-    /// Sparse LU (`paper`, `consistent`) or sparse Cholesky (`variational`), faer.
-    Direct,
-    /// Preconditioned Krylov iteration: CG (`variational`, symmetric) or BiCGSTAB (the
-    /// collocation schemes), preconditioned by [`PreconditionerKind`].
-    Iterative,
-}
-
-/// Preconditioner of the iterative solver.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Hash)]
-#[serde(rename_all = "lowercase")]
-pub enum PreconditionerKind {
-    /// Smoothed-aggregation algebraic multigrid (one V-cycle), [`crate::amg`]: CG for the
-    /// symmetric `variational` matrix, BiCGSTAB for the others.
-    Amg,
-    /// Incomplete LU with zero fill, with BiCGSTAB for every scheme.
-    Ilu0,
-}
-
-/// Validated `solver` section.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct SolverSpec {
-    pub linear: LinearMethod,
-    /// Preconditioner of `iterative`; default `amg`.
-    pub preconditioner: PreconditionerKind,
-    /// Largest accepted relative residual ‖K U − f‖ / ‖f‖ of a solve, in (0, 1e-2]; default 1e-8.
-    pub residual_tolerance: f64,
-    /// Stopping tolerance of the iterative solver (relative residual), in (0, 1e-2]; default 1e-10.
-    pub iterative_tolerance: f64,
-    /// Iteration limit of the iterative solver, ≥ 1; default 20000.
-    pub max_iterations: u64,
 }
 
 pub fn validate(ctx: &Ctx, raw: Option<&SolverRaw>) -> Result<SolverSpec, SceneError> {

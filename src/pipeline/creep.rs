@@ -23,12 +23,12 @@ use std::time::Instant;
 use super::{file_meta, stage_hashes, Stage};
 use crate::config::Scene;
 use crate::error::{Error, Result};
-use crate::fields::{CreepStrains, Fields};
-use crate::io::hdf5::{self as h5, FileMeta};
-use crate::neighbors::NeighborTable;
-use crate::particles::ParticleSet;
-use crate::schedule::expand;
-use crate::stages::creep::{CheckpointReason, March, MarchState, Observer, HISTORY_NAMES};
+use mpscreep_core::fields::{CreepStrains, Fields};
+use mpscreep_io::hdf5::{self as h5, FileMeta};
+use mpscreep_core::neighbors::NeighborTable;
+use mpscreep_core::particles::ParticleSet;
+use mpscreep_core::schedule::expand;
+use mpscreep_core::march::{CheckpointReason, MarchState, Observer, HISTORY_NAMES};
 
 /// How the creep stage starts.
 #[derive(Debug, Clone, PartialEq)]
@@ -262,6 +262,7 @@ struct Files<'a> {
 }
 
 impl Observer for Files<'_> {
+    type Error = Error;
     fn output(&mut self, time: f64, fields: &Fields, creep: &CreepStrains) -> Result<()> {
         h5::write_frame(&frame_path(self.dir, self.next_frame), &self.frame_meta, time, fields, creep, &self.fields)?;
         self.next_frame += 1;
@@ -316,12 +317,12 @@ pub fn run_creep(
     progress: bool,
     start: &Start,
     stop: &StopRequest,
-    reuse: Option<crate::system::Factored>,
+    reuse: Option<mpscreep_core::system::Factored>,
 ) -> Result<CreepOutcome> {
     let t0 = Instant::now();
     let hashes = stage_hashes(scene);
     let yaml = scene.to_yaml();
-    let march = March::with_factor(scene, p, t, par, reuse)?;
+    let march = crate::stages::creep::march(scene, p, t, par, reuse)?;
     let mut frame_meta = file_meta(Stage::Creep, &hashes[3], &yaml);
     frame_meta.stage = h5::STAGE_FRAME.into();
     let mut checkpoint_meta = frame_meta.clone();

@@ -20,9 +20,9 @@ use sha2::{Digest, Sha256};
 
 use crate::config::{show_number, Scene};
 use crate::error::{Error, Result};
-use crate::io::hdf5::{self as h5, FileMeta};
-use crate::neighbors::NeighborTable;
-use crate::particles::ParticleSet;
+use mpscreep_io::hdf5::{self as h5, FileMeta};
+use mpscreep_core::neighbors::NeighborTable;
+use mpscreep_core::particles::ParticleSet;
 use crate::stages::{generate, neighbors, preload};
 
 pub mod creep;
@@ -118,7 +118,7 @@ fn hash_of(parts: &impl Serialize, upstream: &str) -> String {
 #[derive(Serialize)]
 struct GenerateInputs<'a> {
     schema: &'static str,
-    geometry: &'a crate::geometry::Shape,
+    geometry: &'a mpscreep_core::geometry::Shape,
     particles: &'a crate::config::ParticleSpec,
     kernel_radius: f64,
     thickness: f64,
@@ -144,7 +144,7 @@ struct CreepInputs<'a> {
     time: &'a Option<crate::config::TimeSpec>,
     fields: &'a [crate::config::Field],
     times: &'a [f64],
-    history: &'a crate::config::output::History,
+    history: &'a mpscreep_core::march::History,
 }
 
 /// The input hash of every stage of a scene, chained.
@@ -320,7 +320,7 @@ fn run_in_pool(scene: &Scene, dir: &Path, opts: &Options, log: &mut (dyn FnMut(&
     let mut particles: Option<ParticleSet> = None;
     let mut table: Option<NeighborTable> = None;
     // The preload's factorisation, for the creep march of this run (one factorisation per run).
-    let mut factored: Option<crate::system::Factored> = None;
+    let mut factored: Option<mpscreep_core::system::Factored> = None;
     let mut scene_written = false;
     for w in crate::report::warnings(scene) {
         log(&format!("warning: {w}"));
@@ -372,7 +372,7 @@ fn run_in_pool(scene: &Scene, dir: &Path, opts: &Options, log: &mut (dyn FnMut(&
             Stage::Generate => {
                 let p = generate::generate(scene)?;
                 // Refuse an unsupported body before any file is replaced.
-                crate::system::DofMap::check_support(&p)?;
+                mpscreep_core::system::DofMap::check_support(&p)?;
                 h5::write_particles(&file, &meta, &p)?;
                 let (free, fixed, mirror) = p.counts();
                 let s = format!("{} particles ({free} body, {fixed} fixed, {mirror} mirror), spacing {} m, {:?} lattice", p.len(), p.spacing, p.lattice)
@@ -403,8 +403,8 @@ fn run_in_pool(scene: &Scene, dir: &Path, opts: &Options, log: &mut (dyn FnMut(&
                     factored = Some(f);
                 }
                 h5::write_preload(&file, &meta, &out.fields, &out.stats, out.load_factor, &scene.output.fields, &out.surface)?;
-                let vm = out.fields.von_mises.iter().zip(&p.kind).filter(|(_, k)| **k == crate::particles::Kind::Free).map(|(v, _)| *v).fold(0.0, f64::max);
-                let umax = out.fields.u.iter().map(|u| crate::math::norm(*u)).fold(0.0, f64::max);
+                let vm = out.fields.von_mises.iter().zip(&p.kind).filter(|(_, k)| **k == mpscreep_core::particles::Kind::Free).map(|(v, _)| *v).fold(0.0, f64::max);
+                let umax = out.fields.u.iter().map(|u| mpscreep_core::math::norm(*u)).fold(0.0, f64::max);
                 let res: Vec<String> = out.resultants.iter().map(|(n, r)| format!("{n} [{:.6e}, {:.6e}] MN", r[0], r[1])).collect();
                 format!(
                     "{} DOFs, {} ({} non-zeros): assemble {:.2} s, factor {:.2} s, solve {:.3} s{}, residual {:.1e}; \
@@ -497,13 +497,13 @@ pub const RESULTS_FILE: &str = "results.vtkhdf";
 fn write_results(target: &Path, meta: &h5::FileMeta, p: &ParticleSet, source: &Path, creep: bool) -> Result<usize> {
     if creep {
         let (times, _) = h5::read_creep_times(source)?;
-        crate::io::vtkhdf::write_results(target, meta, p, times.len(), &mut |k| h5::read_creep_frame(source, k))?;
+        mpscreep_io::vtkhdf::write_results(target, meta, p, times.len(), &mut |k| h5::read_creep_frame(source, k))?;
         Ok(times.len())
     } else {
         let (_, fields, _, _) = h5::read_preload(source)?;
         let mut once = Some(fields);
-        crate::io::vtkhdf::write_results(target, meta, p, 1, &mut |_| {
-            Ok((0.0, once.take().unwrap_or_default(), crate::fields::CreepStrains::default()))
+        mpscreep_io::vtkhdf::write_results(target, meta, p, 1, &mut |_| {
+            Ok((0.0, once.take().unwrap_or_default(), mpscreep_core::fields::CreepStrains::default()))
         })?;
         Ok(1)
     }

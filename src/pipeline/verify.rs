@@ -11,7 +11,7 @@ use std::path::Path;
 use super::{stage_hashes, Stage};
 use crate::config::Scene;
 use crate::error::{Error, Result};
-use crate::io::hdf5 as h5;
+use mpscreep_io::hdf5 as h5;
 
 /// The report of a verification: lines and whether anything is wrong.
 #[derive(Debug, Clone, Default)]
@@ -92,7 +92,7 @@ pub fn verify(dir: &Path) -> Result<Verification> {
         let needed = if scene.material.creep.is_some() { 4 } else { 3 };
         for s in &Stage::ALL[..needed] {
             if hashes[*s as usize].is_none() && !dir.join(s.file()).exists() {
-                let more = if *s == Stage::Creep && super::creep::checkpoints(dir).first().is_some() {
+                let more = if *s == Stage::Creep && !super::creep::checkpoints(dir).is_empty() {
                     " (the run is incomplete: continue it with `mpscreep resume`)"
                 } else {
                     ""
@@ -146,7 +146,7 @@ fn verify_results(dir: &Path, scene: &Scene, hashes: &[Option<String>], creep_ti
         (Stage::Creep, None) => return,
         _ => vec![0.0],
     };
-    match crate::io::vtkhdf::verify(&path, &times) {
+    match mpscreep_io::vtkhdf::verify(&path, &times) {
         Ok(p) if p.is_empty() => v.ok(format!("{file}: every dataset reads back and passes its checksum, {} steps", times.len())),
         Ok(p) => p.into_iter().for_each(|line| v.bad(format!("{file}: {line}"))),
         Err(e) => v.bad(format!("{file}: {e}")),

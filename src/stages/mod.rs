@@ -1,7 +1,9 @@
-//! The pipeline's stages: each a function from typed inputs to typed outputs. Only
-//! [`crate::pipeline`] reads and writes their checkpoints.
+//! The pipeline's four stages, each one function from the validated scene and the upstream
+//! stage's output to a typed output. They take the scene apart into the core's typed values
+//! ([`crate::config::Scene::problem`]) and call the core; only [`crate::pipeline`] reads and
+//! writes their checkpoints.
 
+pub mod creep;
 pub mod generate;
 pub mod neighbors;
-pub mod creep;
 pub mod preload;

@@ -1,37 +1,19 @@
-//! Stage 3, `preload`: the elastic solution at the first load of the schedule (load factor 1
-//! for a scene without a schedule), with R, D, strain, stress and von Mises at every particle,
-//! and the stress recovered on the free and loaded boundary itself.
+//! Stage 3, `preload`: the elastic solution at the first load of the schedule
+//! ([`mpscreep_core::preload`]).
 
-use crate::boundary::{edge_forces, loaded_edges_with, nominal_resultant, prescribed_displacements, surface_feet, traction_forces, LoadedEdge};
-use crate::config::{Scene, Segment};
+use mpscreep_core::boundary::LoadedEdge;
+use mpscreep_core::math::Vec2;
+use mpscreep_core::neighbors::NeighborTable;
+use mpscreep_core::particles::ParticleSet;
+use mpscreep_core::preload::{self as core, PreloadOutput};
+use mpscreep_core::system::{ElasticSystem, Factored};
+
+use crate::config::Scene;
 use crate::error::Result;
-use crate::fields::{Fields, SolverStats};
-use crate::math::{self, Vec2};
-use crate::neighbors::NeighborTable;
-use crate::particles::ParticleSet;
-use crate::recovery::{SurfaceRecovery, SurfaceStress};
-use crate::schemes::{self, SchemeInput};
-use crate::system::{ElasticSystem, Factored};
-
-/// The result of the preload stage.
-#[derive(Debug, Clone)]
-pub struct PreloadOutput {
-    pub fields: Fields,
-    pub stats: SolverStats,
-    /// The load factor of the solution.
-    pub load_factor: f64,
-    /// Resultant force of every traction condition at that load factor (MN).
-    pub resultants: Vec<(String, Vec2)>,
-    /// The stress on the free and loaded boundary itself ([`crate::recovery`]).
-    pub surface: SurfaceStress,
-}
 
 /// The load factor of the preload: the first segment's, or 1.
 pub fn preload_factor(scene: &Scene) -> f64 {
-    match scene.loading.first() {
-        Some(Segment::Load { factor, .. }) => *factor,
-        _ => 1.0,
-    }
+    core::preload_factor(&scene.loading)
 }
 
 /// Builds the elastic system of a scene (assembly and factorisation), with its loaded edges.
@@ -41,52 +23,15 @@ pub fn system<'a>(
     table: &'a NeighborTable,
     par: faer::Par,
 ) -> Result<(ElasticSystem<'a>, Vec<LoadedEdge>, Vec<Vec<Vec2>>)> {
-    system_with(scene, particles, table, par, None)
-}
-
-/// [`system`], taking the factorisation from `reuse` when it is this system's
-/// ([`ElasticSystem::with_factor`]).
-pub fn system_with<'a>(
-    scene: &Scene,
-    particles: &'a ParticleSet,
-    table: &'a NeighborTable,
-    par: faer::Par,
-    reuse: Option<Factored>,
-) -> Result<(ElasticSystem<'a>, Vec<LoadedEdge>, Vec<Vec<Vec2>>)> {
-    // The surface feet, found once: the lsmps traction rows, the collocated loads and the
-    // boundary stress recovery all read them.
-    let feet = surface_feet(scene, particles, table);
-    let surface = SurfaceRecovery::with_feet(particles, table, &feet);
-    let input = SchemeInput::with_surface(scene, particles, table, feet.clone());
-    let elastic = input.elastic;
-    let scheme = schemes::build(scene.kernel.scheme, input)?;
-    let edges = loaded_edges_with(scene, particles, table, scheme.traction_rule(), &feet)?;
-    let per_edge = edge_forces(scene, &edges);
-    let traction = traction_forces(particles, &edges, &per_edge);
-    let prescribed = prescribed_displacements(scene, particles);
-    let mut sys = ElasticSystem::with_factor(particles, table, scheme, elastic, &prescribed, traction, &scene.solver, par, reuse)?;
-    sys.surface = surface;
-    Ok((sys, edges, per_edge))
+    Ok(core::system(&scene.problem(), particles, table, par)?)
 }
 
 /// Solves the elastic preload.
 pub fn preload(scene: &Scene, particles: &ParticleSet, table: &NeighborTable, par: faer::Par) -> Result<PreloadOutput> {
-    preload_keeping(scene, particles, table, par).map(|(out, _)| out)
+    Ok(core::preload(&scene.problem(), preload_factor(scene), particles, table, par)?)
 }
 
-/// [`preload`], also returning the factorisation, for a creep march of the same run
-/// ([`crate::stages::creep::March::with_factor`]).
+/// [`preload`], also returning the factorisation, for the creep march of the same run.
 pub fn preload_keeping(scene: &Scene, particles: &ParticleSet, table: &NeighborTable, par: faer::Par) -> Result<(PreloadOutput, Factored)> {
-    let (sys, edges, _) = system(scene, particles, table, par)?;
-    let lambda = preload_factor(scene);
-    let t = std::time::Instant::now();
-    let sol = sys.solve(lambda, None)?;
-    let mut stats = sys.stats.clone();
-    stats.solve_seconds = t.elapsed().as_secs_f64();
-    stats.residual = sol.residual;
-    stats.iterations = sol.iterations;
-    let resultants = edges.iter().map(|e| (e.name.clone(), math::scale(nominal_resultant(scene, e), lambda))).collect();
-    let surface = sys.surface.elastic_stress(&sys.elastic, &sol.u);
-    let fields = sys.fields(sol.u, None);
-    Ok((PreloadOutput { fields, stats, load_factor: lambda, resultants, surface }, sys.into_factored()))
+    Ok(core::preload_keeping(&scene.problem(), preload_factor(scene), particles, table, par)?)
 }

@@ -26,7 +26,7 @@ use serde::{Deserialize, Serialize};
 use crate::config::{load_scene, show_number, Ctx, Field, Scene};
 use crate::error::SceneError;
 use crate::pipeline::{stage_hashes, Stage};
-use crate::stages::creep::HISTORY_NAMES;
+use mpscreep_core::march::HISTORY_NAMES;
 
 /// The sweep file version this build reads.
 pub const SWEEP_VERSION: u32 = 1;
@@ -546,7 +546,7 @@ pub fn resolve(sweep: &Sweep) -> Result<Vec<Point>, crate::error::Error> {
 /// rough, generous estimate of the march; set `resources.runtime` for long schedules).
 pub fn job_resources(size: &crate::report::Estimate, scene: &Scene, r: Resources) -> (u64, u64) {
     let mem = r.mem_mb.unwrap_or_else(|| (size.memory_mib * 1.5 + 256.0).ceil() as u64);
-    let hours = crate::schedule::expand(&scene.loading).last().map(|p| p.end).unwrap_or(0.0);
+    let hours = mpscreep_core::schedule::expand(&scene.loading).last().map(|p| p.end).unwrap_or(0.0);
     let runtime = r.runtime.unwrap_or_else(|| {
         let work = size.dofs as f64 / 1e4 * (hours / 1000.0).max(0.1);
         (10.0 + 30.0 * work).ceil() as u64

@@ -17,15 +17,15 @@
 
 use std::path::Path;
 
-use mpscreep::boundary::{edge_forces, loaded_edges, prescribed_displacements, traction_forces, LoadedEdge};
+use mpscreep_core::boundary::{edge_forces, loaded_edges, prescribed_displacements, traction_forces, LoadedEdge};
 use mpscreep::config::{PlaneMode, Scene};
-use mpscreep::material::elastic::Elastic;
-use mpscreep::math::Vec2;
-use mpscreep::neighbors::NeighborTable;
-use mpscreep::particles::{Kind, ParticleSet};
-use mpscreep::schemes::{self, RowAccumulator, Scheme, SchemeInput};
+use mpscreep_core::material::elastic::Elastic;
+use mpscreep_core::math::Vec2;
+use mpscreep_core::neighbors::NeighborTable;
+use mpscreep_core::particles::{Kind, ParticleSet};
+use mpscreep_core::schemes::{self, RowAccumulator, Scheme, SchemeInput};
 use mpscreep::stages::{generate, neighbors};
-use mpscreep::system::{ElasticSystem, Solution};
+use mpscreep_core::system::{ElasticSystem, Solution};
 
 /// Parses and validates a scene given as YAML text (panics with the library's message).
 pub fn scene(yaml: &str) -> Scene {
@@ -72,7 +72,7 @@ impl Model {
 
     /// The scene's scheme built on this model.
     pub fn scheme(&self) -> Box<dyn Scheme + '_> {
-        let input = SchemeInput::new(&self.scene, &self.particles, &self.table);
+        let input = SchemeInput::new(&self.scene.problem(), &self.particles, &self.table);
         schemes::build(self.scene.kernel.scheme, input).unwrap_or_else(|e| panic!("scheme failed: {e}"))
     }
 
@@ -86,11 +86,11 @@ impl Model {
     /// the scene's clamp or displacement value. Returns the library's error unchanged.
     pub fn try_system(&self, ghost: Option<&dyn Fn(Vec2) -> Vec2>) -> mpscreep::Result<System<'_>> {
         let scheme = self.scheme();
-        let edges = loaded_edges(&self.scene, &self.particles, &self.table, scheme.traction_rule())?;
-        let forces = edge_forces(&self.scene, &edges);
+        let edges = loaded_edges(self.scene.problem().body(), &self.particles, &self.table, scheme.traction_rule())?;
+        let forces = edge_forces(self.scene.problem().body(), &edges);
         let traction = traction_forces(&self.particles, &edges, &forces);
         let prescribed: Vec<Vec2> = match ghost {
-            None => prescribed_displacements(&self.scene, &self.particles),
+            None => prescribed_displacements(&self.scene.boundary, &self.particles),
             Some(f) => (0..self.particles.len())
                 .map(|p| if self.particles.kind[p] == Kind::Fixed { f(self.particles.position[p]) } else { [0.0; 2] })
                 .collect(),
@@ -112,9 +112,9 @@ impl Model {
     /// scheme, without assembling the system.
     pub fn loads(&self) -> (Vec<LoadedEdge>, Vec<Vec<Vec2>>) {
         let scheme = self.scheme();
-        let edges = loaded_edges(&self.scene, &self.particles, &self.table, scheme.traction_rule())
+        let edges = loaded_edges(self.scene.problem().body(), &self.particles, &self.table, scheme.traction_rule())
             .unwrap_or_else(|e| panic!("loaded edges failed: {e}"));
-        let forces = edge_forces(&self.scene, &edges);
+        let forces = edge_forces(self.scene.problem().body(), &edges);
         (edges, forces)
     }
 

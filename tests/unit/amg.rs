@@ -2,14 +2,13 @@
 //! the iterative solver at 10⁵ and 10⁶ particles). References are the direct solvers' solutions
 //! of the same matrices, computed here.
 
-#[path = "../common/mod.rs"]
-mod common;
+use crate::common;
 
 use common::{block_yaml, model};
-use mpscreep::amg::{Amg, AmgParams, AmgPreconditioner};
-use mpscreep::solve::cg;
-use mpscreep::solve::{bicgstab, relative_residual, Csr, Factorization};
-use mpscreep::system::near_null_space;
+use mpscreep_core::amg::{Amg, AmgParams, AmgPreconditioner};
+use mpscreep_core::solve::cg;
+use mpscreep_core::solve::{bicgstab, relative_residual, Csr, Factorization};
+use mpscreep_core::system::near_null_space;
 
 /// A clamped block of `nx` × `ny` particles with a traction on the right edge, its reduced
 /// matrix and load, and the AMG input (nodes and rigid-body modes).
@@ -92,7 +91,7 @@ fn cg_amg_variational_agrees_with_cholesky_and_scales() {
     assert!(it1 <= 40 && it2 <= 40, "iterations {it1} {it2}");
     assert!((it2 as f64) <= 1.5 * it1 as f64 + 1.0, "iterations grow with refinement: {it1} -> {it2}");
     // ILU(0)-BiCGSTAB needs more iterations on the fine block (and two products per iteration)
-    let ilu = mpscreep::solve::Ilu0::new(&fine.k).expect("ILU(0)");
+    let ilu = mpscreep_core::solve::Ilu0::new(&fine.k).expect("ILU(0)");
     let mut x = vec![0.0; fine.k.n];
     let r = bicgstab(&fine.k, &ilu, &fine.load, &mut x, 1e-12, 5000).expect("ILU(0)-BiCGSTAB");
     eprintln!("ILU(0)-BiCGSTAB iterations: {}", r.iterations);

@@ -7,15 +7,18 @@ use std::path::Path;
 
 use mpscreep::config::{Lattice, Scene};
 use mpscreep::error::SceneError;
-use mpscreep::geometry::Shape;
-use mpscreep::kernel::cell_area;
-use mpscreep::math::{norm, sub, Vec2};
-use mpscreep::particles::Kind;
+use mpscreep_core::geometry::Shape;
+use mpscreep_core::kernel::cell_area;
+use mpscreep_core::math::{norm, sub, Vec2};
+use mpscreep_core::particles::Kind;
 use mpscreep::stages::generate::generate;
-use mpscreep::voronoi::{clipped_area, polygon_area};
+use mpscreep_core::voronoi::{clipped_area, polygon_area};
 
-/// Shapes with closed-form areas: (name, geometry YAML, area m², hole centre and radius).
-fn shapes() -> Vec<(&'static str, String, f64, Option<(Vec2, f64)>)> {
+/// A shape with a closed-form area: name, geometry YAML, area (m²), hole centre and radius.
+type AreaCase = (&'static str, String, f64, Option<(Vec2, f64)>);
+
+/// Shapes with closed-form areas.
+fn shapes() -> Vec<AreaCase> {
     let (w, h, r) = (0.04, 0.03, 0.008);
     vec![
         (

@@ -1,4 +1,4 @@
-//! Creep laws (`mpscreep::material::creep`) and their scene section (`material.creep`).
+//! Creep laws (`mpscreep_core::material::creep`) and their scene section (`material.creep`).
 //!
 //! Every reference is computed here, independently of the library: the ORNL 304H equation is
 //! re-transcribed from the `hbbdata/isochronous.py` formulas (psi, percent, the plain
@@ -8,10 +8,10 @@
 use std::path::Path;
 use std::sync::Arc;
 
-use mpscreep::config::creep::{BlackburnSpec, CreepSpec, Hardening, LawSpec};
+use mpscreep_core::material::creep::spec::{BlackburnSpec, CreepSpec, Hardening, LawSpec};
 use mpscreep::config::Scene;
 use mpscreep::error::SceneError;
-use mpscreep::material::creep::*;
+use mpscreep_core::material::creep::*;
 
 // ---------------------------------------------------------------------------------------
 // helpers

@@ -1,16 +1,16 @@
-//! Round trips and failure modes of the HDF5 schema `mpscreep/1` (`mpscreep::io::hdf5`).
+//! Round trips and failure modes of the HDF5 schema `mpscreep/1` (`mpscreep_io::hdf5`).
 
 use std::fs;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 use mpscreep::config::{Field, Lattice, SchemeKind};
-use mpscreep::fields::{CreepStrains, Fields, SolverStats};
-use mpscreep::io::hdf5::{self as h5io, CreepWriter, FileMeta, SCHEMA};
-use mpscreep::neighbors::NeighborTable;
-use mpscreep::particles::{Kind, ParticleSet};
-use mpscreep::recovery::SurfaceStress;
-use mpscreep::Error;
+use mpscreep_core::fields::{CreepStrains, Fields, SolverStats};
+use mpscreep_io::hdf5::{self as h5io, CreepWriter, FileMeta, SCHEMA};
+use mpscreep_core::neighbors::NeighborTable;
+use mpscreep_core::particles::{Kind, ParticleSet};
+use mpscreep_core::recovery::SurfaceStress;
+use mpscreep_io::Error;
 
 /// A fresh, empty directory under the system temp dir, removed when dropped.
 struct TmpDir(PathBuf);

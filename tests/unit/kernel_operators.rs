@@ -3,17 +3,17 @@
 //! `stages::generate`). Every reference is computed here: direct lattice sums, brute-force
 //! neighbour searches, closed forms.
 
-#[path = "../common/mod.rs"]
-mod common;
+use crate::common;
 
 use common::model;
 use mpscreep::config::Lattice;
-use mpscreep::geometry::{Curve, Shape};
-use mpscreep::kernel::{cell_area, lattice_constants, lattice_offsets, row_spacing, weight};
-use mpscreep::math::Vec2;
-use mpscreep::neighbors::NeighborTable;
-use mpscreep::operators::{deficit, displacement_gradients, div_rot, moment_inverses, strain, GradientWeight};
-use mpscreep::particles::Kind;
+use mpscreep_core::geometry::{Curve, Shape};
+use mpscreep_core::kernel::{cell_area, lattice_constants, lattice_offsets, row_spacing, weight};
+use mpscreep_core::math::Vec2;
+use mpscreep_core::neighbors::NeighborTable;
+use mpscreep_core::neighbors::{moment_inverses, GradientWeight};
+use mpscreep_core::operators::{deficit, displacement_gradients, div_rot, strain};
+use mpscreep_core::particles::Kind;
 use mpscreep::stages::neighbors;
 
 const SQRT3: f64 = 1.732_050_807_568_877_2;
@@ -188,8 +188,8 @@ fn neighbour_table_is_exactly_the_pairs_closer_than_re() {
         assert_eq!(t.offsets.len(), p.len() + 1);
         assert_eq!(t.offsets[0], 0);
         assert_eq!(*t.offsets.last().unwrap() as usize, t.nnz());
-        for i in 0..p.len() {
-            assert_eq!(t.of(i), &reference[i][..], "{lattice}: neighbours of particle {i}");
+        for (i, want) in reference.iter().enumerate() {
+            assert_eq!(t.of(i), &want[..], "{lattice}: neighbours of particle {i}");
         }
     }
 }
@@ -364,7 +364,7 @@ fn arc_geometry_and_hole_rim_normal() {
 
 #[test]
 fn polygon_orientation_and_self_intersection() {
-    use mpscreep::geometry::{point_in_polygon, polygon_self_intersects, polygon_signed_area};
+    use mpscreep_core::geometry::{point_in_polygon, polygon_self_intersects, polygon_signed_area};
     let ccw = [[0.0, 0.0], [2.0, 0.0], [2.0, 1.0], [0.0, 1.0]];
     assert!(close(polygon_signed_area(&ccw), 2.0, 1e-15));
     let mut cw = ccw;

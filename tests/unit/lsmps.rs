@@ -3,13 +3,12 @@
 //! and their foot points (`boundary::surface_feet`), the scene key. References are computed
 //! here from closed forms.
 
-#[path = "../common/mod.rs"]
-mod common;
+use crate::common;
 
 use common::{model, tension_yaml, TensionLayout};
-use mpscreep::boundary::surface_feet;
-use mpscreep::operators::quadratic::{self, gradient_at, DX, DXX, DXY, DY, DYY};
-use mpscreep::particles::Kind;
+use mpscreep_core::boundary::surface_feet;
+use mpscreep_core::operators::quadratic::{self, gradient_at, DX, DXX, DXY, DY, DYY};
+use mpscreep_core::particles::Kind;
 
 const L0: f64 = 0.001;
 
@@ -99,7 +98,7 @@ fn issue7_degenerate_fit_is_a_model_error_naming_the_particle() {
 fn issue7_surface_particles_are_the_outer_row_of_free_and_loaded_edges() {
     for lattice in ["square", "hex"] {
         let m = model(&tension_yaml(TensionLayout::Symmetry, "lsmps", lattice, "stress", 10, 100.0));
-        let feet = surface_feet(&m.scene, &m.particles, &m.table);
+        let feet = surface_feet(&m.scene.geometry, &m.scene.boundary, &m.particles, &m.table);
         let body = m.body();
         let x = &m.particles.position;
         let top = body.iter().map(|&p| x[p][1]).fold(f64::NEG_INFINITY, f64::max);
@@ -120,7 +119,7 @@ fn issue7_surface_particles_are_the_outer_row_of_free_and_loaded_edges() {
         }
     }
     let m = model(&tension_yaml(TensionLayout::Ghost, "lsmps", "hex", "stress", 40, 100.0));
-    let feet = surface_feet(&m.scene, &m.particles, &m.table);
+    let feet = surface_feet(&m.scene.geometry, &m.scene.boundary, &m.particles, &m.table);
     let top = m.body().iter().map(|&p| m.particles.position[p][1]).fold(f64::NEG_INFINITY, f64::max);
     assert!(0.08 - top > 0.68 * L0, "the case has its top row deep inside the edge");
     for p in m.body() {

@@ -5,14 +5,15 @@
 //! σ = E(ε0 − ε_c) with the same law and hardening rule (C2, C4). The law itself is checked
 //! against the published 304H numbers in `tests/unit/creep_laws.rs`.
 
-use mpscreep::config::creep::Hardening;
-use mpscreep::material::creep::{try_build, CreepLaw};
-use mpscreep::stages::creep::{March, MemoryObserver};
+use mpscreep_core::material::creep::Hardening;
+use mpscreep_core::material::creep::{try_build, CreepLaw};
+use mpscreep_core::march::MemoryObserver;
 use mpscreep::Error;
 
 use crate::common;
 
 /// The paper's plate (0.05 × 0.10 m) with symmetry supports (left, top) or a clamped top.
+#[allow(clippy::too_many_arguments)]
 pub(crate) fn plate(spacing: f64, supports: &str, temperature: f64, e: f64, traction: f64, schedule: &str, time: &str, hardening: &str) -> String {
     let supports = match supports {
         "symmetric" => "  - {name: left, edge: left, symmetry: true}\n  - {name: top, edge: top, symmetry: true}",
@@ -45,9 +46,9 @@ pub(crate) const CREEP: &str = "  - load: {factor: 1.0}\n  - hold: {duration: 10
 pub(crate) const RELAX: &str = "  - load: {factor: 1.0}\n  - hold: {duration: 1000.0, control: displacement}";
 
 /// Runs the march of a scene in memory.
-pub(crate) fn run(yaml: &str) -> Result<(MemoryObserver, mpscreep::stages::creep::CreepSummary), Error> {
+pub(crate) fn run(yaml: &str) -> Result<(MemoryObserver, mpscreep_core::march::CreepSummary), Error> {
     let m = common::model(yaml);
-    let march = March::new(&m.scene, &m.particles, &m.table, faer::Par::Seq)?;
+    let march = mpscreep::stages::creep::march(&m.scene, &m.particles, &m.table, faer::Par::Seq, None)?;
     let mut obs = MemoryObserver::default();
     let st = march.initial_state()?;
     let summary = march.run(st, &mut obs)?;
@@ -250,11 +251,11 @@ boundary:
         let ec = [1.0e-3, -4.0e-4, 0.0];
         let sc: Vec<[f64; 3]> = (0..m.particles.len()).map(|_| s.sys.elastic.creep_stress(ec)).collect();
         let sol = s.sys.solve_rhs(&s.sys.creep_rhs(&sc), 1.0, None).expect("solve");
-        let units = mpscreep::fields::CreepStrains { eps_c1: vec![ec; m.particles.len()], eps_c2: vec![[0.0; 3]; m.particles.len()], eps_c3: vec![[0.0; 3]; m.particles.len()] };
+        let units = mpscreep_core::fields::CreepStrains { eps_c1: vec![ec; m.particles.len()], eps_c2: vec![[0.0; 3]; m.particles.len()], eps_c3: vec![[0.0; 3]; m.particles.len()] };
         let f = s.sys.fields(sol.u, Some(&units));
         let scale = s.sys.elastic.c_eps(ec).iter().fold(0.0f64, |a, v| a.max(v.abs()));
         let worst = (0..m.particles.len())
-            .filter(|&p| m.particles.kind[p] == mpscreep::particles::Kind::Free)
+            .filter(|&p| m.particles.kind[p] == mpscreep_core::particles::Kind::Free)
             .map(|p| f.stress[p].iter().fold(0.0f64, |a, v| a.max(v.abs())))
             .fold(0.0, f64::max);
         println!("C3 {scheme}: max |stress| / |C:eps_c| = {:.2e}", worst / scale);
@@ -346,9 +347,9 @@ fn c5_explicit_instability_is_detected_not_written() {
     let time = "{integrator: euler, fixed_step: true, first_step: 40.0, max_step: 40.0}";
     let yaml = plate(0.01, "symmetric", 600.0, e, s0, RELAX, time, "units").replace("  times: [1, 10, 100, 1000]", "  times: [1000]");
     let m = common::model(&yaml);
-    let march = March::new(&m.scene, &m.particles, &m.table, faer::Par::Seq).expect("march");
+    let march = mpscreep::stages::creep::march(&m.scene, &m.particles, &m.table, faer::Par::Seq, None).expect("march");
     let mut obs = MemoryObserver::default();
-    let err = march.run(march.initial_state().expect("state"), &mut obs).expect_err("unstable step must fail");
+    let err = Error::from(march.run(march.initial_state().expect("state"), &mut obs).expect_err("unstable step must fail"));
     let text = err.to_string();
     println!("C5: {text}");
     assert!(matches!(err, Error::Numerics { .. }) && text.contains("unstable"), "{text}");
@@ -399,7 +400,7 @@ fn paper_cases_to_ten_thousand_hours() {
         ];
         let scene = mpscreep::config::Scene::from_yaml(&text, &path, &overrides).expect("scene");
         let m = common::model(&scene.to_yaml());
-        let march = March::new(&m.scene, &m.particles, &m.table, faer::Par::Seq).expect("march");
+        let march = mpscreep::stages::creep::march(&m.scene, &m.particles, &m.table, faer::Par::Seq, None).expect("march");
         let mut obs = MemoryObserver::default();
         let t0 = std::time::Instant::now();
         let summary = march.run(march.initial_state().expect("state"), &mut obs).expect("completes");

@@ -12,8 +12,8 @@ use crate::common::{
     TensionLayout,
 };
 use mpscreep::config::PlaneMode;
-use mpscreep::kernel::weight;
-use mpscreep::math::Vec2;
+use mpscreep_core::kernel::weight;
+use mpscreep_core::math::Vec2;
 
 const SCHEMES: [&str; 3] = ["paper", "consistent", "variational"];
 const LATTICES: [&str; 2] = ["square", "hex"];
@@ -501,8 +501,8 @@ fn scene_yaml(geometry: &str, lattice: &str, scheme: &str, thickness: f64, bound
 fn partition_forces(m: &Model, name: &str) -> Vec<Vec2> {
     let (edges, forces) = m.loads();
     let k = edges.iter().position(|e| e.name == name).expect("loaded edge");
-    let density = m.scheme().traction_rule() == mpscreep::schemes::TractionRule::OuterRowDensity;
-    let h = mpscreep::kernel::row_spacing(m.particles.lattice, m.particles.spacing);
+    let density = m.scheme().traction_rule() == mpscreep_core::boundary::TractionRule::OuterRowDensity;
+    let h = mpscreep_core::kernel::row_spacing(m.particles.lattice, m.particles.spacing);
     let cell = m.particles.spacing * h * m.scene.material.thickness;
     forces[k]
         .iter()
@@ -731,7 +731,7 @@ fn issue2_outer_row_finds_the_top_row_of_a_hex_lattice() {
         let top = m.body().iter().map(|&p| m.particles.position[p][1]).fold(f64::NEG_INFINITY, f64::max);
         let gap = 0.08 - top;
         assert!(gap > 0.68 * L0 && gap < 0.87 * L0, "gap {gap}");
-        let edges = mpscreep::boundary::loaded_edges(&m.scene, &m.particles, &m.table, m.scheme().traction_rule())
+        let edges = mpscreep_core::boundary::loaded_edges(m.scene.problem().body(), &m.particles, &m.table, m.scheme().traction_rule())
             .unwrap_or_else(|e| panic!("{scheme}: a valid hex scene is refused: {e}"));
         let mut loaded: Vec<usize> = edges[0].particles.iter().map(|&p| p as usize).collect();
         loaded.sort();
@@ -756,7 +756,7 @@ fn issue2_paper_outer_row_load_is_a_force_density_on_clipped_cells() {
     let exact = |x: Vec2| uniaxial(PlaneMode::Stress, E, NU, sigma, x);
     let s = m.system(None);
     let e_library = m.max_rel_error(&s.solve().u, exact);
-    let h = mpscreep::kernel::row_spacing(m.particles.lattice, L0);
+    let h = mpscreep_core::kernel::row_spacing(m.particles.lattice, L0);
     let (edges, forces) = m.loads();
     let mut density = vec![[0.0; 2]; m.particles.len()];
     let mut clipped = 0;
@@ -774,7 +774,7 @@ fn issue2_paper_outer_row_load_is_a_force_density_on_clipped_cells() {
     }
     assert!(clipped > 0, "the case must have clipped outer cells");
     let prescribed = vec![[0.0; 2]; m.particles.len()];
-    let sys = mpscreep::system::ElasticSystem::new(
+    let sys = mpscreep_core::system::ElasticSystem::new(
         &m.particles,
         &m.table,
         m.scheme(),

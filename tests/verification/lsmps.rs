@@ -5,9 +5,9 @@
 use crate::common::{
     cantilever_yaml, fast_solver, model, norm, tension_yaml, timoshenko_goodier, uniaxial, Model, TensionLayout,
 };
-use mpscreep::boundary::surface_feet;
+use mpscreep_core::boundary::surface_feet;
 use mpscreep::config::PlaneMode;
-use mpscreep::math::Vec2;
+use mpscreep_core::math::Vec2;
 
 const E: f64 = 200000.0;
 const NU: f64 = 0.3;
@@ -67,7 +67,7 @@ fn field() -> Quadratic {
 /// The row forces the exact quadratic field must produce: −V_p N on body rows and
 /// (V_p/l0) Σ_f σ(x_f) n_f on traction rows (closed-form stress at the foot points).
 fn quadratic_row_forces(m: &Model, q: &Quadratic) -> Vec<Vec2> {
-    let feet = surface_feet(&m.scene, &m.particles, &m.table);
+    let feet = surface_feet(&m.scene.geometry, &m.scene.boundary, &m.particles, &m.table);
     let n = q.navier();
     (0..m.particles.len())
         .map(|p| {
@@ -179,8 +179,8 @@ fn issue7_lsmps_is_exact_for_quadratic_fields_on_conforming_particles() {
 /// particle stresses: at every foot point it is the closed-form σ = C:(ε − ε_c) there.
 #[test]
 fn issue7_surface_stress_is_exact_for_quadratic_fields_every_scheme() {
-    use mpscreep::fields::CreepStrains;
-    use mpscreep::recovery::SurfaceRecovery;
+    use mpscreep_core::fields::CreepStrains;
+    use mpscreep_core::recovery::SurfaceRecovery;
     let q = field();
     let ec = |x: Vec2| [1e-3 * x[0] - 4e-4 * x[1] + 2e-5, -7e-4 * x[0] + 3e-4 * x[1], 5e-4 * x[1] - 1e-5];
     for scheme in ["paper", "consistent", "variational", "lsmps"] {
@@ -189,7 +189,7 @@ fn issue7_surface_stress_is_exact_for_quadratic_fields_every_scheme() {
             let yaml = crate::common::block_yaml(scheme, "square", 16, 12, 3.0, 0.0, 11, radius)
                 .replace("seed: 11}", &format!("seed: 11, boundary_layers: {layers}}}"));
             let m = model(&yaml);
-            let rec = SurfaceRecovery::new(&m.scene, &m.particles, &m.table);
+            let rec = SurfaceRecovery::new(&m.scene.geometry, &m.scene.boundary, &m.particles, &m.table);
             let x = &m.particles.position;
             let u = m.field(|p| q.u(p));
             let creep = CreepStrains { eps_c1: x.iter().map(|p| ec(*p)).collect(), eps_c2: vec![[0.0; 3]; x.len()], eps_c3: vec![[0.0; 3]; x.len()] };
@@ -370,12 +370,12 @@ fn issue7_lsmps_cantilever_converges_at_second_order() {
 /// a hole), which the traction rows do not reproduce (see the bound below).
 #[test]
 fn issue7_lsmps_compatible_creep_strain_gives_no_stress() {
-    use mpscreep::fields::CreepStrains;
+    use mpscreep_core::fields::CreepStrains;
     let strains = |ec: Vec<[f64; 3]>| {
         let n = ec.len();
         CreepStrains { eps_c1: ec, eps_c2: vec![[0.0; 3]; n], eps_c3: vec![[0.0; 3]; n] }
     };
-    let worst_stress = |m: &Model, f: &mpscreep::fields::Fields| {
+    let worst_stress = |m: &Model, f: &mpscreep_core::fields::Fields| {
         m.body().iter().map(|&p| f.stress[p].iter().fold(0.0f64, |a, v| a.max(v.abs()))).fold(0.0, f64::max)
     };
     // Uniform, free body.
@@ -430,7 +430,7 @@ fn issue7_lsmps_compatible_creep_strain_gives_no_stress() {
 #[test]
 fn issue7_lsmps_paper_creep_cases() {
     use crate::creep::{law, plate, relaxation_reference, run, CREEP, RELAX};
-    use mpscreep::config::creep::Hardening;
+    use mpscreep_core::material::creep::Hardening;
     let lsmps = |yaml: String| yaml.replace("material:\n", "kernel: {scheme: lsmps}\nmaterial:\n");
     let times = [1.0, 10.0, 100.0, 1000.0];
     let s = 88.263;
@@ -479,7 +479,7 @@ fn kirsch(x: Vec2, a: f64, s0: f64) -> (Vec2, f64) {
 #[test]
 #[ignore = "release: long verification run"]
 fn issue7_kirsch_stress_concentration_every_scheme() {
-    use mpscreep::operators::quadratic;
+    use mpscreep_core::operators::quadratic;
     let (a, s0) = (0.01, 100.0);
     let mut errors = Vec::new();
     for (scheme, layers) in [("paper", 0), ("consistent", 0), ("variational", 0), ("lsmps", 0), ("consistent", 2), ("variational", 2), ("lsmps", 1), ("lsmps", 2)] {

@@ -1,0 +1,1026 @@
+//! Stage 4, `creep`: the creep march by the initial-strain method (physics.md §6).
+//!
+//! The stiffness of the preload is factored once; every step solves
+//! $K\mathbf{x} = \lambda(t)\,\mathbf{f} + \mathbf{g}(\sigma_c)$ by one back-substitution, with
+//! $\sigma_c = C:\varepsilon_c$ the creep stress of the units' total creep strain and
+//! $\mathbf{g}$ the scheme's consistent creep pseudo-force. In a hold with `control:
+//! displacement` the load factor follows from the held work-conjugate displacement
+//! $\delta = \mathbf{f}\cdot\mathbf{x}$: $\mathbf{x} = \lambda\,\mathbf{x}_1 + \mathbf{x}_c$ with $\mathbf{x}_1 = K^{-1}\mathbf{f}$, so
+//! $\lambda = (\delta_0 - \mathbf{f}\cdot\mathbf{x}_c)/(\mathbf{f}\cdot\mathbf{x}_1)$: one more back-substitution at the start.
+//!
+//! **Step control.** A step is accepted when its error estimate is within `time.tolerance`
+//! (relative to the largest elastic strain σ_eq/E) and its largest equivalent creep increment
+//! is at most `time.creep_ratio` times the particle's equivalent elastic strain. The estimate
+//! compares the step's increment with the one the end-of-step stress (and state) would give:
+//! Heun against Euler for `euler`, the frozen-stress update at the end stress for
+//! `exponential`, forward against backward Euler for `implicit`; `heun` (second order, two
+//! solves per step) compares the corrector at the predicted and at the corrected end stress. Steps land exactly on
+//! output times, segment ends and checkpoint times. NaN/Inf, a stress above the law's
+//! range, an unstable fixed explicit step or a collapsing step stop the run with a diagnosis;
+//! nothing is written from a rejected or failed step.
+//!
+//! The stage is a pure function of its inputs; outputs go to an [`Observer`] that the
+//! pipeline implements (files, progress bars).
+
+use serde::Serialize;
+
+use crate::material::creep::Hardening;
+use crate::integrate::Integrator;
+use crate::problem::Problem;
+use crate::error::{Error, Result};
+use crate::fields::{CreepStrains, Fields};
+use crate::integrate::{sum3, CreepModel, UnitState};
+use crate::material::creep::UnitParams;
+use crate::material::creep::try_build;
+use crate::material::elastic::{equivalent_strain, von_mises};
+use crate::math::{self, Sym2};
+use crate::neighbors::NeighborTable;
+use crate::particles::{Kind, ParticleSet};
+use crate::schedule::{expand, Phase, PhaseKind, Segment};
+use crate::system::ElasticSystem;
+use rayon::prelude::*;
+
+/// Validated `time` section.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct TimeSpec {
+    pub integrator: Integrator,
+    /// Local error tolerance of a step, relative to the largest elastic strain, in (0, 0.1]; default 1e-4.
+    pub tolerance: f64,
+    /// Largest equivalent creep-strain increment per step over the equivalent elastic strain, in (0, 10]; default 0.1.
+    pub creep_ratio: f64,
+    /// First step (h), > 0; default 1e-3.
+    pub first_step: f64,
+    /// Largest step (h), ≥ first_step; default 100.
+    pub max_step: f64,
+    /// Smallest step (h) before the run stops as collapsed, > 0; default 1e-9.
+    pub min_step: f64,
+    /// Largest number of accepted steps, ≥ 1; default 10000000.
+    pub max_steps: u64,
+    /// Fixed steps of `max_step` hours with no error control (convergence studies); default false.
+    pub fixed_step: bool,
+}
+
+/// When the creep march writes a restart checkpoint.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum CheckpointEvery {
+    /// Every n accepted steps.
+    Steps(u64),
+    /// Every so many simulated hours.
+    Hours(f64),
+}
+
+/// History probes: means over a region along an axis.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct History {
+    /// A group name (a boundary condition or a `particles.groups` entry), or `body` for all
+    /// particles of the body.
+    pub region: String,
+    /// The axial direction of the mean stress and strain: `x` or `y`.
+    pub axis: Axis,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Axis {
+    X,
+    Y,
+}
+
+
+/// The history series written at every accepted step (in this order).
+pub const HISTORY_NAMES: [&str; 9] = [
+    "load_factor",
+    "stress_axial_mean",
+    "strain_total_axial_mean",
+    "strain_elastic_axial_mean",
+    "strain_creep_axial_mean",
+    "stress_von_mises_max",
+    "strain_creep_eq_max",
+    "time_step",
+    "stress_von_mises_surface_max",
+];
+
+/// The complete state of the march: a restart checkpoint holds exactly this.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MarchState {
+    /// Simulated time (h).
+    pub time: f64,
+    /// The step the controller proposes next (h).
+    pub step: f64,
+    /// Whether the last attempt was rejected (the next accepted step then does not grow).
+    pub after_rejection: bool,
+    /// The error estimate (relative to the tolerance) of the last accepted step, for the PI
+    /// step-size controller.
+    pub last_error: f64,
+    /// Index of the current phase of the expanded schedule.
+    pub phase: usize,
+    /// Whether the current phase's start (a jump's re-equilibration, a hold's reference) is done.
+    pub phase_started: bool,
+    /// Current load factor.
+    pub load_factor: f64,
+    /// The held work-conjugate displacement of the current displacement hold (MN·m).
+    pub held: f64,
+    /// The factor of the prescribed displacements (the load factor, frozen during a
+    /// displacement hold).
+    pub dirichlet_factor: f64,
+    /// Creep state of every particle (mirrors hold their partner's mirrored state).
+    pub units: Vec<UnitState>,
+    /// Current unknowns.
+    pub x: Vec<f64>,
+    pub accepted: u64,
+    pub rejected: u64,
+    /// Output frames written (the preload state at t = 0 is frame 0).
+    pub outputs: usize,
+    /// History rows written.
+    pub history_rows: usize,
+    /// Index of the next output time in `output.times`.
+    pub next_output: usize,
+    /// Largest creep ratio of an accepted step.
+    pub max_creep_ratio: f64,
+}
+
+/// Why a checkpoint is written.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum CheckpointReason {
+    Interval,
+    SegmentEnd,
+    /// A stop was requested (`--stop-at`, a signal): the run can be resumed from here.
+    Stop,
+    Finished,
+}
+
+/// Receives what the march produces. Implemented by the pipeline (files, progress).
+pub trait Observer {
+    /// The error of the observer's own work (writing files); the march's own errors convert
+    /// into it.
+    type Error: From<Error>;
+    fn output(&mut self, time: f64, fields: &Fields, creep: &CreepStrains) -> Result<(), Self::Error>;
+    fn history(&mut self, time: f64, values: &[f64]) -> Result<(), Self::Error>;
+    fn checkpoint(&mut self, state: &MarchState, reason: CheckpointReason) -> Result<(), Self::Error>;
+    fn progress(&mut self, time: f64, end: f64, state: &MarchState);
+    /// Whether the march should stop after this accepted step (a checkpoint is written first).
+    fn stop_requested(&mut self, _state: &MarchState) -> bool {
+        false
+    }
+}
+
+/// Statistics of a finished march.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CreepSummary {
+    pub accepted: u64,
+    pub rejected: u64,
+    pub hours: f64,
+    pub outputs: usize,
+    pub max_creep_ratio: f64,
+    /// Smallest and largest accepted step (h).
+    pub min_step: f64,
+    pub max_step: f64,
+    /// Linear solves (back-substitutions) of this run, rejected attempts included.
+    pub solves: u64,
+    /// Whether the march stopped on request before the end of the schedule.
+    pub stopped: bool,
+}
+
+/// What the march reads besides the problem: the schedule, the time section and what it
+/// reports when.
+#[derive(Debug, Clone, Copy)]
+pub struct MarchSpec<'a> {
+    pub time: &'a TimeSpec,
+    /// The load schedule (not expanded).
+    pub loading: &'a [Segment],
+    /// Output times (h), increasing, the end included.
+    pub output_times: &'a [f64],
+    pub history: &'a History,
+    pub checkpoint_every: CheckpointEvery,
+}
+
+/// Everything fixed during the march.
+pub struct March<'a> {
+    pub checkpoint_every: CheckpointEvery,
+    pub particles: &'a ParticleSet,
+    pub sys: ElasticSystem<'a>,
+    pub model: CreepModel,
+    pub time: TimeSpec,
+    pub phases: Vec<Phase>,
+    /// Output times (h), the end included.
+    pub times: Vec<f64>,
+    /// Reduced traction load (the functional of displacement holds) and K⁻¹ of it.
+    f_trac: Vec<f64>,
+    x1: Option<Vec<f64>>,
+    /// Body particles of the history region, and the axial component.
+    region: Vec<usize>,
+    axis: usize,
+    /// Non-mirror particles (those that integrate creep).
+    own: Vec<usize>,
+    pub end: f64,
+}
+
+/// The unit increments of one particle over a step, or why they could not be computed.
+type Increment = std::result::Result<[Sym2; 3], String>;
+
+/// The result of one attempted step.
+struct Trial {
+    /// The law's unit parameters at the end stress of every own particle (exponential and
+    /// heun), for the next step's start: see [`CreepModel::params_at`].
+    end_params: Option<Vec<Option<UnitParams>>>,
+    units: Vec<UnitState>,
+    x: Vec<f64>,
+    lambda: f64,
+    dirichlet: f64,
+    fields: Fields,
+    err: f64,
+    ratio: f64,
+    gain: f64,
+}
+
+impl<'a> March<'a> {
+    /// Builds the march: the creep law, the factored system and the expanded schedule.
+    pub fn new(problem: &Problem, spec: MarchSpec, particles: &'a ParticleSet, table: &'a NeighborTable, par: faer::Par) -> Result<March<'a>> {
+        Self::with_factor(problem, spec, particles, table, par, None)
+    }
+
+    /// [`March::new`], taking the factorisation of the elastic system from `reuse` (the
+    /// preload's of the same run, [`crate::stages::preload::preload_keeping`]) when it is this
+    /// system's, so that a fresh run factorises its matrix once.
+    pub fn with_factor(
+        problem: &Problem,
+        spec: MarchSpec,
+        particles: &'a ParticleSet,
+        table: &'a NeighborTable,
+        par: faer::Par,
+        reuse: Option<crate::system::Factored>,
+    ) -> Result<March<'a>> {
+        let march = spec;
+        let spec = problem.material.creep.as_ref().ok_or_else(|| Error::Input("the scene has no creep law (material.creep)".into()))?;
+        let temperature = problem.material.temperature.ok_or_else(|| Error::Input("material.temperature is required".into()))?;
+        let law = try_build(spec, temperature).map_err(|e| Error::Input(format!("material.creep: {e}")))?;
+        let time = march.time.clone();
+        let (sys, _, _) = crate::preload::system_with(problem, particles, table, par, reuse)?;
+        let model = CreepModel { law, hardening: spec.hardening, elastic: sys.elastic };
+        let phases = expand(march.loading);
+        let end = phases.last().map(|p| p.end).unwrap_or(0.0);
+        let f_trac = sys.dofs.reduce(|p| sys.traction[p]);
+        let x1 = if phases.iter().any(|p| p.kind == PhaseKind::HoldDisplacement) {
+            let mut x = f_trac.clone();
+            // the traction part only: prescribed displacements are not scaled in a displacement hold
+            let sol = sys.solve_rhs(&x, 1.0, None)?;
+            x = sol.x;
+            Some(x)
+        } else {
+            None
+        };
+        let axis = match march.history.axis {
+            Axis::X => 0,
+            Axis::Y => 1,
+        };
+        let bit = particles.group_bit(&march.history.region);
+        let region: Vec<usize> =
+            (0..particles.len()).filter(|&p| particles.kind[p] == Kind::Free && bit.is_none_or(|b| particles.groups[p] & b != 0)).collect();
+        let own = (0..particles.len()).filter(|&p| particles.kind[p] != Kind::Mirror).collect();
+        Ok(March { checkpoint_every: march.checkpoint_every, particles, sys, model, time, phases, times: march.output_times.to_vec(), f_trac, x1, region, axis, own, end })
+    }
+
+    /// The creep stress of every particle (mirrors carry their partner's mirrored tensor).
+    fn creep_stress(&self, units: &[UnitState]) -> Vec<Sym2> {
+        let p = self.particles;
+        (0..p.len())
+            .into_par_iter()
+            .with_min_len(4096)
+            .map(|i| {
+                let e = units[i].total();
+                self.model.elastic.creep_stress(e)
+            })
+            .collect()
+    }
+
+    /// Copies the mirrored state of every partner into its mirror particles.
+    fn mirror_units(&self, units: &mut [UnitState]) {
+        let p = self.particles;
+        for i in 0..p.len() {
+            if p.kind[i] == Kind::Mirror {
+                let q = p.partner[i] as usize;
+                let s = &p.reflection[i];
+                let src = units[q];
+                units[i] = UnitState { e: src.e.map(|e| math::sym_transform(s, e)), eq: src.eq };
+            }
+        }
+    }
+
+    /// Equilibrium at load factor `lambda` with the creep state; in a displacement hold
+    /// (`held = Some(δ0)`) the traction factor is solved for and the prescribed displacements
+    /// keep the factor `dirichlet`. Returns the unknowns and the traction factor.
+    fn equilibrium(&self, units: &[UnitState], lambda: f64, dirichlet: f64, held: Option<f64>, guess: Option<&[f64]>) -> Result<(Vec<f64>, f64)> {
+        let sc = self.creep_stress(units);
+        let g = self.sys.creep_rhs(&sc);
+        match held {
+            None => {
+                let rhs: Vec<f64> = self.sys.load.iter().zip(&g).map(|(l, g)| lambda * l + g).collect();
+                Ok((self.sys.solve_rhs(&rhs, lambda, guess)?.x, lambda))
+            }
+            Some(delta0) => {
+                let x1 = self.x1.as_ref().expect("built for displacement holds");
+                // Prescribed displacements keep their value at the hold's load factor.
+                let rhs: Vec<f64> = self.sys.load.iter().zip(&self.f_trac).zip(&g).map(|((l, f), g)| dirichlet * (l - f) + g).collect();
+                let xc = self.sys.solve_rhs(&rhs, dirichlet, guess)?.x;
+                let fx1: f64 = self.f_trac.iter().zip(x1).map(|(a, b)| a * b).sum();
+                let fxc: f64 = self.f_trac.iter().zip(&xc).map(|(a, b)| a * b).sum();
+                let lam = (delta0 - fxc) / fx1;
+                Ok((xc.iter().zip(x1).map(|(c, a)| c + lam * a).collect(), lam))
+            }
+        }
+    }
+
+    /// The work-conjugate displacement δ = f · x of the traction edges.
+    fn delta(&self, x: &[f64]) -> f64 {
+        self.f_trac.iter().zip(x).map(|(a, b)| a * b).sum()
+    }
+
+    /// Fields for unknowns x (prescribed displacements at factor `dirichlet`) with creep state `units`.
+    fn fields(&self, x: &[f64], dirichlet: f64, units: &[UnitState]) -> Fields {
+        let u = self.sys.dofs.expand(x, dirichlet);
+        let strains = CreepStrains {
+            eps_c1: units.iter().map(|s| s.e[0]).collect(),
+            eps_c2: units.iter().map(|s| s.e[1]).collect(),
+            eps_c3: units.iter().map(|s| s.e[2]).collect(),
+        };
+        self.sys.fields(u, Some(&strains))
+    }
+
+    pub fn creep_strains(units: &[UnitState]) -> CreepStrains {
+        CreepStrains {
+            eps_c1: units.iter().map(|s| s.e[0]).collect(),
+            eps_c2: units.iter().map(|s| s.e[1]).collect(),
+            eps_c3: units.iter().map(|s| s.e[2]).collect(),
+        }
+    }
+
+    /// The history values of a state.
+    fn history_values(&self, f: &Fields, units: &[UnitState], lambda: f64, dt: f64) -> Vec<f64> {
+        let a = self.axis;
+        let comp = |s: &Sym2| s[a];
+        let (mut v, mut ss, mut st, mut sc) = (0.0, 0.0, 0.0, 0.0);
+        for &p in &self.region {
+            let w = self.particles.volume[p];
+            v += w;
+            ss += w * comp(&f.stress[p]);
+            st += w * comp(&f.strain[p]);
+            sc += w * comp(&units[p].total());
+        }
+        let v = v.max(1e-300);
+        let body = || (0..self.particles.len()).filter(|&p| self.particles.kind[p] == Kind::Free);
+        let vm = body().map(|p| f.von_mises[p]).fold(0.0, f64::max);
+        let ceq = body().map(|p| equivalent_strain(units[p].total())).fold(0.0, f64::max);
+        let surface = self.sys.surface.creep_stress(&self.model.elastic, &f.u, |i| units[i].total(), &f.stress, &f.stress_zz).peak_von_mises();
+        vec![lambda, ss / v, st / v, (st - sc) / v, sc / v, vm, ceq, dt, surface]
+    }
+
+    /// The initial state: the preload at t = 0 (jump of the first segment).
+    pub fn initial_state(&self) -> Result<MarchState> {
+        let n = self.particles.len();
+        let units = vec![UnitState::default(); n];
+        let lambda = match self.phases.first().map(|p| p.kind) {
+            Some(PhaseKind::Jump { to }) => to,
+            _ => 0.0,
+        };
+        let (x, lambda) = self.equilibrium(&units, lambda, lambda, None, None)?;
+        Ok(MarchState {
+            time: 0.0,
+            step: self.time.first_step,
+            after_rejection: false,
+            last_error: 1.0,
+            phase: 1,
+            phase_started: false,
+            load_factor: lambda,
+            held: 0.0,
+            dirichlet_factor: lambda,
+            units,
+            x,
+            accepted: 0,
+            rejected: 0,
+            outputs: 0,
+            history_rows: 0,
+            next_output: 0,
+            max_creep_ratio: 0.0,
+        })
+    }
+
+    /// Adapts a state saved under a schedule whose past agrees with this one (a restart, or
+    /// an extension of a finished run: a longer last hold, more cycles): when the last
+    /// completed phase continues past the state's time under this schedule, the march goes on
+    /// inside it.
+    pub fn adopt(&self, mut st: MarchState) -> MarchState {
+        if st.phase > 0 {
+            if let Some(prev) = self.phases.get(st.phase - 1) {
+                if !prev.is_jump() && prev.end > st.time + 1e-12 * self.end.max(1.0) {
+                    st.phase -= 1;
+                    st.phase_started = true;
+                }
+            }
+        }
+        st
+    }
+
+    /// One attempted step from `st` over [t, t_new].
+    /// `start`: the law's unit parameters at `fields`' stress of every own particle, when the
+    /// last accepted step computed them (they are the same numbers; computing them is the
+    /// costly part of an exponential increment).
+    fn attempt(&self, st: &MarchState, fields: &Fields, start: Option<&[Option<UnitParams>]>, phase: &Phase, t_new: f64) -> Result<Trial> {
+        let t = st.time;
+        let dt = t_new - t;
+        let integ = self.time.integrator;
+        let held = match phase.kind {
+            PhaseKind::HoldDisplacement => Some(st.held),
+            _ => None,
+        };
+        let lambda_new = phase.factor_at(t_new).unwrap_or(st.load_factor);
+        let dir_new = if held.is_some() { st.dirichlet_factor } else { lambda_new };
+        let fail = |m: String| Error::Numerics { stage: "creep", message: m, time_h: t, step: st.accepted };
+        if integ == Integrator::Implicit {
+            return self.attempt_implicit(st, fields, lambda_new, dir_new, held, t_new);
+        }
+        // Explicit increments at the frozen start stress.
+        let incs: Vec<std::result::Result<[Sym2; 3], String>> = self
+            .own
+            .par_iter()
+            .with_min_len(1024)
+            .enumerate()
+            .map(|(k, &p)| self.model.increment_with(integ, &st.units[p], fields.stress[p], fields.stress_zz[p], t, dt, start.map(|c| &c[k])).map_err(|e| e.0))
+            .collect();
+        let mut units = st.units.clone();
+        for (k, &p) in self.own.iter().enumerate() {
+            let d = incs[k].as_ref().map_err(|m| fail(format!("particle {p}: {m}")))?;
+            units[p] = st.units[p].plus(d);
+        }
+        self.mirror_units(&mut units);
+        let (x, lambda) = self.equilibrium(&units, lambda_new, dir_new, held, Some(&st.x))?;
+        let f_new = self.fields(&x, dir_new, &units);
+        if integ == Integrator::Heun {
+            return self.heun(st, fields, &incs, x, f_new, lambda_new, dir_new, held, t_new);
+        }
+        // Error estimate, creep ratio and (fixed steps) explicit gain.
+        let scale = self.strain_scale(fields);
+        let keep = integ == Integrator::Exponential && self.model.hardening == Hardening::Units;
+        let per: Vec<(f64, f64, f64, Option<UnitParams>)> = self
+            .own
+            .par_iter()
+            .enumerate()
+            .with_min_len(1024)
+            .map(|(k, &p)| {
+                let mut end = None;
+                let d0 = incs[k].as_ref().expect("checked");
+                let d1 = match integ {
+                    Integrator::Euler => self.model.rates(&units[p], f_new.stress[p], f_new.stress_zz[p], t_new).map(|r| r.map(|v| [v[0] * dt, v[1] * dt, v[2] * dt])),
+                    _ => {
+                        let q = self.model.params_at(f_new.stress[p], f_new.stress_zz[p]);
+                        let d = self.model.increment_with(integ, &st.units[p], f_new.stress[p], f_new.stress_zz[p], t, dt, Some(&q));
+                        end = q;
+                        d
+                    }
+                };
+                let err = match d1 {
+                    Ok(d1) => {
+                        let (a, b) = (sum3(d0), sum3(&d1));
+                        0.5 * equivalent_strain([b[0] - a[0], b[1] - a[1], b[2] - a[2]])
+                    }
+                    Err(_) => f64::INFINITY,
+                };
+                let inc = equivalent_strain(sum3(d0));
+                let ee = fields.von_mises[p] / self.model.elastic.e;
+                let ratio = inc / ee.max(1e-3 * scale).max(1e-300);
+                let gain = if self.time.fixed_step { self.gain(integ, &st.units[p], fields.stress[p], fields.stress_zz[p], t, dt) } else { 0.0 };
+                (err, ratio, gain, end)
+            })
+            .collect();
+        let (mut err, mut ratio, mut gain) = (0.0f64, 0.0f64, 0.0f64);
+        let mut end_params = Vec::with_capacity(if keep { per.len() } else { 0 });
+        for (e, r, g, q) in per {
+            err = err.max(e);
+            ratio = ratio.max(r);
+            gain = gain.max(g);
+            if keep {
+                end_params.push(q);
+            }
+        }
+        Ok(Trial { end_params: keep.then_some(end_params), units, x, lambda, dirichlet: dir_new, fields: f_new, err: err / (self.time.tolerance * scale), ratio, gain })
+    }
+
+    /// Heun's method on the exponential updates (the trapezoidal rule along the stress path).
+    /// With $D(\sigma)$ the exact increment of the units over the step at the frozen stress σ
+    /// (the `exponential` update), $\sigma_n$ the start stress and $\sigma_p$ the stress after
+    /// the predictor $D(\sigma_n)$, the step is
+    /// $\Delta\varepsilon_c = \tfrac12\big(D(\sigma_n) + D(\sigma_p)\big)$: second order in Δt, at the
+    /// cost of a second solve (for the corrected state). The local error is estimated by one
+    /// more corrector pass, $\tfrac12\lVert D(\sigma_c) - D(\sigma_p)\rVert_{eq}$ with $\sigma_c$ the
+    /// corrected end stress, $\mathcal O(\Delta t^3)$: [`Integrator::error_order`] gives the step
+    /// control that order. The real stability interval is Euler's ($\rho\,\Delta t \le 2$).
+    #[allow(clippy::too_many_arguments)]
+    fn heun(
+        &self,
+        st: &MarchState,
+        fields: &Fields,
+        predictor: &[std::result::Result<[Sym2; 3], String>],
+        x_pred: Vec<f64>,
+        f_pred: Fields,
+        lambda_new: f64,
+        dir_new: f64,
+        held: Option<f64>,
+        t_new: f64,
+    ) -> Result<Trial> {
+        let t = st.time;
+        let dt = t_new - t;
+        let fail = |m: String| Error::Numerics { stage: "creep", message: m, time_h: t, step: st.accepted };
+        let exp = Integrator::Exponential;
+        // D(σ) at every own particle, with the law's unit parameters at σ (kept for the next
+        // step's predictor when σ is the corrected end stress).
+        let keep = self.model.hardening == Hardening::Units;
+        let at = |stress: &[Sym2], stress_zz: &[f64]| -> (Vec<Increment>, Vec<Option<UnitParams>>) {
+            self.own
+                .par_iter()
+                .with_min_len(1024)
+                .map(|&p| {
+                    let q = if keep { self.model.params_at(stress[p], stress_zz[p]) } else { None };
+                    let d = self.model.increment_with(exp, &st.units[p], stress[p], stress_zz[p], t, dt, keep.then_some(&q)).map_err(|e| e.0);
+                    (d, q)
+                })
+                .unzip()
+        };
+        let (at_pred, _) = at(&f_pred.stress, &f_pred.stress_zz);
+        let mut units = st.units.clone();
+        let mut mean = Vec::with_capacity(self.own.len());
+        for (k, &p) in self.own.iter().enumerate() {
+            let d0 = predictor[k].as_ref().expect("checked by the predictor");
+            let d1 = at_pred[k].as_ref().map_err(|m| fail(format!("particle {p}: {m}")))?;
+            let d: [Sym2; 3] = std::array::from_fn(|u| std::array::from_fn(|c| 0.5 * (d0[u][c] + d1[u][c])));
+            units[p] = st.units[p].plus(&d);
+            mean.push(d);
+        }
+        self.mirror_units(&mut units);
+        let (x, lambda) = self.equilibrium(&units, lambda_new, dir_new, held, Some(&x_pred))?;
+        let f_new = self.fields(&x, dir_new, &units);
+        let (at_corr, end_params) = at(&f_new.stress, &f_new.stress_zz);
+        let scale = self.strain_scale(fields);
+        let (mut err, mut ratio) = (0.0f64, 0.0f64);
+        for (k, &p) in self.own.iter().enumerate() {
+            let e = match (&at_corr[k], &at_pred[k]) {
+                (Ok(a), Ok(b)) => 0.5 * equivalent_strain(math::sub3(sum3(a), sum3(b))),
+                _ => f64::INFINITY,
+            };
+            err = err.max(e);
+            let ee = fields.von_mises[p] / self.model.elastic.e;
+            ratio = ratio.max(equivalent_strain(sum3(&mean[k])) / ee.max(1e-3 * scale).max(1e-300));
+        }
+        let gain = if self.time.fixed_step {
+            self.own.iter().map(|&p| self.gain(exp, &st.units[p], fields.stress[p], fields.stress_zz[p], t, dt)).fold(0.0, f64::max)
+        } else {
+            0.0
+        };
+        Ok(Trial { end_params: keep.then_some(end_params), units, x, lambda, dirichlet: dir_new, fields: f_new, err: err / (self.time.tolerance * scale), ratio, gain })
+    }
+
+    /// The explicit step's amplification of a stress error at one particle:
+    /// $r_{max}\Delta t$ (euler) + $3\mu\,\partial\Delta\varepsilon_{eq}/\partial\sigma_{eq}$; the step is stable below 2.
+    fn gain(&self, integ: Integrator, s: &UnitState, sigma: Sym2, szz: f64, t: f64, dt: f64) -> f64 {
+        let (n, seq) = crate::material::elastic::flow_direction(sigma, szz);
+        if seq <= 0.0 {
+            return 0.0;
+        }
+        let proj = |q: f64| -> f64 {
+            let f = q / seq;
+            match self.model.increment(integ, s, [sigma[0] * f, sigma[1] * f, sigma[2] * f], szz * f, t, dt) {
+                Ok(d) => {
+                    let e = sum3(&d);
+                    let nzz = -(n[0] + n[1]);
+                    let ezz = -(e[0] + e[1]);
+                    (2.0 / 3.0) * (n[0] * e[0] + n[1] * e[1] + nzz * ezz + 2.0 * n[2] * e[2])
+                }
+                Err(_) => f64::NAN,
+            }
+        };
+        let h = 1e-5 * seq;
+        let d = (proj(seq + h) - proj(seq - h)) / (2.0 * h);
+        let internal = match (integ, self.model.hardening, self.model.law.units(seq)) {
+            (Integrator::Euler, Hardening::Units, Some(p)) => p.r1.max(p.r2) * dt,
+            _ => 0.0,
+        };
+        let g = internal + 3.0 * self.model.elastic.mu * d.abs();
+        if g.is_finite() {
+            g
+        } else {
+            f64::INFINITY
+        }
+    }
+
+    /// The strain scale of the error tolerance: the largest elastic strain σ_eq/E of the body.
+    fn strain_scale(&self, f: &Fields) -> f64 {
+        let vm = (0..self.particles.len()).filter(|&p| self.particles.kind[p] == Kind::Free).map(|p| f.von_mises[p]).fold(0.0, f64::max);
+        (vm / self.model.elastic.e).max(1e-12)
+    }
+
+    /// Backward Euler: local implicit updates given the end total strain, global equilibrium
+    /// iterated at constant stiffness with Anderson acceleration.
+    fn attempt_implicit(&self, st: &MarchState, fields: &Fields, lambda_new: f64, dir_new: f64, held: Option<f64>, t_new: f64) -> Result<Trial> {
+        let t = st.time;
+        let dt = t_new - t;
+        let fail = |m: String| Error::Numerics { stage: "creep", message: m, time_h: t, step: st.accepted };
+        let mut x = st.x.clone();
+        let mut lambda = lambda_new;
+        let mut history_x: Vec<Vec<f64>> = Vec::new();
+        let mut history_f: Vec<Vec<f64>> = Vec::new();
+        let norm = |v: &[f64]| v.iter().map(|a| a * a).sum::<f64>().sqrt();
+        let mut units = st.units.clone();
+        let mut converged = false;
+        for _iter in 0..200 {
+            // Local updates at the strains of x.
+            let u = self.sys.dofs.expand(&x, dir_new);
+            let g = self.sys.gradients(&u);
+            let upd: Vec<std::result::Result<[Sym2; 3], String>> = self
+                .own
+                .par_iter()
+                .with_min_len(512)
+                .map(|&p| self.model.implicit_local(&st.units[p], math::sym(&g[p]), t_new, dt).map(|r| r.0).map_err(|e| e.0))
+                .collect();
+            for (k, &p) in self.own.iter().enumerate() {
+                let d = upd[k].as_ref().map_err(|m| fail(format!("particle {p}: {m}")))?;
+                units[p] = st.units[p].plus(d);
+            }
+            self.mirror_units(&mut units);
+            let (gx, lam) = self.equilibrium(&units, lambda_new, dir_new, held, Some(&x))?;
+            lambda = lam;
+            let f: Vec<f64> = gx.iter().zip(&x).map(|(a, b)| a - b).collect();
+            let fnorm = norm(&f);
+            if fnorm <= 1e-12 * norm(&gx).max(1e-300) {
+                x = gx;
+                converged = true;
+                break;
+            }
+            // Anderson acceleration (depth 5) on the fixed point x ↦ g(x).
+            history_x.push(x.clone());
+            history_f.push(f.clone());
+            if history_x.len() > 6 {
+                history_x.remove(0);
+                history_f.remove(0);
+            }
+            let m = history_x.len() - 1;
+            let mut next = gx.clone();
+            if m > 0 {
+                let df: Vec<Vec<f64>> = (0..m).map(|k| history_f[k + 1].iter().zip(&history_f[k]).map(|(a, b)| a - b).collect()).collect();
+                let dg: Vec<Vec<f64>> = (0..m)
+                    .map(|k| {
+                        let gk1: Vec<f64> = history_x[k + 1].iter().zip(&history_f[k + 1]).map(|(a, b)| a + b).collect();
+                        let gk: Vec<f64> = history_x[k].iter().zip(&history_f[k]).map(|(a, b)| a + b).collect();
+                        gk1.iter().zip(&gk).map(|(a, b)| a - b).collect()
+                    })
+                    .collect();
+                // normal equations (DFᵀDF + εI) γ = DFᵀ f
+                let mut a = vec![vec![0.0; m]; m];
+                let mut b = vec![0.0; m];
+                for i in 0..m {
+                    for j in 0..m {
+                        a[i][j] = df[i].iter().zip(&df[j]).map(|(p, q)| p * q).sum();
+                    }
+                    b[i] = df[i].iter().zip(&f).map(|(p, q)| p * q).sum();
+                }
+                let tr: f64 = (0..m).map(|i| a[i][i]).sum::<f64>().max(1e-300);
+                for (i, row) in a.iter_mut().enumerate() {
+                    row[i] += 1e-12 * tr;
+                }
+                if let Some(gamma) = solve_dense(a, b) {
+                    for (k, gk) in gamma.iter().enumerate() {
+                        for (n, d) in next.iter_mut().zip(&dg[k]) {
+                            *n -= gk * d;
+                        }
+                    }
+                }
+            }
+            x = next;
+        }
+        if !converged {
+            return Err(fail(format!("the implicit step of {dt:.4e} h did not reach equilibrium in 200 iterations")));
+        }
+        let f_new = self.fields(&x, dir_new, &units);
+        let scale = self.strain_scale(fields);
+        let (mut err, mut ratio) = (0.0f64, 0.0f64);
+        for &p in &self.own {
+            let d_be = [
+                math::sub3(units[p].e[0], st.units[p].e[0]),
+                math::sub3(units[p].e[1], st.units[p].e[1]),
+                math::sub3(units[p].e[2], st.units[p].e[2]),
+            ];
+            // The stiff unit dynamics (backward Euler against the exact update at the end
+            // stress) plus the stress variation over the step (exact updates at the end and
+            // at the start stress).
+            let end = self.model.increment(Integrator::Exponential, &st.units[p], f_new.stress[p], f_new.stress_zz[p], t, dt);
+            let start = self.model.increment(Integrator::Exponential, &st.units[p], fields.stress[p], fields.stress_zz[p], t, dt);
+            let e = match (end, start) {
+                (Ok(a), Ok(b)) => {
+                    let (be, ea, eb) = (sum3(&d_be), sum3(&a), sum3(&b));
+                    equivalent_strain(math::sub3(be, ea)) + 0.5 * equivalent_strain(math::sub3(ea, eb))
+                }
+                _ => f64::INFINITY,
+            };
+            err = err.max(e);
+            let ee = f_new.von_mises[p] / self.model.elastic.e;
+            ratio = ratio.max(equivalent_strain(sum3(&d_be)) / ee.max(1e-3 * scale).max(1e-300));
+        }
+        Ok(Trial { end_params: None, units, x, lambda, dirichlet: dir_new, fields: f_new, err: err / (self.time.tolerance * scale), ratio, gain: 0.0 })
+    }
+
+    /// Checks a trial for non-finite values and stresses outside the law's range.
+    fn check(&self, trial: &Trial, t: f64, step: u64) -> Result<()> {
+        let limit = self.model.law.stress_limit();
+        for p in 0..self.particles.len() {
+            let vm = trial.fields.von_mises[p];
+            if !vm.is_finite() || trial.fields.u[p].iter().any(|v| !v.is_finite()) {
+                return Err(Error::Numerics {
+                    stage: "creep",
+                    message: format!("non-finite displacement or stress at particle {p} ({:.6}, {:.6})", self.particles.position[p][0], self.particles.position[p][1]),
+                    time_h: t,
+                    step,
+                });
+            }
+            if self.particles.kind[p] != Kind::Mirror && vm > limit {
+                return Err(Error::Numerics {
+                    stage: "creep",
+                    message: format!(
+                        "von Mises stress {vm:.4} MPa at particle {p} ({:.6}, {:.6}) exceeds the range of the {} law ({limit:.4} MPa)",
+                        self.particles.position[p][0],
+                        self.particles.position[p][1],
+                        self.model.law.name()
+                    ),
+                    time_h: t,
+                    step,
+                });
+            }
+        }
+        Ok(())
+    }
+
+    /// Runs the march from `state` (a fresh [`March::initial_state`] or a restart) to the end.
+    pub fn run<O: Observer + ?Sized>(&self, mut st: MarchState, obs: &mut O) -> Result<CreepSummary, O::Error> {
+        let mut fields = self.fields(&st.x, st.dirichlet_factor, &st.units);
+        // The unit parameters at `fields`' stress, when the last accepted step computed them.
+        let mut start_params: Option<Vec<Option<UnitParams>>> = None;
+        if st.outputs == 0 && st.history_rows == 0 {
+            obs.output(0.0, &fields, &Self::creep_strains(&st.units))?;
+            st.outputs = 1;
+            obs.history(0.0, &self.history_values(&fields, &st.units, st.load_factor, 0.0))?;
+            st.history_rows = 1;
+        }
+        let (mut min_step, mut max_step) = (f64::INFINITY, 0.0f64);
+        let solves0 = self.sys.solve_count();
+        let mut stopped = false;
+        let eps_t = 1e-12 * self.end.max(1.0);
+        while st.phase < self.phases.len() {
+            let phase = self.phases[st.phase];
+            if phase.is_jump() {
+                let to = phase.factor_at(phase.start).unwrap_or(0.0);
+                let (x, lam) = self.equilibrium(&st.units, to, to, None, Some(&st.x))?;
+                st.x = x;
+                st.load_factor = lam;
+                st.dirichlet_factor = to;
+                fields = self.fields(&st.x, to, &st.units);
+                start_params = None;
+                obs.history(st.time, &self.history_values(&fields, &st.units, st.load_factor, 0.0))?;
+                st.history_rows += 1;
+                st.phase += 1;
+                st.phase_started = false;
+                obs.checkpoint(&st, CheckpointReason::SegmentEnd)?;
+                continue;
+            }
+            if !st.phase_started {
+                if phase.kind == PhaseKind::HoldDisplacement {
+                    st.held = self.delta(&st.x);
+                }
+                st.phase_started = true;
+            }
+            if st.time >= phase.end - eps_t {
+                st.phase += 1;
+                st.phase_started = false;
+                obs.checkpoint(&st, CheckpointReason::SegmentEnd)?;
+                continue;
+            }
+            if st.accepted >= self.time.max_steps {
+                return Err(O::Error::from(Error::Numerics {
+                    stage: "creep",
+                    message: format!("reached time.max_steps = {} before the end of the schedule ({} h)", self.time.max_steps, self.end),
+                    time_h: st.time,
+                    step: st.accepted,
+                }));
+            }
+            // The next event: phase end, output time, checkpoint time.
+            let mut event = phase.end;
+            while st.next_output < self.times.len() && self.times[st.next_output] <= st.time + eps_t {
+                st.next_output += 1;
+            }
+            if let Some(&to) = self.times.get(st.next_output) {
+                event = event.min(to);
+            }
+            let dt_wanted = if self.time.fixed_step { self.time.max_step } else { st.step.min(self.time.max_step) };
+            let (t_new, landed) = if st.time + dt_wanted >= event - 1e-9 * dt_wanted { (event, true) } else { (st.time + dt_wanted, false) };
+            let dt = t_new - st.time;
+            let trial = self.attempt(&st, &fields, start_params.as_deref(), &phase, t_new);
+            let trial = match trial {
+                Ok(tr) => tr,
+                Err(e) if !self.time.fixed_step && matches!(e, Error::Numerics { .. }) => {
+                    st.rejected += 1;
+                    st.after_rejection = true;
+                    st.step = dt * 0.25;
+                    if st.step < self.time.min_step {
+                        return Err(e.into());
+                    }
+                    continue;
+                }
+                Err(e) => return Err(e.into()),
+            };
+            if self.time.fixed_step {
+                if trial.gain > 2.0 {
+                    return Err(O::Error::from(Error::Numerics {
+                        stage: "creep",
+                        message: format!(
+                            "the fixed {:?} step of {dt:.4e} h is unstable: it amplifies stress errors by {:.3} (> 2); \
+                             use a smaller time.max_step, automatic steps (fixed_step: false) or the implicit integrator",
+                            self.time.integrator, trial.gain
+                        ),
+                        time_h: st.time,
+                        step: st.accepted,
+                    }));
+                }
+                self.check(&trial, t_new, st.accepted)?;
+            } else {
+                let ok = trial.err <= 1.0 && trial.ratio <= self.time.creep_ratio && self.check(&trial, t_new, st.accepted).is_ok();
+
+                // PI control (Gustafsson): the error exponent 0.7/k and the memory exponent 0.4/k
+                // with k the order of the local error estimate (2 for the first-order methods,
+                // 3 for heun); plain I control after a rejection.
+                let k = self.time.integrator.error_order();
+                let factor_err = if trial.err > 0.0 {
+                    if ok && !st.after_rejection {
+                        0.9 * trial.err.powf(-0.35 * 2.0 / k) * st.last_error.max(1e-4).powf(0.2 * 2.0 / k)
+                    } else if k == 2.0 {
+                        0.9 / trial.err.sqrt()
+                    } else {
+                        0.9 * trial.err.powf(-1.0 / k)
+                    }
+                } else {
+                    4.0
+                };
+                let factor_ratio = if trial.ratio > 0.0 { 0.9 * self.time.creep_ratio / trial.ratio } else { 4.0 };
+                let factor = factor_err.min(factor_ratio);
+                if !ok {
+                    st.rejected += 1;
+                    st.after_rejection = true;
+                    if !(trial.err.is_finite() && trial.ratio.is_finite()) {
+                        st.step = dt * 0.1;
+                    } else {
+                        st.step = dt * factor.clamp(0.1, 0.5);
+                    }
+                    if st.step < self.time.min_step {
+                        self.check(&trial, t_new, st.accepted)?;
+                        return Err(O::Error::from(Error::Numerics {
+                            stage: "creep",
+                            message: format!(
+                                "the step collapsed below time.min_step = {:.1e} h (error estimate {:.3e} of the tolerance, creep ratio {:.3e})",
+                                self.time.min_step, trial.err, trial.ratio
+                            ),
+                            time_h: st.time,
+                            step: st.accepted,
+                        }));
+                    }
+                    continue;
+                }
+                // A step shortened to land on an event does not shrink the next proposal; a step
+                // right after a rejection does not grow (Hairer & Wanner's safeguard).
+                let grown = dt * factor.clamp(0.2, if st.after_rejection { 1.0 } else { 2.0 });
+                st.after_rejection = false;
+                st.last_error = trial.err.max(1e-4);
+                st.step = if landed { st.step.max(grown).min(self.time.max_step) } else { grown.min(self.time.max_step) };
+            }
+            // Accept.
+            let t_prev = st.time;
+            st.time = if landed { event } else { t_new };
+            st.units = trial.units;
+            st.x = trial.x;
+            st.load_factor = trial.lambda;
+            st.dirichlet_factor = trial.dirichlet;
+            st.accepted += 1;
+            st.max_creep_ratio = st.max_creep_ratio.max(trial.ratio);
+            min_step = min_step.min(dt);
+            max_step = max_step.max(dt);
+            fields = trial.fields;
+            start_params = trial.end_params;
+            obs.history(st.time, &self.history_values(&fields, &st.units, st.load_factor, dt))?;
+            st.history_rows += 1;
+            if let Some(&to) = self.times.get(st.next_output) {
+                if (st.time - to).abs() <= eps_t {
+                    obs.output(st.time, &fields, &Self::creep_strains(&st.units))?;
+                    st.outputs += 1;
+                    st.next_output += 1;
+                }
+            }
+            // Checkpoints on a fixed grid of steps or hours (they never change the steps).
+            let due = match self.checkpoint_every {
+                CheckpointEvery::Steps(n) => st.accepted.is_multiple_of(n),
+                CheckpointEvery::Hours(h) => (st.time / h).floor() > (t_prev / h).floor(),
+            };
+            if due {
+                obs.checkpoint(&st, CheckpointReason::Interval)?;
+            }
+            obs.progress(st.time, self.end, &st);
+            if obs.stop_requested(&st) {
+                obs.checkpoint(&st, CheckpointReason::Stop)?;
+                stopped = true;
+                break;
+            }
+        }
+        if !stopped {
+            obs.checkpoint(&st, CheckpointReason::Finished)?;
+        }
+        Ok(CreepSummary {
+            accepted: st.accepted,
+            rejected: st.rejected,
+            hours: st.time,
+            outputs: st.outputs,
+            max_creep_ratio: st.max_creep_ratio,
+            min_step: if min_step.is_finite() { min_step } else { 0.0 },
+            max_step,
+            solves: self.sys.solve_count() - solves0,
+            stopped,
+        })
+    }
+}
+
+fn solve_dense(mut a: Vec<Vec<f64>>, mut b: Vec<f64>) -> Option<Vec<f64>> {
+    let n = b.len();
+    for c in 0..n {
+        let p = (c..n).max_by(|&i, &j| a[i][c].abs().total_cmp(&a[j][c].abs()))?;
+        if !(a[p][c].abs() > 0.0) {
+            return None;
+        }
+        a.swap(c, p);
+        b.swap(c, p);
+        for r in c + 1..n {
+            let f = a[r][c] / a[c][c];
+            for k in c..n {
+                a[r][k] -= f * a[c][k];
+            }
+            b[r] -= f * b[c];
+        }
+    }
+    let mut x = vec![0.0; n];
+    for c in (0..n).rev() {
+        let mut s = b[c];
+        for k in c + 1..n {
+            s -= a[c][k] * x[k];
+        }
+        x[c] = s / a[c][c];
+    }
+    x.iter().all(|v| v.is_finite()).then_some(x)
+}
+
+/// Von Mises of a stress with σ_zz (re-exported for the pipeline's summaries).
+pub fn equivalent(s: Sym2, szz: f64) -> f64 {
+    von_mises(s, szz)
+}
+
+/// An observer that keeps everything in memory (tests, benchmarks, studies).
+#[derive(Debug, Default, Clone)]
+pub struct MemoryObserver {
+    pub outputs: Vec<(f64, Fields, CreepStrains)>,
+    pub history: Vec<(f64, Vec<f64>)>,
+    pub checkpoints: Vec<(MarchState, CheckpointReason)>,
+    /// Keep the march states of checkpoints (memory heavy for big runs).
+    pub keep_checkpoints: bool,
+}
+
+impl MemoryObserver {
+    /// The history series `name` (one of [`HISTORY_NAMES`]) with its times.
+    pub fn series(&self, name: &str) -> Option<(Vec<f64>, Vec<f64>)> {
+        let k = HISTORY_NAMES.iter().position(|n| *n == name)?;
+        Some(self.history.iter().map(|(t, v)| (*t, v[k])).unzip())
+    }
+    /// The value of a history series at exactly time `t` (the last row at that time).
+    pub fn at(&self, name: &str, t: f64) -> Option<f64> {
+        let k = HISTORY_NAMES.iter().position(|n| *n == name)?;
+        self.history.iter().rev().find(|(tt, _)| *tt == t).map(|(_, v)| v[k])
+    }
+}
+
+impl Observer for MemoryObserver {
+    type Error = Error;
+    fn output(&mut self, time: f64, fields: &Fields, creep: &CreepStrains) -> Result<()> {
+        self.outputs.push((time, fields.clone(), creep.clone()));
+        Ok(())
+    }
+    fn history(&mut self, time: f64, values: &[f64]) -> Result<()> {
+        self.history.push((time, values.to_vec()));
+        Ok(())
+    }
+    fn checkpoint(&mut self, state: &MarchState, reason: CheckpointReason) -> Result<()> {
+        if self.keep_checkpoints {
+            self.checkpoints.push((state.clone(), reason));
+        }
+        Ok(())
+    }
+    fn progress(&mut self, _time: f64, _end: f64, _state: &MarchState) {}
+}

@@ -1,0 +1,154 @@
+//! Discretisations of the static Navier equation (physics.md §3), one file per scheme behind
+//! one trait.
+//!
+//! Every scheme gives, for a row particle $p$, the 2×2 blocks $K_{pl}$ of the stiffness
+//! $K = -\partial \mathbf{f}^{int}/\partial \mathbf{U}$ (MN/m, rows are forces on particles),
+//! and the creep pseudo-force $\mathbf{g}_p(\sigma_c)$ (MN) of the initial-strain method, so
+//! that equilibrium with a creep stress $\sigma_c = C:\varepsilon_c$ reads
+//! $$ K \mathbf{U} = \mathbf{f}^{ext} + \mathbf{g}(\sigma_c). $$
+//! Each scheme's $\mathbf{g}$ is consistent with its $K$: a compatible creep strain
+//! $\varepsilon_c = \mathrm{sym}\,\nabla \mathbf{U}^*$ of a linear $\mathbf{U}^*$ gives
+//! $K\mathbf{U}^* = \mathbf{g}$ (no stress), validation C3.
+//!
+//! | scheme | file | reduction | traction |
+//! |---|---|---|---|
+//! | `paper` | [`paper`] | collocation | outer row |
+//! | `consistent` | [`consistent`] | collocation | deficit |
+//! | `variational` | [`variational`] | Galerkin (energy) | outer row |
+//! | `lsmps` | [`lsmps`] | collocation | traction rows |
+
+pub mod collocation;
+pub mod consistent;
+pub mod lsmps;
+pub mod paper;
+pub mod variational;
+
+use crate::boundary::{surface_feet, Foot, TractionRule};
+use crate::kernel::SchemeKind;
+use crate::problem::Problem;
+use crate::error::Result;
+use crate::material::elastic::Elastic;
+use crate::math::{Mat2, Sym2, Vec2};
+use crate::neighbors::NeighborTable;
+use crate::particles::ParticleSet;
+
+/// How the rows of a scheme are reduced to the unknowns.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Reduction {
+    /// Strong form: only the body particles' equations count (mirror and ghost rows dropped).
+    Collocation,
+    /// Energy form: mirror rows are derivatives of the energy and fold into their partners.
+    Galerkin,
+}
+
+/// The reduction of a scheme: `variational` is the energy (Galerkin) form, the others collocate.
+pub fn reduction(kind: SchemeKind) -> Reduction {
+    match kind {
+        SchemeKind::Variational => Reduction::Galerkin,
+        SchemeKind::Paper | SchemeKind::Consistent | SchemeKind::Lsmps => Reduction::Collocation,
+    }
+}
+
+/// What every scheme is built from.
+#[derive(Debug, Clone)]
+pub struct SchemeInput<'a> {
+    pub particles: &'a ParticleSet,
+    pub table: &'a NeighborTable,
+    pub elastic: Elastic,
+    /// Stabilisation factor α of the `variational` scheme.
+    pub stabilization: f64,
+    /// The foot points of every particle's traction row ([`surface_feet`]; read by `lsmps`).
+    pub surface: Vec<Vec<Foot>>,
+}
+
+impl<'a> SchemeInput<'a> {
+    /// The input of a scene's scheme (the surface feet only where the scheme reads them).
+    pub fn new(problem: &Problem, particles: &'a ParticleSet, table: &'a NeighborTable) -> Self {
+        let surface = match problem.kernel.scheme {
+            SchemeKind::Lsmps => surface_feet(problem.geometry, problem.boundary, particles, table),
+            _ => Vec::new(),
+        };
+        Self::with_surface(problem, particles, table, surface)
+    }
+
+    /// [`SchemeInput::new`] with the surface feet already found (kept only for `lsmps`).
+    pub fn with_surface(problem: &Problem, particles: &'a ParticleSet, table: &'a NeighborTable, surface: Vec<Vec<Foot>>) -> Self {
+        let surface = if problem.kernel.scheme == SchemeKind::Lsmps { surface } else { Vec::new() };
+        SchemeInput {
+            particles,
+            table,
+            elastic: Elastic::from_material(problem.material),
+            stabilization: problem.kernel.stabilization,
+            surface,
+        }
+    }
+}
+
+/// Accumulates 2×2 blocks by column particle for one row (a marker array, reused).
+#[derive(Debug, Default)]
+pub struct RowAccumulator {
+    slot: Vec<u32>,
+    cols: Vec<u32>,
+    blocks: Vec<Mat2>,
+}
+
+impl RowAccumulator {
+    pub fn new(n: usize) -> Self {
+        RowAccumulator { slot: vec![u32::MAX; n], cols: Vec::new(), blocks: Vec::new() }
+    }
+    #[inline]
+    pub fn add(&mut self, col: u32, b: &Mat2) {
+        let s = self.slot[col as usize];
+        if s == u32::MAX {
+            self.slot[col as usize] = self.cols.len() as u32;
+            self.cols.push(col);
+            self.blocks.push(*b);
+        } else {
+            let m = &mut self.blocks[s as usize];
+            for r in 0..2 {
+                for c in 0..2 {
+                    m[r][c] += b[r][c];
+                }
+            }
+        }
+    }
+    /// Moves the row into `out` (in the order columns were first touched) and resets.
+    pub fn drain_into(&mut self, out: &mut Vec<(u32, Mat2)>) {
+        out.clear();
+        for (k, &c) in self.cols.iter().enumerate() {
+            out.push((c, self.blocks[k]));
+            self.slot[c as usize] = u32::MAX;
+        }
+        self.cols.clear();
+        self.blocks.clear();
+    }
+}
+
+/// A discretisation of the Navier operator.
+pub trait Scheme: Send + Sync {
+    fn kind(&self) -> SchemeKind;
+    fn reduction(&self) -> Reduction {
+        reduction(self.kind())
+    }
+    fn traction_rule(&self) -> TractionRule;
+    /// The blocks $K_{pl}$ of row particle `p` into `out` (any column order, no duplicates).
+    fn row(&self, p: usize, acc: &mut RowAccumulator, out: &mut Vec<(u32, Mat2)>);
+    /// The creep pseudo-force on particle `p` (MN) for creep stresses `sigma_c` of every
+    /// particle (mirror particles carrying the mirrored tensor).
+    fn creep_force(&self, p: usize, sigma_c: &[Sym2]) -> Vec2;
+    /// ∇U of every particle by the scheme's own gradient, when it has one (`None`: the
+    /// corrected gradient of [`crate::operators`]); mirror particles are filled in by the caller.
+    fn gradients(&self, _u: &[Vec2]) -> Option<Vec<Mat2>> {
+        None
+    }
+}
+
+/// Builds a scheme; `lsmps` refuses particles whose quadratic fit is degenerate.
+pub fn build(kind: SchemeKind, input: SchemeInput<'_>) -> Result<Box<dyn Scheme + '_>> {
+    Ok(match kind {
+        SchemeKind::Paper => Box::new(paper::new(input)),
+        SchemeKind::Consistent => Box::new(consistent::new(input)),
+        SchemeKind::Variational => Box::new(variational::Variational::new(input)),
+        SchemeKind::Lsmps => Box::new(lsmps::Lsmps::new(input)?),
+    })
+}
