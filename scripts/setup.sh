@@ -14,6 +14,9 @@
 #   4. the Python virtual environment .venv with scripts/requirements.txt installed; it is
 #      (re)installed only when requirements.txt changed (stamp: .venv/.requirements.sha256)
 #
+# Not run by mps_setup: mps_ensure_venv_vtk93 makes the small second environment .venv-vtk93
+# (scripts/requirements-vtk93.txt: VTK 9.3.1) that tests/python/test_results_vtkhdf.py uses.
+#
 # Environment it exports: MPS_ROOT (the repository root), MPS_VENV, MPS_PYTHON,
 # MPLBACKEND=Agg, PYVISTA_OFF_SCREEN=true, VTK_DEFAULT_OPENGL_WINDOW=vtkEGLRenderWindow
 # (each only if not already set), and .venv/bin first on PATH.
@@ -143,6 +146,41 @@ mps_ensure_venv() {
             --no-input -q -r "$MPS_REQUIREMENTS" ||
             mps_die "could not install the Python packages; see the log above"
         printf '%s\n' "$want" >"$MPS_STAMP"
+    fi
+}
+
+# The second environment .venv-vtk93 (VTK 9.3.1 and numpy only, scripts/requirements-vtk93.txt)
+# for the test that opens results.vtkhdf with the oldest VTK reading temporal VTKHDF. Not part
+# of mps_setup: the test calls it (bash -c 'source scripts/setup.sh && mps_ensure_venv_vtk93')
+# when it runs. Kept once made; reinstalled when requirements-vtk93.txt changes (stamp
+# .venv-vtk93/.requirements.sha256). Exports MPS_VTK93_PYTHON.
+MPS_VTK93_VENV="$MPS_ROOT/.venv-vtk93"
+MPS_VTK93_PYTHON="$MPS_VTK93_VENV/bin/python"
+MPS_VTK93_REQUIREMENTS="$MPS_ROOT/scripts/requirements-vtk93.txt"
+export MPS_VTK93_VENV MPS_VTK93_PYTHON
+
+mps_ensure_venv_vtk93() {
+    local stamp="$MPS_VTK93_VENV/.requirements.sha256" want have=""
+    [ -f "$MPS_VTK93_REQUIREMENTS" ] || mps_die "missing $MPS_VTK93_REQUIREMENTS"
+    if [ -d "$MPS_VTK93_VENV" ] && ! "$MPS_VTK93_PYTHON" -c 'import sys' >/dev/null 2>&1; then
+        mps_say "the virtual environment .venv-vtk93 is broken (its python does not run): recreating it"
+        rm -rf "$MPS_VTK93_VENV"
+    fi
+    if [ ! -d "$MPS_VTK93_VENV" ]; then
+        command -v python3 >/dev/null 2>&1 || mps_die "python3 not found"
+        mps_say "creating the Python virtual environment .venv-vtk93 (VTK 9.3.1, for a compatibility test)"
+        mps_logged "python3 -m venv" python3 -m venv "$MPS_VTK93_VENV" ||
+            mps_die "could not create .venv-vtk93; on Debian 'apt-get install python3-venv' provides the venv module"
+    fi
+    want="$(sha256sum "$MPS_VTK93_REQUIREMENTS" | cut -d' ' -f1)"
+    [ -f "$stamp" ] && have="$(cat "$stamp")"
+    if [ "$want" != "$have" ]; then
+        rm -f "$stamp"
+        mps_say "installing scripts/requirements-vtk93.txt into .venv-vtk93 (pip --no-deps)"
+        mps_logged "pip install" "$MPS_VTK93_PYTHON" -m pip install --disable-pip-version-check \
+            --no-input -q --no-deps -r "$MPS_VTK93_REQUIREMENTS" ||
+            mps_die "could not install the packages of scripts/requirements-vtk93.txt; see the log above"
+        printf '%s\n' "$want" >"$stamp"
     fi
 }
 

@@ -1,5 +1,6 @@
 //! `results.vtkhdf`: the results of a run as a temporal VTKHDF 2.0 `UnstructuredGrid`, which
-//! ParaView (5.12 and later), `vtk.vtkHDFReader` and `pyvista.read` open without conversion.
+//! `vtk.vtkHDFReader` (tested: VTK 9.3.1, 9.4.2, 9.7.2) and `pyvista.read` open without
+//! conversion.
 //!
 //! Layout (VTK's schema under `/VTKHDF`; the file's root also carries mpscreep's provenance
 //! attributes with `stage` = `results`):
@@ -37,8 +38,11 @@ use crate::fields::{CreepStrains, Fields};
 use crate::material::elastic::equivalent_strain;
 use crate::particles::{Kind, ParticleSet};
 
-/// VTKHDF format version written.
+/// VTKHDF format version written (the `Version` attribute: two 64-bit integers, as VTK's
+/// vtkHDFWriter writes it, `H5T_STD_I64LE` [2]).
 pub const VERSION: [i64; 2] = [2, 0];
+/// The data set type written (the `Type` attribute).
+const TYPE: &str = "UnstructuredGrid";
 /// VTK cell type of a vertex.
 const VTK_VERTEX: u8 = 1;
 
@@ -57,7 +61,7 @@ pub fn write_results(path: &Path, meta: &FileMeta, particles: &ParticleSet, step
         put_meta(file, meta, STAGE_RESULTS)?;
         let g = file.create_group("VTKHDF")?;
         g.new_attr::<i64>().shape([2]).create("Version")?.write_raw(&VERSION)?;
-        put_ascii(&g, "Type", "UnstructuredGrid")?;
+        put_ascii::<{ TYPE.len() }>(&g, "Type", TYPE)?;
         put_i64(&g, "NumberOfPoints", &[nb as i64])?;
         put_i64(&g, "NumberOfCells", &[nb as i64])?;
         put_i64(&g, "NumberOfConnectivityIds", &[nb as i64])?;
@@ -168,10 +172,17 @@ fn columns(f: &Fields, c: &CreepStrains, body: &[usize]) -> Vec<(&'static str, u
     out
 }
 
-fn put_ascii(g: &Group, name: &str, value: &str) -> ::hdf5::Result<()> {
-    // VTK reads `Type` as a fixed-length ASCII string.
-    let v: ::hdf5::types::FixedAscii<32> = ::hdf5::types::FixedAscii::from_ascii(value).map_err(|e| ::hdf5::Error::Internal(e.to_string()))?;
-    g.new_attr::<::hdf5::types::FixedAscii<32>>().shape(()).create(name)?.write_scalar(&v)
+/// A scalar fixed-length ASCII string attribute of exactly `N` = `value.len()` bytes, without
+/// padding or terminator (`H5T_STRING`, `STRSIZE` N, `H5T_STR_NULLPAD`, `H5T_CSET_ASCII`), as in
+/// the VTKHDF specification's examples; VTK's vtkHDFWriter writes the same size. vtkHDFReader of
+/// VTK 9.3.1 and 9.4.2 rejects a `Type` with padding bytes ("Unknown data set type:
+/// UnstructuredGrid"; the 32-byte padded attribute written before); VTK 9.7.2 reads either.
+fn put_ascii<const N: usize>(g: &Group, name: &str, value: &str) -> ::hdf5::Result<()> {
+    if value.len() != N {
+        return Err(::hdf5::Error::Internal(format!("attribute {name}: {value:?} is not {N} bytes long")));
+    }
+    let v: ::hdf5::types::FixedAscii<N> = ::hdf5::types::FixedAscii::from_ascii(value).map_err(|e| ::hdf5::Error::Internal(e.to_string()))?;
+    g.new_attr::<::hdf5::types::FixedAscii<N>>().shape(()).create(name)?.write_scalar(&v)
 }
 
 // Every dataset is chunked and carries the Fletcher32 checksum, so that `mpscreep verify` (and

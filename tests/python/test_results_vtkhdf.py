@@ -5,10 +5,18 @@ creep.h5 (or preload.h5 for an elastic scene). A resumed, extended run extends i
 The comparison maps VTK's points to the particles of creep.h5 through the `particle_id`
 array; tensors are compared component by component (VTK's symmetric tensor order
 xx, yy, zz, xy, yz, xz against creep.h5's [xx, yy, xy] and stress_zz).
+
+The file is also read with VTK 9.3.1, the oldest VTK whose vtkHDFReader reads temporal VTKHDF
+(ParaView 5.12's), from the second environment .venv-vtk93 that scripts/setup.sh makes for
+this test on its first run (mps_ensure_venv_vtk93; set MPS_SKIP_VTK93=1 to skip those tests
+on a machine without network access and without that environment).
 """
 
 from __future__ import annotations
 
+import os
+import subprocess
+import sys
 from pathlib import Path
 
 import h5py
@@ -67,9 +75,27 @@ def expected(fields: dict[str, np.ndarray], ids: np.ndarray) -> dict[str, np.nda
     return out
 
 
-def check_against_creep(run: Path) -> int:
-    """Compares results.vtkhdf with creep.h5 at every step; returns the number of steps."""
-    times, steps = read_steps(run / "results.vtkhdf")
+def dump_steps(python: str, path: Path, out: Path) -> tuple[str, list[float], list[dict[str, np.ndarray]]]:
+    """Every step of a VTKHDF file through vtkHDFReader of the interpreter `python`'s VTK (the
+    script vtkhdf_dump.py run there): the VTK version, the times and the point arrays (with
+    `_points`), as read_steps gives them."""
+    p = subprocess.run([python, str(Path(__file__).with_name("vtkhdf_dump.py")), str(path), str(out)],
+                       capture_output=True, text=True, timeout=300)
+    assert p.returncode == 0, f"{python}: vtkHDFReader failed on {path}:\n{p.stderr[-3000:]}"
+    with np.load(out) as z:
+        n = int(z["n_steps"])
+        steps = []
+        for k in range(n):
+            arrays = {key.split("/", 1)[1]: z[key] for key in z.files if key.startswith(f"{k}/")}
+            assert int(arrays.pop("_cells")) == len(arrays["_points"])
+            steps.append(arrays)
+        return str(z["vtk_version"]), list(z["times"]), steps
+
+
+def check_against_creep(run: Path, read=None) -> int:
+    """Compares results.vtkhdf with creep.h5 at every step; returns the number of steps.
+    `read`: (times, steps) as read_steps gives them; default: read_steps of the file."""
+    times, steps = read if read is not None else read_steps(run / "results.vtkhdf")
     with h5py.File(run / "creep.h5", "r") as f:
         t = f["time"][:]
         np.testing.assert_array_equal(times, t)
@@ -135,3 +161,64 @@ def test_stress_tensor_is_a_vtk_symmetric_tensor(mpscreep, tmp_path, field):
     xx, yy, zz, xy = s[:, 0], s[:, 1], s[:, 2], s[:, 3]
     vm = np.sqrt(0.5 * ((xx - yy) ** 2 + (yy - zz) ** 2 + (zz - xx) ** 2) + 3 * xy**2)
     np.testing.assert_allclose(vm, steps[-1][field], rtol=1e-12)
+
+
+@pytest.fixture(scope="session")
+def vtk93_python(repo_root) -> str:
+    """The interpreter of .venv-vtk93 (VTK 9.3.1), made by scripts/setup.sh when missing."""
+    if os.environ.get("MPS_SKIP_VTK93"):
+        pytest.skip("MPS_SKIP_VTK93 is set: not reading results.vtkhdf with VTK 9.3.1")
+    p = subprocess.run(["bash", "-c", 'source scripts/setup.sh && mps_ensure_venv_vtk93 && printf %s "$MPS_VTK93_PYTHON"'],
+                       cwd=repo_root, capture_output=True, text=True, timeout=1200)
+    assert p.returncode == 0, f"scripts/setup.sh could not make .venv-vtk93 (set MPS_SKIP_VTK93=1 to skip):\n{p.stderr}"
+    return p.stdout
+
+
+def pinned_vtk(repo_root) -> str:
+    for line in (repo_root / "scripts" / "requirements.txt").read_text().splitlines():
+        if line.startswith("vtk=="):
+            return line.split("==", 1)[1].strip()
+    raise AssertionError("vtk is not pinned in scripts/requirements.txt")
+
+
+def test_vtkhdf_attributes_are_written_as_vtk_writes_them(mpscreep, tmp_path):
+    """/VTKHDF `Type` is a scalar fixed-length ASCII string of exactly 16 bytes ("UnstructuredGrid",
+    no padding, no terminator: what VTK 9.3 and 9.4 need), `Version` two 64-bit integers [2, 0]."""
+    run = tmp_path / "sym"
+    r = mpscreep("run", "configs/creep_plate_650C_symmetric.yaml", "--out", run, *SMALL, "--quiet")
+    assert r.returncode == 0, r.stderr
+    with h5py.File(run / "results.vtkhdf", "r") as f:
+        g = f["VTKHDF"]
+        t = h5py.h5a.open(g.id, b"Type")
+        tid = t.get_type()
+        assert isinstance(tid, h5py.h5t.TypeStringID) and not tid.is_variable_str()
+        assert tid.get_size() == len("UnstructuredGrid") == 16
+        assert tid.get_cset() == h5py.h5t.CSET_ASCII
+        assert tid.get_strpad() == h5py.h5t.STR_NULLPAD
+        assert t.shape == ()
+        raw = np.empty((), dtype="S16")
+        t.read(raw)
+        assert raw.tobytes() == b"UnstructuredGrid"
+        v = h5py.h5a.open(g.id, b"Version")
+        vt = v.get_type()
+        assert isinstance(vt, h5py.h5t.TypeIntegerID)
+        assert (vt.get_size(), vt.get_order(), vt.get_sign()) == (8, h5py.h5t.ORDER_LE, h5py.h5t.SGN_2)
+        assert v.shape == (2,)
+        np.testing.assert_array_equal(g.attrs["Version"], [2, 0])
+        # Every other string attribute of the file is outside /VTKHDF (the root's provenance).
+        def strings(name, obj):
+            assert not any(isinstance(x, (str, bytes)) for x in obj.attrs.values()), name
+        g.visititems(strings)
+
+
+@pytest.mark.parametrize("which", ["pinned", "9.3.1"])
+def test_every_step_and_array_reads_with_vtk(which, mpscreep, tmp_path, repo_root, request):
+    """results.vtkhdf of a small creep run read with vtkHDFReader of the pinned VTK (.venv) and
+    of VTK 9.3.1 (.venv-vtk93): every step and every array equals creep.h5."""
+    python = sys.executable if which == "pinned" else request.getfixturevalue("vtk93_python")
+    run = tmp_path / "sym"
+    r = mpscreep("run", "configs/creep_plate_650C_symmetric.yaml", "--out", run, *SMALL, "--quiet")
+    assert r.returncode == 0, r.stderr
+    version, times, steps = dump_steps(python, run / "results.vtkhdf", tmp_path / "steps.npz")
+    assert version == (pinned_vtk(repo_root) if which == "pinned" else "9.3.1")
+    assert check_against_creep(run, (times, steps)) == 4  # t = 0 (preload), 1, 10, 100 h
