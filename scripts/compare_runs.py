@@ -141,8 +141,8 @@ def fmt_times(times):
 def main(argv=None):
     """Reads both runs, prints the scenes' differences and the table, writes the CSV."""
     args = parse_args(argv)
-    csv_path = output_path(args.csv, ".csv") if args.csv else None
     ra, rb = Run(args.run_a), Run(args.run_b)
+    csv_path = output_path(args.csv, ".csv", [ra, rb]) if args.csv else None
     creep_a, creep_b = ra.is_creep_scene, rb.is_creep_scene
     if creep_a != creep_b:
         elastic, creep = (ra, rb) if creep_b else (rb, ra)

@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Export the particles of an mpscreep run as an XDMF3 time series for ParaView.
 
-Writes OUT.xdmf (XML) and its heavy data OUT.h5 beside it: the body particles (with
+Writes OUT.xdmf (XML) and its heavy data OUT.xdmf.h5 beside it: the body particles (with
 --all-particles also the ghosts and mirror images) as Polyvertex cells at their reference
 positions (z = 0), and at every output time of creep.h5 the point data
 
@@ -19,10 +19,17 @@ positions (z = 0), and at every output time of creep.h5 the point data
 copied exactly (float64). An elastic run (no creep.h5) is exported as one time step, the
 preload at t = 0.
 
-Every time step is a Uniform grid that refers to the same geometry and topology in OUT.h5,
+Every time step is a Uniform grid that refers to the same geometry and topology in OUT.xdmf.h5,
 so ParaView's XDMF readers show one block with a time series (meshio's TimeSeriesWriter
-adds a second, static copy of the mesh: meshio issue #1399). meshio.xdmf.TimeSeriesReader
-reads the file too.
+adds a second, static copy of the mesh: meshio issue #1399). meshio reads the file with
+meshio.xdmf.TimeSeriesReader (below); meshio.read does not (meshio 5.3.5 reads a single grid
+only: it prints "Unknown section 'Grid'." and ends the process with SystemExit).
+
+The data file is named OUT.xdmf.h5 so that it cannot be a file of the run directory: an
+output (OUT.xdmf or OUT.xdmf.h5) that would replace a file of a run directory (scene.yaml,
+particles.h5, ..., results.vtkhdf, restart/, frames/), any HDF5 file with the root
+attribute schema mpscreep/N, or a link to one of them, is refused (exit 2) before anything
+is written.
 """
 
 from __future__ import annotations
@@ -36,11 +43,11 @@ import numpy as np
 from mpspost.cli import ArgumentParser, main_wrapper
 from mpspost.errors import Failure, InputError
 from mpspost.fields import COMPONENTS, CREEP_UNITS, creep_eq, creep_strain
-from mpspost.run import Run, output_path
+from mpspost.run import Run, output_path, refuse_overwrite
 
 EXAMPLE = """\
 examples:
-  python scripts/export_xdmf.py runs/creep_plate_650C -o creep_plate.xdmf   # + creep_plate.h5
+  python scripts/export_xdmf.py runs/creep_plate_650C -o creep_plate.xdmf   # + creep_plate.xdmf.h5
   python scripts/export_xdmf.py runs/relaxation_600C -o out/relax.xdmf --all-particles
 
   # reading it back in Python
@@ -51,7 +58,8 @@ examples:
           t, point_data, cell_data = r.read_data(k)
 
 exit codes: 0 done; 1 unreadable data or the files cannot be written; 2 bad input (no
-such directory, not a run directory, an unfinished march, a foreign file, a bad option)
+such directory, not a run directory, an unfinished march, a foreign file, a bad option, an
+output that would replace a file of a run directory or an mpscreep file)
 """
 
 
@@ -60,7 +68,7 @@ def parse_args(argv):
     p = ArgumentParser(prog="export_xdmf.py", description=__doc__, epilog=EXAMPLE)
     p.add_argument("run_dir", metavar="RUN_DIR", help="the run directory")
     p.add_argument("-o", "--output", required=True, metavar="OUT.xdmf",
-                   help="the XDMF file to write (its data go to OUT.h5 beside it)")
+                   help="the XDMF file to write (its data go to OUT.xdmf.h5 beside it)")
     p.add_argument("--all-particles", action="store_true",
                    help="also the ghost (fixed) and mirror particles (default: body particles only)")
     return p.parse_args(argv)
@@ -97,13 +105,18 @@ def _data_item(parent, h5name, path, array):
     return item
 
 
+def data_path(xdmf_path: str) -> str:
+    """The heavy-data file of OUT.xdmf: OUT.xdmf.h5 (never a name of a run directory's file)."""
+    return xdmf_path + ".h5"
+
+
 def write_xdmf(xdmf_path: str, points: np.ndarray, steps: list, constants: dict) -> str:
-    """Writes the XDMF file and OUT.h5: `points` [n, 3], `steps` a list of (time, point
+    """Writes the XDMF file and OUT.xdmf.h5: `points` [n, 3], `steps` a list of (time, point
     data dict), `constants` point data shared by every step. Both files are written to
-    temporary names and renamed. Returns the path of OUT.h5."""
+    temporary names and renamed. Returns the path of OUT.xdmf.h5."""
     import h5py
 
-    h5_path = os.path.splitext(xdmf_path)[0] + ".h5"
+    h5_path = data_path(xdmf_path)
     h5name = os.path.basename(h5_path)
     n = len(points)
     topology = np.arange(n, dtype=np.int64).reshape(n, 1)
@@ -145,10 +158,11 @@ def write_xdmf(xdmf_path: str, points: np.ndarray, steps: list, constants: dict)
 
 
 def main(argv=None):
-    """Reads every output time of the run and writes OUT.xdmf and OUT.h5."""
+    """Reads every output time of the run and writes OUT.xdmf and OUT.xdmf.h5."""
     args = parse_args(argv)
-    out = output_path(args.output, ".xdmf")
     run = Run(args.run_dir)
+    out = output_path(args.output, ".xdmf", [run])
+    refuse_overwrite(data_path(out), [run])
     parts = run.particles()
     idx = np.arange(parts.n) if args.all_particles else np.nonzero(parts.body)[0]
     if run.has("creep"):

@@ -108,7 +108,7 @@ def main(argv=None):
     args = parse_args(argv)
     run = Run(args.run_dir)
     run.require_creep("plot_history.py")
-    out_png = output_path(args.output or str(run.path / "history.png"), ".png")
+    out_png = output_path(args.output or str(run.path / "history.png"), ".png", [run])
     hist = run.history(args.source)
     missing = [s for s in SERIES.values() if s not in hist]
     if missing:

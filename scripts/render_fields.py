@@ -201,8 +201,8 @@ def render(frame: dict, out_png: str, title: str, bar: str, size=(1200, 900), cm
 def main(argv=None):
     """Reads the frame, prints what is drawn, writes the PNG."""
     args = parse_args(argv)
-    out_png = output_path(args.output, ".png")
     run = Run(args.run_dir)
+    out_png = output_path(args.output, ".png", [run])
     frame = load_frame(run, args.field, args.time, args.magnify)
     if len(frame["values"]) == 0:
         raise InputError(f"{run.path}: no body particle to draw")

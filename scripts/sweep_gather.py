@@ -20,6 +20,10 @@ The value of a history series at a time t is that of the last history row whose 
 (to 1e-9 relative); the sweep file's times are output times of every point, at which the
 march ends a step exactly. A field maximum is over the body particles (kind 0).
 
+Nothing is written when one of these outputs would replace a file of a run directory (one
+of the files `mpscreep run` writes, or anything in restart/ or frames/), an HDF5 file with
+the root attribute schema mpscreep/N, or a link to either: the script exits with 2.
+
 Installed into every workflow directory by `mpscreep sweep` (the copy is embedded in the
 binary at build time); the original lives in the repository's scripts/.
 """
@@ -42,8 +46,65 @@ TIME_TOL = 1e-9
 COMPONENTS = {"x": 0, "y": 1, "xx": 0, "yy": 1, "xy": 2}
 
 
+# The files `mpscreep run` writes into a run directory and its checkpoint directories (the
+# list of scripts/mpspost/run.py, which this self-contained script does not import).
+RUN_FILES = ("scene.yaml", "particles.h5", "neighbors.h5", "preload.h5", "creep.h5",
+             "history.csv", "results.vtkhdf")
+RUN_SUBDIRS = ("restart", "frames")
+
+
 class GatherError(Exception):
     """A point's run directory cannot give a gathered value."""
+
+
+def is_run_dir(path: Path) -> bool:
+    return (path / "scene.yaml").is_file() or (path / "particles.h5").is_file()
+
+
+def replaces_run_file(path: Path, runs: list[Path]) -> str | None:
+    """Why writing `path` would replace a file of a run directory or an mpscreep file (None
+    when it would not): a file of RUN_FILES in a run directory, a file in a run directory's
+    restart/ or frames/, an HDF5 file whose root attribute schema is mpscreep/N (a symbolic
+    link is judged by the file it points to), or a hard link to one of those files of `runs`."""
+    if not path.exists():
+        return None
+    real = path.resolve()
+    if real.is_dir():
+        return None
+    is_ = f"is a symbolic link to {real}:" if path.is_symlink() else "is"
+    if real.name in RUN_FILES and is_run_dir(real.parent):
+        return f"{is_} {real.name} of the run directory {real.parent}"
+    if real.parent.name in RUN_SUBDIRS and is_run_dir(real.parent.parent):
+        return f"{is_} {real.name} in {real.parent.name}/ of the run directory {real.parent.parent}"
+    try:
+        with open(real, "rb") as fh:
+            hdf5 = fh.read(8) == b"\x89HDF\r\n\x1a\n"
+        if hdf5:
+            with h5py.File(real, "r") as f:
+                schema = f.attrs.get("schema")
+            schema = schema.decode() if isinstance(schema, bytes) else schema
+            if isinstance(schema, str) and schema.startswith("mpscreep/"):
+                return f"{is_} an mpscreep file (root attribute schema {schema})"
+    except (OSError, ValueError):
+        pass
+    st = real.stat()
+    for run in runs:
+        files = [run / n for n in RUN_FILES]
+        for d in (run / s for s in RUN_SUBDIRS):
+            files += sorted(d.iterdir()) if d.is_dir() else []
+        for f in files:
+            fs = f.stat() if f.is_file() else None
+            if fs is not None and (fs.st_dev, fs.st_ino) == (st.st_dev, st.st_ino):
+                return f"is a hard link to {f} of the run directory {run}"
+    return None
+
+
+def axis_plot_path(out: Path, q: dict, axis: str) -> Path:
+    return out / f"{q['name']}_vs_{slug(axis)}.png"
+
+
+def band_plot_path(out: Path, q: dict) -> Path:
+    return out / f"{q['name']}_band.png"
 
 
 def time_label(t: float) -> str:
@@ -213,7 +274,7 @@ def plot_against_axes(out: Path, axes: list[str], points: list[dict], q: dict, r
         if ax.get_legend_handles_labels()[0]:
             ax.legend(fontsize=8)
         fig.tight_layout()
-        path = out / f"{q['name']}_vs_{slug(a)}.png"
+        path = axis_plot_path(out, q, a)
         fig.savefig(path, dpi=120)
         plt.close(fig)
         written.append(path)
@@ -247,7 +308,7 @@ def plot_band(out: Path, root: Path, axes: list[str], points: list[dict], q: dic
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(fontsize=8)
     fig.tight_layout()
-    path = out / f"{q['name']}_band.png"
+    path = band_plot_path(out, q)
     fig.savefig(path, dpi=120)
     plt.close(fig)
     return path
@@ -270,9 +331,20 @@ def main(argv: list[str]) -> int:
             print(f"error: point {p['id']} ({p['label']}): {run}: {e}", file=sys.stderr)
             return 1
     columns = [c for q in quantities for c in column_names(q)]
+    plots = root / "plots"
+    outputs = [root / "summary.csv", root / "summary.h5"]
+    for q in quantities:
+        outputs += [axis_plot_path(plots, q, a) for a in axes]
+        if q["kind"] == "history":
+            outputs.append(band_plot_path(plots, q))
+    runs = [root / "points" / p["id"] / "run" for p in points]
+    for path in outputs:
+        why = replaces_run_file(path, runs)
+        if why:
+            print(f"error: {path}: refusing to overwrite it: it {why}; nothing written", file=sys.stderr)
+            return 2
     write_csv(root / "summary.csv", axes, points, columns, rows)
     write_h5(root / "summary.h5", axes, points, quantities, rows)
-    plots = root / "plots"
     plots.mkdir(exist_ok=True)
     written = []
     for q in quantities:

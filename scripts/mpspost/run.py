@@ -361,11 +361,108 @@ def read_history_csv(path) -> dict:
     return {"time": data[:, 0], **{name: data[:, j] for j, name in enumerate(header[1:], 1)}}
 
 
-def output_path(path: str, suffix: str) -> str:
-    """Checks an output file name: it ends in `suffix` and its directory exists."""
+# What `mpscreep run` writes into a run directory (README, docs/file-format.md): the files and
+# the directories of checkpoints. No script replaces any of them.
+RUN_FILES = ("scene.yaml", "particles.h5", "neighbors.h5", "preload.h5", "creep.h5",
+             "history.csv", "results.vtkhdf")
+RUN_SUBDIRS = ("restart", "frames")
+
+
+def is_run_dir(path) -> bool:
+    """Whether `path` is a run directory (it holds scene.yaml or particles.h5, as Run checks)."""
+    path = Path(path)
+    return (path / "scene.yaml").is_file() or (path / "particles.h5").is_file()
+
+
+def mpscreep_schema(path) -> str | None:
+    """The root attribute ``schema`` of an HDF5 file that mpscreep wrote (``mpscreep/1``: a
+    stage file, a frame, a checkpoint, results.vtkhdf), else None (not HDF5, unreadable, or
+    another schema such as ``mpscreep-sweep/1`` of a sweep's summary.h5)."""
+    try:
+        with open(path, "rb") as fh:
+            head = fh.read(8)
+    except OSError:
+        return None
+    if head != HDF5_SIGNATURE:
+        return None
+    import h5py
+
+    try:
+        with h5py.File(path, "r") as f:
+            schema = _attr_str(f.attrs.get("schema"))
+    except (OSError, ValueError):
+        return None
+    return schema if isinstance(schema, str) and schema.startswith("mpscreep/") else None
+
+
+def _run_files(run_dir: Path):
+    """The files of a run directory that mpscreep wrote: those of RUN_FILES that exist and
+    every file in restart/ and frames/ (not the scripts' own outputs beside them)."""
+    for name in RUN_FILES:
+        if (run_dir / name).is_file():
+            yield run_dir / name
+    for d in (run_dir / s for s in RUN_SUBDIRS):
+        try:
+            entries = list(os.scandir(d))
+        except OSError:
+            continue
+        for e in entries:
+            if e.is_file():
+                yield Path(e.path)
+
+
+def replaces_run_file(path, runs=()) -> str | None:
+    """Why writing `path` would replace a file that the calling script did not write and must
+    keep, or None when it would not. Refused: a file of `mpscreep run`'s list (RUN_FILES) in a
+    run directory, any file in a run directory's restart/ or frames/, any HDF5 file with the
+    root attribute schema mpscreep/N (wherever it is), and a hard link to one of those files
+    of `runs` (Run objects or directories). A symbolic link is judged by the file it points
+    to. Files the scripts wrote into a run directory (history.png, an export) may be
+    replaced."""
+    p = Path(path)
+    if not p.exists():  # nothing to lose (a dangling link included)
+        return None
+    real = p.resolve()
+    if real.is_dir():
+        return None  # the write fails by itself
+    is_ = f"is a symbolic link to {real}:" if p.is_symlink() else "is"
+    parent = real.parent
+    if real.name in RUN_FILES and is_run_dir(parent):
+        return f"{is_} {real.name} of the run directory {parent}"
+    if parent.name in RUN_SUBDIRS and is_run_dir(parent.parent):
+        return f"{is_} {real.name} in {parent.name}/ of the run directory {parent.parent}"
+    schema = mpscreep_schema(real)
+    if schema:
+        return f"{is_} an mpscreep file (root attribute schema {schema})"
+    st = real.stat()
+    for run in runs:
+        run_dir = Path(getattr(run, "path", run))
+        for f in _run_files(run_dir):
+            try:
+                fs = f.stat()
+            except OSError:
+                continue
+            if (fs.st_dev, fs.st_ino) == (st.st_dev, st.st_ino):
+                return f"is a hard link to {f} of the run directory {run_dir}"
+    return None
+
+
+def refuse_overwrite(path, runs=()) -> None:
+    """InputError (exit 2) when writing `path` would replace a file of a run directory or
+    another mpscreep file (``replaces_run_file``); nothing is written then."""
+    why = replaces_run_file(path, runs)
+    if why:
+        raise InputError(f"{path}: refusing to overwrite it: it {why}; choose another output name")
+
+
+def output_path(path: str, suffix: str, runs=()) -> str:
+    """Checks an output file name: it ends in `suffix`, its directory exists, and it would not
+    replace a file of a run directory or another mpscreep file (``refuse_overwrite``; `runs`:
+    the run directories the script reads)."""
     if not path.lower().endswith(suffix):
         raise InputError(f"{path}: the output name must end in {suffix}")
     out_dir = os.path.dirname(os.path.abspath(path))
     if not os.path.isdir(out_dir):
         raise InputError(f"{path}: the directory {out_dir} does not exist")
+    refuse_overwrite(path, runs)
     return path

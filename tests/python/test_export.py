@@ -3,6 +3,8 @@ back, and every value equals creep.h5's (or preload.h5's for an elastic run)."""
 
 from __future__ import annotations
 
+import os
+
 import meshio
 import numpy as np
 import pytest
@@ -60,7 +62,7 @@ def test_creep_run_round_trips_through_meshio(run_case, script, tmp_path):
     p = script("export_xdmf.py", d, "-o", out, cwd=tmp_path)
     assert p.returncode == 0, p.stderr
     assert "200 particles (body only), 5 time steps from creep.h5 (0, 1, 10, 100, 1000 h)" in p.stdout
-    assert (tmp_path / "sub" / "sym.h5").is_file()
+    assert (tmp_path / "sub" / "sym.xdmf.h5").is_file()
     run = Run(d)
     parts = run.particles()
     idx = np.nonzero(parts.body)[0]
@@ -124,3 +126,34 @@ def test_vtk_xdmf_reader_sees_one_grid_with_every_time_step(run_case, script, tm
     np.testing.assert_array_equal(vtk_to_numpy(pd.GetArray("U"))[:, :2], frame["U"][body])
     np.testing.assert_array_equal(vtk_to_numpy(pd.GetArray("stress_yy")), frame["stress"][body, 1])
     assert vtk_to_numpy(pd.GetArray("kind")).tolist() == [0] * int(body.sum())
+
+
+def test_meshio_read_cannot_and_the_documented_time_series_reader_can(run_case, script, repo_root, tmp_path):
+    """meshio.read reads one grid only: on the export's temporal collection it prints
+    "Unknown section 'Grid'." and ends the process (SystemExit, meshio 5.3.5). The snippet of
+    docs/postprocessing.md (meshio.xdmf.TimeSeriesReader) reads every step; it is run here as
+    the page prints it, on an export named as in the page."""
+    d = run_case("creep_plate_650C_symmetric")
+    out = tmp_path / "creep_plate.xdmf"
+    assert script("export_xdmf.py", d, "-o", out).returncode == 0
+    with pytest.raises(meshio.ReadError, match="Unknown section 'Grid'"):
+        meshio.xdmf.read(str(out))
+    with pytest.raises(SystemExit):
+        meshio.read(str(out))
+    page = (repo_root / "docs" / "postprocessing.md").read_text()
+    start = page.index("```python\nimport meshio\n") + len("```python\n")
+    snippet = page[start:page.index("```", start)]
+    assert "meshio.xdmf.TimeSeriesReader(\"creep_plate.xdmf\")" in snippet
+    names = {}
+    cwd = os.getcwd()
+    os.chdir(tmp_path)
+    try:
+        exec(compile(snippet, "docs/postprocessing.md", "exec"), names)
+    finally:
+        os.chdir(cwd)
+    run = Run(d)
+    idx = np.nonzero(run.particles().body)[0]
+    steps = names["steps"]
+    assert [t for t, _ in steps] == list(run.times())
+    check_steps(steps, run, [run.frame(k) for k in range(len(steps))], run.times(), idx)
+    np.testing.assert_array_equal(names["points"][:, :2], run.particles().position[idx])
