@@ -31,7 +31,10 @@ fn main() {
     println!("mpscreep {} ({})\n", env!("CARGO_PKG_VERSION"), option_env!("MPSCREEP_GIT_COMMIT").unwrap_or(""));
 
     println!("## Tension patch: max |U - U_exact| / max |U_exact| (plane stress)\n");
-    println!("| layout | lattice | scheme | {} | order (last pair) | wall s (largest) |", ns.iter().map(|n| format!("n = {n}")).collect::<Vec<_>>().join(" | "));
+    println!(
+        "| layout | lattice | scheme | {} | order (last pair) | wall s (largest) |",
+        ns.iter().map(|n| format!("n = {n}")).collect::<Vec<_>>().join(" | ")
+    );
     println!("|---|---|---|{}---|---|", "---|".repeat(ns.len()));
     for layout in [TensionLayout::Symmetry, TensionLayout::Ghost] {
         for lattice in ["square", "hex"] {

@@ -52,14 +52,14 @@ use faer::sparse::linalg::lu::simplicial::{self as slu, SimplicialLu};
 use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
 use faer::{Conj, MatMut, Par, Side};
 
-use mpscreep_core::boundary::prescribed_displacements;
 use mpscreep::config::{load_scene, Scene};
+use mpscreep::stages::{generate, neighbors};
+use mpscreep_core::boundary::prescribed_displacements;
+use mpscreep_core::march::MemoryObserver;
 use mpscreep_core::neighbors::NeighborTable;
 use mpscreep_core::particles::{Kind, ParticleSet};
 use mpscreep_core::schemes::{self, SchemeInput};
 use mpscreep_core::solve::{Csr, Factorization};
-use mpscreep_core::march::MemoryObserver;
-use mpscreep::stages::{generate, neighbors};
 use mpscreep_core::system::{assemble, DofMap, Solver};
 
 fn env_flag(name: &str, default: bool) -> bool {
@@ -134,7 +134,9 @@ fn bench_neighbors(cr: &mut Criterion) {
     for n in ns {
         let c = case(n, "consistent", 1);
         eprintln!("neighbors/{}: {} particles, {} pairs", label(n), c.particles.len(), c.table.nnz());
-        g.bench_function(format!("consistent/{}", label(n)), |b| b.iter(|| black_box(neighbors::build(&c.particles, &c.scene.kernel).unwrap())));
+        g.bench_function(format!("consistent/{}", label(n)), |b| {
+            b.iter(|| black_box(neighbors::build(&c.particles, &c.scene.kernel).unwrap()))
+        });
     }
     g.finish();
 }
@@ -194,7 +196,10 @@ fn bench_solve_and_step(cr: &mut Criterion) {
                 {
                     let mut obs = MemoryObserver::default();
                     let s = march.run(state.clone(), &mut obs).expect("march run");
-                    eprintln!("creep_step/{id}: {steps}-step schedule: {} accepted, {} rejected, {} solves", s.accepted, s.rejected, s.solves);
+                    eprintln!(
+                        "creep_step/{id}: {steps}-step schedule: {} accepted, {} rejected, {} solves",
+                        s.accepted, s.rejected, s.solves
+                    );
                 }
                 if steps == 1 {
                     let mut g = cr.benchmark_group("back_substitution");
@@ -239,7 +244,7 @@ fn nested_dissection(k: &Csr, xy: &[[f64; 2]], leaf: usize) -> Vec<u32> {
     let adj = |i: usize| k.col[k.row_ptr[i]..k.row_ptr[i + 1]].iter().chain(&kt.col[kt.row_ptr[i]..kt.row_ptr[i + 1]]).map(|&c| c as usize);
     let mut order = Vec::with_capacity(n);
     let mut side = vec![0u8; n]; // scratch: 1 = lower half, 2 = upper half
-    // explicit stack of (vertices, separator-to-append-after)
+                                 // explicit stack of (vertices, separator-to-append-after)
     enum Task {
         Split(Vec<u32>),
         Emit(Vec<u32>),
@@ -353,7 +358,8 @@ fn simplicial_lu(a: &Csc, cf: &[u32]) -> SimpleLu {
     let mut lu = SimplicialLu::new();
     let (mut rf, mut ri) = (vec![0u32; n], vec![0u32; n]);
     let mut buf = MemBuffer::new(slu::factorize_simplicial_numeric_lu_scratch::<u32, f64>(n, n));
-    slu::factorize_simplicial_numeric_lu(&mut rf, &mut ri, &mut lu, mat, PermRef::new_checked(cf, &ci, n), MemStack::new(&mut buf)).expect("simplicial LU");
+    slu::factorize_simplicial_numeric_lu(&mut rf, &mut ri, &mut lu, mat, PermRef::new_checked(cf, &ci, n), MemStack::new(&mut buf))
+        .expect("simplicial LU");
     SimpleLu { lu, rf, ri, cf: cf.to_vec(), ci }
 }
 
@@ -478,7 +484,10 @@ fn bench_ordering(cr: &mut Criterion) {
                 let (dflt, t_d) = time(|| Factorization::lu(&k, Par::Seq).unwrap());
                 let mut x = b.clone();
                 let (_, t_s) = time(|| dflt.solve_in_place(&mut x));
-                eprintln!("ordering/{id}: default LU (COLAMD, faer's choice of kernel): factor {t_d:.3} s, solve {t_s:.4} s, residual {:.1e}", residual(&k, &x, &b));
+                eprintln!(
+                    "ordering/{id}: default LU (COLAMD, faer's choice of kernel): factor {t_d:.3} s, solve {t_s:.4} s, residual {:.1e}",
+                    residual(&k, &x, &b)
+                );
             } else {
                 let a = lower_csc(&k);
                 let (f_amd, t_a) = time(|| llt(&a, None));
@@ -534,7 +543,9 @@ fn bench_amg(cr: &mut Criterion) {
         let t = Instant::now();
         let amg = Amg::new(&k, ptr.clone(), b.clone(), 3, &AmgParams::default()).expect("AMG setup");
         eprintln!("amg/{id}: {} DOFs, {} levels, setup {:.2} s", k.n, amg.levels(), t.elapsed().as_secs_f64());
-        g.bench_function(format!("setup/{id}"), |bn| bn.iter(|| black_box(Amg::new(&k, ptr.clone(), b.clone(), 3, &AmgParams::default()).unwrap())));
+        g.bench_function(format!("setup/{id}"), |bn| {
+            bn.iter(|| black_box(Amg::new(&k, ptr.clone(), b.clone(), 3, &AmgParams::default()).unwrap()))
+        });
         let rhs: Vec<f64> = (0..k.n).map(|i| ((i * 7919) % 1000) as f64 / 1000.0 - 0.5).collect();
         let m = AmgPreconditioner { amg: &amg, a: &k };
         g.bench_function(format!("cg_solve/{id}"), |bn| {

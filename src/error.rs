@@ -41,20 +41,11 @@ pub enum Error {
 
     /// A linear solve failed or its residual is too large (exit code 1).
     #[error("{stage}: linear solver ({method}) failed: {message}")]
-    Solver {
-        stage: &'static str,
-        method: String,
-        message: String,
-    },
+    Solver { stage: &'static str, method: String, message: String },
 
     /// The numerics broke down during a march (exit code 1): NaN/Inf, a collapsing step.
     #[error("{stage}: {message} (at t = {time_h} h, step {step})")]
-    Numerics {
-        stage: &'static str,
-        message: String,
-        time_h: f64,
-        step: u64,
-    },
+    Numerics { stage: &'static str, message: String, time_h: f64, step: u64 },
 
     /// The run was interrupted by a signal before it could checkpoint (exit code 130).
     #[error("interrupted: {0}")]

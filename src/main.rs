@@ -44,7 +44,9 @@ fn stop_flag() -> Arc<AtomicBool> {
 
 fn stop_at(h: Option<f64>) -> anyhow::Result<Option<f64>> {
     match h {
-        Some(h) if !(h.is_finite() && h >= 0.0) => Err(mpscreep::Error::Input(format!("--stop-at must be a time >= 0 (h), got {h}")).into()),
+        Some(h) if !(h.is_finite() && h >= 0.0) => {
+            Err(mpscreep::Error::Input(format!("--stop-at must be a time >= 0 (h), got {h}")).into())
+        }
         h => Ok(h),
     }
 }
@@ -87,9 +89,7 @@ fn gather_python(given: Option<std::path::PathBuf>) -> anyhow::Result<std::path:
     use std::path::PathBuf;
     let env = |k: &str| std::env::var_os(k).filter(|v| !v.is_empty()).map(PathBuf::from);
     let repo_venv = own_binary().ok().and_then(|b| Some(b.parent()?.parent()?.parent()?.join(".venv/bin/python")));
-    let on_path = || {
-        std::env::var_os("PATH").and_then(|p| std::env::split_paths(&p).map(|d| d.join("python3")).find(|c| c.is_file()))
-    };
+    let on_path = || std::env::var_os("PATH").and_then(|p| std::env::split_paths(&p).map(|d| d.join("python3")).find(|c| c.is_file()));
     let candidates = [given.clone(), env("MPS_PYTHON"), env("VIRTUAL_ENV").map(|v| v.join("bin/python")), repo_venv];
     let found = candidates.into_iter().flatten().find(|c| c.is_file() || given.as_ref() == Some(c)).or_else(on_path);
     let Some(python) = found else {

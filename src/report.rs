@@ -5,8 +5,8 @@ use std::fmt::Write;
 
 use crate::config::{Scene, SchemeKind};
 use crate::error::Result;
-use mpscreep_core::particles::Kind;
 use crate::stages::{generate, neighbors};
+use mpscreep_core::particles::Kind;
 
 /// The text `mpscreep check` prints. Generates the particles and the neighbour table in
 /// memory (both are fast) and estimates the rest.
@@ -116,10 +116,13 @@ fn estimate_with(scene: &Scene) -> Result<(Estimate, mpscreep_core::particles::P
     // Two-ring stencil of an interior particle.
     let ring2 = {
         let r2 = 2.0 * scene.kernel.radius;
-        (std::f64::consts::PI * r2 * r2 * match p.lattice {
-            crate::config::Lattice::Square => 1.0,
-            crate::config::Lattice::Hex => 2.0 / 3f64.sqrt(),
-        }) as usize
+        (std::f64::consts::PI
+            * r2
+            * r2
+            * match p.lattice {
+                crate::config::Lattice::Square => 1.0,
+                crate::config::Lattice::Hex => 2.0 / 3f64.sqrt(),
+            }) as usize
     };
     // One-ring stencil (`lsmps`): the particles within r_e.
     let ring1 = (ring2 as f64 / 4.0) as usize;
@@ -129,7 +132,11 @@ fn estimate_with(scene: &Scene) -> Result<(Estimate, mpscreep_core::particles::P
     };
     let nnz = dofs * 2 * stencil;
     let matrix_bytes = nnz as f64 * 12.0;
-    let solver = mpscreep_core::system::solver_method(scene.solver.linear, scene.solver.preconditioner, mpscreep_core::schemes::reduction(scene.kernel.scheme) == mpscreep_core::schemes::Reduction::Galerkin);
+    let solver = mpscreep_core::system::solver_method(
+        scene.solver.linear,
+        scene.solver.preconditioner,
+        mpscreep_core::schemes::reduction(scene.kernel.scheme) == mpscreep_core::schemes::Reduction::Galerkin,
+    );
     let memory_mib = memory_model(solver, dofs, matrix_bytes, p.len());
     let e = Estimate { particles: p.len(), free, fixed, mirror, rollers, dofs, nnz, matrix_bytes, solver, memory_mib };
     Ok((e, p, t))
@@ -156,7 +163,11 @@ fn check_inner(scene: &Scene) -> Result<String> {
     let layers = scene.particles.boundary_layers;
     if layers > 0 {
         let on = (0..p.len()).filter(|&i| p.kind[i] == Kind::Free && p.normal[i] != [0.0, 0.0]).count();
-        let body_area: f64 = (0..p.len()).filter(|&i| p.kind[i] != Kind::Mirror && scene.geometry.contains_eps(p.position[i], 1e-9 * p.spacing)).map(|i| p.volume[i]).sum::<f64>() / scene.material.thickness;
+        let body_area: f64 = (0..p.len())
+            .filter(|&i| p.kind[i] != Kind::Mirror && scene.geometry.contains_eps(p.position[i], 1e-9 * p.spacing))
+            .map(|i| p.volume[i])
+            .sum::<f64>()
+            / scene.material.thickness;
         let _ = writeln!(
             s,
             "boundary-conforming: {layers} layer(s), {on} particles on the free and loaded boundary; volumes sum to {:.12e} m^2 (geometry {:.12e} m^2)",
@@ -164,17 +175,26 @@ fn check_inner(scene: &Scene) -> Result<String> {
             scene.geometry.area()
         );
     }
-    let _ = writeln!(s, "kernel: r_e = {} l0 = {:.6e} m, n0 = {:.6}, lambda0 = {:.6e} m^2, {} neighbours (median)", scene.kernel.radius, t.re, t.n0, t.lambda0, median);
+    let _ = writeln!(
+        s,
+        "kernel: r_e = {} l0 = {:.6e} m, n0 = {:.6}, lambda0 = {:.6e} m^2, {} neighbours (median)",
+        scene.kernel.radius, t.re, t.n0, t.lambda0, median
+    );
     let _ = writeln!(s, "scheme: {}", scene.kernel.scheme.name());
     let _ = writeln!(s, "unknowns: {dofs}");
     let _ = writeln!(s, "matrix: about {nnz} non-zeros ({:.1} MiB)", k_bytes / 1048576.0);
-    let _ = writeln!(s, "memory: about {memory_mib:.0} MiB at the peak of the preload ({}; a model fitted to measurements, docs/benchmarks.md)", e.solver);
+    let _ = writeln!(
+        s,
+        "memory: about {memory_mib:.0} MiB at the peak of the preload ({}; a model fitted to measurements, docs/benchmarks.md)",
+        e.solver
+    );
     if scene.solver.linear == crate::config::LinearMethod::Direct {
         // The alternative for a model whose factor is large: AMG (its preload is also far
         // faster at 10⁵ particles; a creep step costs an iterative solve instead of a
         // back-substitution).
         let galerkin = mpscreep_core::schemes::reduction(scene.kernel.scheme) == mpscreep_core::schemes::Reduction::Galerkin;
-        let alt = mpscreep_core::system::solver_method(crate::config::LinearMethod::Iterative, crate::config::PreconditionerKind::Amg, galerkin);
+        let alt =
+            mpscreep_core::system::solver_method(crate::config::LinearMethod::Iterative, crate::config::PreconditionerKind::Amg, galerkin);
         let alt_mib = memory_model(alt, dofs, k_bytes, p.len());
         let _ = writeln!(s, "memory with solver.linear: iterative: about {alt_mib:.0} MiB ({alt})");
     }
@@ -183,7 +203,8 @@ fn check_inner(scene: &Scene) -> Result<String> {
         let _ = writeln!(s, "creep: law {}, alpha {}, hardening {}", c.law_name(), c.alpha, hardening.trim());
         let phases = mpscreep_core::schedule::expand(&scene.loading);
         let end = phases.last().map(|p| p.end).unwrap_or(0.0);
-        let _ = writeln!(s, "schedule: {} h in {} phases ({} segments)", crate::config::show_number(end), phases.len(), scene.loading.len());
+        let _ =
+            writeln!(s, "schedule: {} h in {} phases ({} segments)", crate::config::show_number(end), phases.len(), scene.loading.len());
     }
     let _ = writeln!(s, "output: {}", scene.output.dir.display());
     Ok(s)

@@ -34,14 +34,7 @@ const BIN: &str = env!("CARGO_BIN_EXE_mpscreep");
 
 /// The small creep scene of the pipeline tests: the scene file and its overrides.
 const SMALL_SCENE: &str = "configs/creep_plate_650C_symmetric.yaml";
-const SMALL: [&str; 6] = [
-    "--set",
-    "particles.spacing=0.005",
-    "--set",
-    "loading.1.hold.duration=10",
-    "--set",
-    "output.times=[1,10]",
-];
+const SMALL: [&str; 6] = ["--set", "particles.spacing=0.005", "--set", "loading.1.hold.duration=10", "--set", "output.times=[1,10]"];
 
 fn manifest() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
@@ -58,10 +51,7 @@ impl TempDir {
     fn new(tag: &str) -> TempDir {
         static COUNTER: AtomicUsize = AtomicUsize::new(0);
         let k = COUNTER.fetch_add(1, Ordering::SeqCst);
-        let d = std::env::temp_dir().join(format!(
-            "mpscreep-pipeline-{tag}-{}-{k}",
-            std::process::id()
-        ));
+        let d = std::env::temp_dir().join(format!("mpscreep-pipeline-{tag}-{}-{k}", std::process::id()));
         let _ = fs::remove_dir_all(&d);
         fs::create_dir_all(&d).unwrap_or_else(|e| panic!("cannot create {}: {e}", d.display()));
         TempDir(d)
@@ -100,10 +90,7 @@ impl Outcome {
 }
 
 fn indent(s: &str) -> String {
-    s.lines()
-        .map(|l| format!("    | {l}"))
-        .collect::<Vec<_>>()
-        .join("\n")
+    s.lines().map(|l| format!("    | {l}")).collect::<Vec<_>>().join("\n")
 }
 
 /// Runs the binary in `cwd`.
@@ -126,12 +113,7 @@ fn mpscreep<S: AsRef<str>>(args: &[S], cwd: &Path) -> Outcome {
 
 /// The arguments of `mpscreep run` of the small creep scene into `out`, with more arguments.
 fn small_args(out: &Path, extra: &[&str]) -> Vec<String> {
-    let mut args: Vec<String> = vec![
-        "run".into(),
-        SMALL_SCENE.into(),
-        "--out".into(),
-        out.display().to_string(),
-    ];
+    let mut args: Vec<String> = vec!["run".into(), SMALL_SCENE.into(), "--out".into(), out.display().to_string()];
     args.extend(["--threads".to_string(), "1".to_string()]);
     args.extend(SMALL.iter().map(|s| s.to_string()));
     args.extend(extra.iter().map(|s| s.to_string()));
@@ -156,11 +138,7 @@ fn stage_actions(o: &Outcome) -> Vec<(String, String, String)> {
     for line in o.stdout.lines() {
         for stage in ["generate", "neighbors", "preload", "creep"] {
             if let Some(rest) = line.strip_prefix(&format!("{stage}: ")) {
-                let action = rest
-                    .split(|c: char| !c.is_alphanumeric())
-                    .next()
-                    .unwrap_or("")
-                    .to_string();
+                let action = rest.split(|c: char| !c.is_alphanumeric()).next().unwrap_or("").to_string();
                 v.push((stage.to_string(), action, line.to_string()));
             }
         }
@@ -170,20 +148,9 @@ fn stage_actions(o: &Outcome) -> Vec<(String, String, String)> {
 
 /// Checks which stages ran and which were skipped, in order.
 fn assert_stages(o: &Outcome, expected: &[(&str, &str)]) {
-    let got: Vec<(String, String)> = stage_actions(o)
-        .into_iter()
-        .map(|(s, a, _)| (s, a))
-        .collect();
-    let want: Vec<(String, String)> = expected
-        .iter()
-        .map(|(s, a)| (s.to_string(), a.to_string()))
-        .collect();
-    assert_eq!(
-        got,
-        want,
-        "stage actions differ from the expected ones:\n{}",
-        o.describe()
-    );
+    let got: Vec<(String, String)> = stage_actions(o).into_iter().map(|(s, a, _)| (s, a)).collect();
+    let want: Vec<(String, String)> = expected.iter().map(|(s, a)| (s.to_string(), a.to_string())).collect();
+    assert_eq!(got, want, "stage actions differ from the expected ones:\n{}", o.describe());
 }
 
 /// The line of a stage.
@@ -195,18 +162,8 @@ fn stage_line(o: &Outcome, stage: &str) -> String {
         .unwrap_or_else(|| panic!("no line for stage {stage}:\n{}", o.describe()))
 }
 
-const ALL_RAN: [(&str, &str); 4] = [
-    ("generate", "ran"),
-    ("neighbors", "ran"),
-    ("preload", "ran"),
-    ("creep", "ran"),
-];
-const ALL_SKIPPED: [(&str, &str); 4] = [
-    ("generate", "skipped"),
-    ("neighbors", "skipped"),
-    ("preload", "skipped"),
-    ("creep", "skipped"),
-];
+const ALL_RAN: [(&str, &str); 4] = [("generate", "ran"), ("neighbors", "ran"), ("preload", "ran"), ("creep", "ran")];
+const ALL_SKIPPED: [(&str, &str); 4] = [("generate", "skipped"), ("neighbors", "skipped"), ("preload", "skipped"), ("creep", "skipped")];
 
 /// Every file of a directory (not recursive): its bytes and modification time.
 fn snapshot(dir: &Path) -> BTreeMap<String, (Vec<u8>, SystemTime)> {
@@ -224,12 +181,7 @@ fn snapshot(dir: &Path) -> BTreeMap<String, (Vec<u8>, SystemTime)> {
 }
 
 /// Every file of `before` is still there with the same bytes and modification time.
-fn assert_unchanged(
-    before: &BTreeMap<String, (Vec<u8>, SystemTime)>,
-    dir: &Path,
-    what: &str,
-    o: &Outcome,
-) {
+fn assert_unchanged(before: &BTreeMap<String, (Vec<u8>, SystemTime)>, dir: &Path, what: &str, o: &Outcome) {
     let after = snapshot(dir);
     let mut problems = Vec::new();
     for (name, (bytes, mtime)) in before {
@@ -237,25 +189,14 @@ fn assert_unchanged(
             None => problems.push(format!("{name} was removed")),
             Some((b, m)) => {
                 if b != bytes {
-                    problems.push(format!(
-                        "{name} was overwritten (bytes differ: {} → {} bytes)",
-                        bytes.len(),
-                        b.len()
-                    ));
+                    problems.push(format!("{name} was overwritten (bytes differ: {} → {} bytes)", bytes.len(), b.len()));
                 } else if m != mtime {
-                    problems.push(format!(
-                        "{name} was rewritten (same bytes, new modification time)"
-                    ));
+                    problems.push(format!("{name} was rewritten (same bytes, new modification time)"));
                 }
             }
         }
     }
-    assert!(
-        problems.is_empty(),
-        "{what}: the failed run changed earlier results:\n  {}\n{}",
-        problems.join("\n  "),
-        o.describe()
-    );
+    assert!(problems.is_empty(), "{what}: the failed run changed earlier results:\n  {}\n{}", problems.join("\n  "), o.describe());
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -290,20 +231,13 @@ struct Case {
 
 impl Case {
     fn name(&self) -> String {
-        self.name.clone().unwrap_or_else(|| {
-            Path::new(&self.file)
-                .file_stem()
-                .unwrap()
-                .to_string_lossy()
-                .into_owned()
-        })
+        self.name.clone().unwrap_or_else(|| Path::new(&self.file).file_stem().unwrap().to_string_lossy().into_owned())
     }
 }
 
 fn cases() -> Vec<Case> {
     let path = corpus_dir().join("cases.yaml");
-    let text =
-        fs::read_to_string(&path).unwrap_or_else(|e| panic!("cannot read {}: {e}", path.display()));
+    let text = fs::read_to_string(&path).unwrap_or_else(|e| panic!("cannot read {}: {e}", path.display()));
     serde_yaml::from_str(&text).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
 }
 
@@ -315,37 +249,17 @@ fn make_input(case: &Case, work: &Path) -> PathBuf {
             // A real particles.h5 of a small scene, cut in half.
             let run = work.join("truncated-source");
             let o = mpscreep(
-                &[
-                    "run",
-                    "base_valid.yaml",
-                    "--out",
-                    &run.display().to_string(),
-                    "--until",
-                    "generate",
-                    "--threads",
-                    "1",
-                    "--quiet",
-                ],
+                &["run", "base_valid.yaml", "--out", &run.display().to_string(), "--until", "generate", "--threads", "1", "--quiet"],
                 &corpus_dir(),
             );
-            assert_eq!(
-                o.code,
-                Some(0),
-                "cannot make the truncated file:\n{}",
-                o.describe()
-            );
+            assert_eq!(o.code, Some(0), "cannot make the truncated file:\n{}", o.describe());
             let bytes = fs::read(run.join("particles.h5")).unwrap();
             assert!(bytes.len() > 1000, "particles.h5 is suspiciously small");
             fs::write(&target, &bytes[..bytes.len() / 2]).unwrap();
         }
         Some("missing") => {
             let p = corpus_dir().join(&case.file);
-            assert!(
-                !p.exists(),
-                "case {}: {} must not exist",
-                case.name(),
-                p.display()
-            );
+            assert!(!p.exists(), "case {}: {} must not exist", case.name(), p.display());
             return PathBuf::from(&case.file);
         }
         other => panic!("case {}: unknown `make: {other:?}`", case.name()),
@@ -367,12 +281,7 @@ fn check_case(case: &Case, work: &Path) -> Result<(), String> {
     };
     let mut args = vec![case.command.clone(), input.display().to_string()];
     if case.command == "run" {
-        args.extend([
-            "--out".to_string(),
-            work.join(format!("run-{}", case.name()))
-                .display()
-                .to_string(),
-        ]);
+        args.extend(["--out".to_string(), work.join(format!("run-{}", case.name())).display().to_string()]);
         if !case.args.iter().any(|a| a == "--threads") {
             args.extend(["--threads".to_string(), "1".to_string()]);
         }
@@ -397,13 +306,7 @@ fn check_case(case: &Case, work: &Path) -> Result<(), String> {
     if !o.stderr.starts_with("error: ") {
         problems.push("stderr does not start with `error: `".into());
     }
-    for bad in [
-        "panicked",
-        "stack backtrace",
-        "RUST_BACKTRACE",
-        "HDF5-DIAG",
-        "#000:",
-    ] {
+    for bad in ["panicked", "stack backtrace", "RUST_BACKTRACE", "HDF5-DIAG", "#000:"] {
         if o.stderr.contains(bad) || o.stdout.contains(bad) {
             problems.push(format!("the output contains {bad:?}"));
         }
@@ -416,15 +319,11 @@ fn check_case(case: &Case, work: &Path) -> Result<(), String> {
     }
     let total_lines = o.stdout.lines().count() + stderr_lines;
     if total_lines > max_lines {
-        problems.push(format!(
-            "stdout + stderr have {total_lines} lines, at most {max_lines} expected"
-        ));
+        problems.push(format!("stdout + stderr have {total_lines} lines, at most {max_lines} expected"));
     }
     let bytes = o.stdout.len() + o.stderr.len();
     if bytes > 2500 {
-        problems.push(format!(
-            "stdout + stderr have {bytes} bytes: a dump, not a message"
-        ));
+        problems.push(format!("stdout + stderr have {bytes} bytes: a dump, not a message"));
     }
     if problems.is_empty() {
         Ok(())
@@ -449,20 +348,10 @@ fn run_cases(cases: &[Case], work: &TempDir) -> Vec<String> {
 #[test]
 fn bad_input_corpus() {
     let cases = cases();
-    assert!(
-        cases.len() >= 30,
-        "the corpus has only {} cases",
-        cases.len()
-    );
+    assert!(cases.len() >= 30, "the corpus has only {} cases", cases.len());
     let work = TempDir::new("corpus");
     let failures = run_cases(&cases, &work);
-    assert!(
-        failures.is_empty(),
-        "{} of {} bad-input cases failed:\n\n{}",
-        failures.len(),
-        cases.len(),
-        failures.join("\n\n")
-    );
+    assert!(failures.is_empty(), "{} of {} bad-input cases failed:\n\n{}", failures.len(), cases.len(), failures.join("\n\n"));
 }
 
 /// The corpus is consistent: unique names, every file used, every command known.
@@ -471,52 +360,22 @@ fn bad_input_corpus_is_consistent() {
     let cases = cases();
     let mut names = std::collections::BTreeSet::new();
     for c in &cases {
-        assert!(
-            names.insert(c.name()),
-            "case name {} is used twice",
-            c.name()
-        );
-        assert!(
-            ["run", "check", "inspect"].contains(&c.command.as_str()),
-            "case {}: command {}",
-            c.name(),
-            c.command
-        );
-        assert!(
-            !c.message.trim().is_empty(),
-            "case {}: empty message fragment",
-            c.name()
-        );
-        assert!(
-            c.exit == 1 || c.exit == 2,
-            "case {}: exit {} is not a failure code",
-            c.name(),
-            c.exit
-        );
+        assert!(names.insert(c.name()), "case name {} is used twice", c.name());
+        assert!(["run", "check", "inspect"].contains(&c.command.as_str()), "case {}: command {}", c.name(), c.command);
+        assert!(!c.message.trim().is_empty(), "case {}: empty message fragment", c.name());
+        assert!(c.exit == 1 || c.exit == 2, "case {}: exit {} is not a failure code", c.name(), c.exit);
     }
-    let used: std::collections::BTreeSet<&str> = cases
-        .iter()
-        .filter(|c| c.make.is_none())
-        .map(|c| c.file.as_str())
-        .collect();
+    let used: std::collections::BTreeSet<&str> = cases.iter().filter(|c| c.make.is_none()).map(|c| c.file.as_str()).collect();
     for e in fs::read_dir(corpus_dir()).unwrap() {
         let name = e.unwrap().file_name().to_string_lossy().into_owned();
         if name != "cases.yaml" {
-            assert!(
-                used.contains(name.as_str()),
-                "tests/bad_input/{name} is not used by any case of cases.yaml"
-            );
+            assert!(used.contains(name.as_str()), "tests/bad_input/{name} is not used by any case of cases.yaml");
         }
     }
     // The corpus's valid starting points are valid (so that their cases test what they say).
     for base in ["base_valid.yaml", "base_elastic_valid.yaml"] {
         let o = mpscreep(&["check", base], &corpus_dir());
-        assert_eq!(
-            o.code,
-            Some(0),
-            "{base} must be a valid scene:\n{}",
-            o.describe()
-        );
+        assert_eq!(o.code, Some(0), "{base} must be a valid scene:\n{}", o.describe());
     }
 }
 
@@ -532,14 +391,7 @@ fn failed_runs_keep_earlier_results() {
     let dir = tmp.join("run");
     run_small_ok(&dir, &[]);
     let before = snapshot(&dir);
-    for f in [
-        "particles.h5",
-        "neighbors.h5",
-        "preload.h5",
-        "creep.h5",
-        "history.csv",
-        "scene.yaml",
-    ] {
+    for f in ["particles.h5", "neighbors.h5", "preload.h5", "creep.h5", "history.csv", "scene.yaml"] {
         assert!(before.contains_key(f), "the valid run wrote no {f}");
     }
     // Modification times have a coarse resolution on some file systems.
@@ -547,39 +399,17 @@ fn failed_runs_keep_earlier_results() {
 
     let o = run_small(&dir, &["--set", "material.E=-1"]);
     assert_eq!(o.code, Some(2), "{}", o.describe());
-    assert!(
-        o.stderr
-            .contains("material.E: expected a number > 0 (MPa), got -1"),
-        "{}",
-        o.describe()
-    );
+    assert!(o.stderr.contains("material.E: expected a number > 0 (MPa), got -1"), "{}", o.describe());
     assert_unchanged(&before, &dir, "a bad value (material.E = -1)", &o);
 
-    let o = run_small(
-        &dir,
-        &[
-            "--set",
-            "solver.linear=iterative",
-            "--set",
-            "solver.max_iterations=1",
-        ],
-    );
+    let o = run_small(&dir, &["--set", "solver.linear=iterative", "--set", "solver.max_iterations=1"]);
     assert_eq!(o.code, Some(1), "{}", o.describe());
     assert!(o.stderr.contains("did not converge"), "{}", o.describe());
     assert_unchanged(&before, &dir, "a linear-solver failure in preload", &o);
 
     let o = run_small(
         &dir,
-        &[
-            "--set",
-            "time.integrator=euler",
-            "--set",
-            "time.fixed_step=true",
-            "--set",
-            "time.first_step=5",
-            "--set",
-            "time.max_step=5",
-        ],
+        &["--set", "time.integrator=euler", "--set", "time.fixed_step=true", "--set", "time.first_step=5", "--set", "time.max_step=5"],
     );
     assert_eq!(o.code, Some(1), "{}", o.describe());
     assert!(o.stderr.contains("creep: "), "{}", o.describe());
@@ -605,19 +435,9 @@ fn issue4_failed_model_run_keeps_earlier_results() {
     let before = snapshot(&dir);
     std::thread::sleep(std::time::Duration::from_millis(20));
     // The left roller becomes a free edge: only the top roller is left, x-translation is free.
-    let o = run_small(
-        &dir,
-        &[
-            "--set",
-            "boundary.0={name: left, edge: left, traction: [0, 0]}",
-        ],
-    );
+    let o = run_small(&dir, &["--set", "boundary.0={name: left, edge: left, traction: [0, 0]}"]);
     assert_eq!(o.code, Some(2), "{}", o.describe());
-    assert!(
-        o.stderr.contains("no support against a rigid translation"),
-        "{}",
-        o.describe()
-    );
+    assert!(o.stderr.contains("no support against a rigid translation"), "{}", o.describe());
     assert_unchanged(&before, &dir, "a body without support", &o);
 }
 
@@ -631,20 +451,12 @@ fn unchanged_rerun_skips_every_stage() {
     let dir = tmp.join("run");
     let first = run_small_ok(&dir, &[]);
     assert_stages(&first, &ALL_RAN);
-    assert!(
-        stage_line(&first, "generate").contains("(no particles.h5)"),
-        "{}",
-        first.describe()
-    );
+    assert!(stage_line(&first, "generate").contains("(no particles.h5)"), "{}", first.describe());
     let before = snapshot(&dir);
     let o = run_small_ok(&dir, &[]);
     assert_stages(&o, &ALL_SKIPPED);
     for stage in ["generate", "neighbors", "preload", "creep"] {
-        assert!(
-            stage_line(&o, stage).contains("is up to date"),
-            "{}",
-            o.describe()
-        );
+        assert!(stage_line(&o, stage).contains("is up to date"), "{}", o.describe());
     }
     assert_unchanged(&before, &dir, "an unchanged rerun", &o);
     // The title is not an input of any stage.
@@ -680,42 +492,16 @@ fn creep_change_reruns_only_creep() {
     run_small_ok(&dir, &[]);
     let before = snapshot(&dir);
     let o = run_small_ok(&dir, &["--set", "material.creep.alpha=2"]);
-    assert_stages(
-        &o,
-        &[
-            ("generate", "skipped"),
-            ("neighbors", "skipped"),
-            ("preload", "skipped"),
-            ("creep", "ran"),
-        ],
-    );
-    assert!(
-        stage_line(&o, "creep").contains("ran (its inputs changed)"),
-        "{}",
-        o.describe()
-    );
+    assert_stages(&o, &[("generate", "skipped"), ("neighbors", "skipped"), ("preload", "skipped"), ("creep", "ran")]);
+    assert!(stage_line(&o, "creep").contains("ran (its inputs changed)"), "{}", o.describe());
     let after = snapshot(&dir);
     for f in ["particles.h5", "neighbors.h5", "preload.h5"] {
-        assert_eq!(
-            before[f], after[f],
-            "{f} changed although its stage was skipped"
-        );
+        assert_eq!(before[f], after[f], "{f} changed although its stage was skipped");
     }
-    assert_ne!(
-        before["creep.h5"].0, after["creep.h5"].0,
-        "creep.h5 was not rewritten"
-    );
+    assert_ne!(before["creep.h5"].0, after["creep.h5"].0, "creep.h5 was not rewritten");
     // Back to alpha = 1: creep reruns again (one checkpoint per stage, no cache of old ones).
     let o = run_small_ok(&dir, &[]);
-    assert_stages(
-        &o,
-        &[
-            ("generate", "skipped"),
-            ("neighbors", "skipped"),
-            ("preload", "skipped"),
-            ("creep", "ran"),
-        ],
-    );
+    assert_stages(&o, &[("generate", "skipped"), ("neighbors", "skipped"), ("preload", "skipped"), ("creep", "ran")]);
 }
 
 #[test]
@@ -724,25 +510,9 @@ fn scheme_change_reruns_neighbors_and_after() {
     let dir = tmp.join("run");
     run_small_ok(&dir, &[]);
     let o = run_small_ok(&dir, &["--set", "kernel.scheme=variational"]);
-    assert_stages(
-        &o,
-        &[
-            ("generate", "skipped"),
-            ("neighbors", "ran"),
-            ("preload", "ran"),
-            ("creep", "ran"),
-        ],
-    );
-    assert!(
-        stage_line(&o, "neighbors").contains("ran (its inputs changed)"),
-        "{}",
-        o.describe()
-    );
-    assert!(
-        stage_line(&o, "preload").contains("ran (neighbors ran before it)"),
-        "{}",
-        o.describe()
-    );
+    assert_stages(&o, &[("generate", "skipped"), ("neighbors", "ran"), ("preload", "ran"), ("creep", "ran")]);
+    assert!(stage_line(&o, "neighbors").contains("ran (its inputs changed)"), "{}", o.describe());
+    assert!(stage_line(&o, "preload").contains("ran (neighbors ran before it)"), "{}", o.describe());
 }
 
 #[test]
@@ -752,15 +522,7 @@ fn traction_change_reruns_preload_and_creep() {
     let dir = tmp.join("run");
     run_small_ok(&dir, &[]);
     let o = run_small_ok(&dir, &["--set", "boundary.2.traction=[0.0, -80.0]"]);
-    assert_stages(
-        &o,
-        &[
-            ("generate", "skipped"),
-            ("neighbors", "skipped"),
-            ("preload", "ran"),
-            ("creep", "ran"),
-        ],
-    );
+    assert_stages(&o, &[("generate", "skipped"), ("neighbors", "skipped"), ("preload", "ran"), ("creep", "ran")]);
 }
 
 #[test]
@@ -770,19 +532,11 @@ fn spacing_change_and_force_rerun_every_stage() {
     run_small_ok(&dir, &[]);
     let o = run_small_ok(&dir, &["--set", "particles.spacing=0.00625"]);
     assert_stages(&o, &ALL_RAN);
-    assert!(
-        stage_line(&o, "generate").contains("ran (its inputs changed)"),
-        "{}",
-        o.describe()
-    );
+    assert!(stage_line(&o, "generate").contains("ran (its inputs changed)"), "{}", o.describe());
     let o = run_small_ok(&dir, &["--set", "particles.spacing=0.00625", "--force"]);
     assert_stages(&o, &ALL_RAN);
     for stage in ["generate", "neighbors", "preload", "creep"] {
-        assert!(
-            stage_line(&o, stage).contains("ran (--force)"),
-            "{}",
-            o.describe()
-        );
+        assert!(stage_line(&o, stage).contains("ran (--force)"), "{}", o.describe());
     }
 }
 
@@ -791,28 +545,13 @@ fn until_preload_stops_before_creep() {
     let tmp = TempDir::new("until");
     let dir = tmp.join("run");
     let o = run_small_ok(&dir, &["--until", "preload"]);
-    assert_stages(
-        &o,
-        &[
-            ("generate", "ran"),
-            ("neighbors", "ran"),
-            ("preload", "ran"),
-        ],
-    );
+    assert_stages(&o, &[("generate", "ran"), ("neighbors", "ran"), ("preload", "ran")]);
     for f in ["creep.h5", "creep.partial.h5", "history.csv"] {
         assert!(!dir.join(f).exists(), "--until preload wrote {f}");
     }
     assert!(dir.join("preload.h5").exists());
     let o = run_small_ok(&dir, &[]);
-    assert_stages(
-        &o,
-        &[
-            ("generate", "skipped"),
-            ("neighbors", "skipped"),
-            ("preload", "skipped"),
-            ("creep", "ran"),
-        ],
-    );
+    assert_stages(&o, &[("generate", "skipped"), ("neighbors", "skipped"), ("preload", "skipped"), ("creep", "ran")]);
 }
 
 /// `output.dir` is not an input of any stage: a new, empty directory runs every stage (there is
@@ -848,9 +587,7 @@ fn copy_dir(from: &Path, to: &Path) {
 /// A dataset of a result file, flattened.
 fn dataset(path: &Path, name: &str) -> Vec<f64> {
     let f = hdf5::File::open(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-    let d = f
-        .dataset(name)
-        .unwrap_or_else(|e| panic!("{}: {name}: {e}", path.display()));
+    let d = f.dataset(name).unwrap_or_else(|e| panic!("{}: {name}: {e}", path.display()));
     d.read_raw::<f64>().unwrap()
 }
 
@@ -869,10 +606,7 @@ fn issue4_skipped_creep_equals_a_fresh_run_after_checkpoint_change() {
     let o = run_small_ok(&a, &change);
     let b = tmp.join("b");
     run_small_ok(&b, &change);
-    let (ta, tb) = (
-        dataset(&a.join("creep.h5"), "history/time"),
-        dataset(&b.join("creep.h5"), "history/time"),
-    );
+    let (ta, tb) = (dataset(&a.join("creep.h5"), "history/time"), dataset(&b.join("creep.h5"), "history/time"));
     assert_eq!(
         ta.len(),
         tb.len(),
@@ -882,10 +616,7 @@ fn issue4_skipped_creep_equals_a_fresh_run_after_checkpoint_change() {
         o.describe()
     );
     assert_eq!(ta, tb, "history/time differs from a fresh run");
-    assert_eq!(
-        dataset(&a.join("creep.h5"), "fields/U"),
-        dataset(&b.join("creep.h5"), "fields/U")
-    );
+    assert_eq!(dataset(&a.join("creep.h5"), "fields/U"), dataset(&b.join("creep.h5"), "fields/U"));
 }
 
 /// The same property for a change that is hashed: after `material.creep.alpha` changes, the
@@ -895,12 +626,7 @@ fn rerun_after_a_change_equals_a_fresh_run() {
     let tmp = TempDir::new("skip-sound");
     let a = tmp.join("a");
     run_small_ok(&a, &[]);
-    let change = [
-        "--set",
-        "material.creep.alpha=3",
-        "--set",
-        "boundary.2.traction=[0.0, -70.0]",
-    ];
+    let change = ["--set", "material.creep.alpha=3", "--set", "boundary.2.traction=[0.0, -70.0]"];
     run_small_ok(&a, &change);
     let b = tmp.join("b");
     run_small_ok(&b, &change);
@@ -912,11 +638,7 @@ fn rerun_after_a_change_equals_a_fresh_run() {
         ("creep.h5", "fields/U"),
         ("creep.h5", "fields/eps_c3"),
     ] {
-        assert_eq!(
-            dataset(&a.join(file), name),
-            dataset(&b.join(file), name),
-            "{file}:{name} of the rerun differs from a fresh run"
-        );
+        assert_eq!(dataset(&a.join(file), name), dataset(&b.join(file), name), "{file}:{name} of the rerun differs from a fresh run");
     }
 }
 
@@ -926,27 +648,13 @@ fn run_directory_scene_yaml_is_the_resolved_scene() {
     let tmp = TempDir::new("sceneyaml");
     let dir = tmp.join("run");
     run_small_ok(&dir, &["--until", "generate"]);
-    let mut overrides: Vec<String> = SMALL
-        .iter()
-        .skip(1)
-        .step_by(2)
-        .map(|s| s.to_string())
-        .collect();
-    overrides.push(format!(
-        "output.dir={}",
-        serde_yaml::to_string(&dir.display().to_string())
-            .unwrap()
-            .trim()
-    ));
+    let mut overrides: Vec<String> = SMALL.iter().skip(1).step_by(2).map(|s| s.to_string()).collect();
+    overrides.push(format!("output.dir={}", serde_yaml::to_string(&dir.display().to_string()).unwrap().trim()));
     let scene = load_scene(&manifest().join(SMALL_SCENE), &overrides).unwrap();
     let written = dir.join("scene.yaml");
     let text = fs::read_to_string(&written).unwrap();
-    let again = Scene::from_yaml(&text, &manifest().join(SMALL_SCENE), &[])
-        .unwrap_or_else(|e| panic!("{e}\n{text}"));
-    assert_eq!(
-        again, scene,
-        "scene.yaml differs from the scene of the run:\n{text}"
-    );
+    let again = Scene::from_yaml(&text, &manifest().join(SMALL_SCENE), &[]).unwrap_or_else(|e| panic!("{e}\n{text}"));
+    assert_eq!(again, scene, "scene.yaml differs from the scene of the run:\n{text}");
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -955,24 +663,10 @@ fn run_directory_scene_yaml_is_the_resolved_scene() {
 
 fn assert_round_trip(scene: &Scene, file: &Path) {
     let text = scene.to_yaml();
-    let again = Scene::from_yaml(&text, file, &[]).unwrap_or_else(|e| {
-        panic!(
-            "{}: the resolved scene does not parse back: {e}\n{text}",
-            file.display()
-        )
-    });
-    assert_eq!(
-        &again,
-        scene,
-        "{}: the resolved scene parses to another scene:\n{text}",
-        file.display()
-    );
-    assert_eq!(
-        again.to_yaml(),
-        text,
-        "{}: the resolved scene is not a fixed point",
-        file.display()
-    );
+    let again = Scene::from_yaml(&text, file, &[])
+        .unwrap_or_else(|e| panic!("{}: the resolved scene does not parse back: {e}\n{text}", file.display()));
+    assert_eq!(&again, scene, "{}: the resolved scene parses to another scene:\n{text}", file.display());
+    assert_eq!(again.to_yaml(), text, "{}: the resolved scene is not a fixed point", file.display());
 }
 
 #[test]
@@ -1154,8 +848,7 @@ output: {{fields: [von_mises, D]}}
     ];
     for (k, text) in scenes.iter().enumerate() {
         let file = PathBuf::from(format!("variant{k}.yaml"));
-        let scene = Scene::from_yaml(text, &file, &[])
-            .unwrap_or_else(|e| panic!("variant {k} is rejected: {e}\n{text}"));
+        let scene = Scene::from_yaml(text, &file, &[]).unwrap_or_else(|e| panic!("variant {k} is rejected: {e}\n{text}"));
         assert_round_trip(&scene, &file);
     }
 }
@@ -1238,7 +931,11 @@ fn issue7_conforming_run_writes_normals_and_surface_stress() {
     .unwrap();
     let o = mpscreep(&["check", &scene.display().to_string()], &manifest());
     assert_eq!(o.code, Some(0), "{}", o.describe());
-    assert!(o.stdout.contains("boundary-conforming: 1 layer(s)") && o.stdout.contains("particles on the free and loaded boundary"), "{}", o.describe());
+    assert!(
+        o.stdout.contains("boundary-conforming: 1 layer(s)") && o.stdout.contains("particles on the free and loaded boundary"),
+        "{}",
+        o.describe()
+    );
     let dir = tmp.join("run");
     let o = mpscreep(&["run", &scene.display().to_string(), "--out", &dir.display().to_string(), "--threads", "1"], &manifest());
     assert_eq!(o.code, Some(0), "{}", o.describe());
@@ -1268,7 +965,9 @@ fn issue7_conforming_run_writes_normals_and_surface_stress() {
 #[test]
 fn issue6_jittered_collocation_scene_is_warned_about() {
     let tmp = TempDir::new("jitter-warning");
-    for (scheme, jitter, warned) in [("consistent", 0.05, true), ("paper", 0.1, true), ("consistent", 0.0, false), ("variational", 0.1, false)] {
+    for (scheme, jitter, warned) in
+        [("consistent", 0.05, true), ("paper", 0.1, true), ("consistent", 0.0, false), ("variational", 0.1, false)]
+    {
         let file = tmp.join(format!("{scheme}-{jitter}.yaml"));
         fs::write(
             &file,

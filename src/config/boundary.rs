@@ -29,10 +29,9 @@ fn get<'v>(map: &'v serde_yaml::Mapping, key: &str) -> Option<&'v serde_yaml::Va
 fn num(ctx: &Ctx, key: &str, v: Option<&serde_yaml::Value>, unit: &str) -> Result<f64, SceneError> {
     match v {
         None => Err(ctx.err_at(key, format!("missing: expected a number ({unit})"))),
-        Some(x) => x
-            .as_f64()
-            .filter(|x| x.is_finite())
-            .ok_or_else(|| ctx.err_at(key, format!("expected a number ({unit}), got {}", show(x)))),
+        Some(x) => {
+            x.as_f64().filter(|x| x.is_finite()).ok_or_else(|| ctx.err_at(key, format!("expected a number ({unit}), got {}", show(x))))
+        }
     }
 }
 
@@ -134,10 +133,7 @@ fn edge(ctx: &Ctx, v: &serde_yaml::Value, shape: &Shape) -> Result<(EdgeSelector
             if radius <= 0.0 {
                 return Err(c.err_at("radius", format!("expected a number > 0 (m), got {radius}")));
             }
-            (
-                EdgeSelector::Circle { center, radius },
-                Curve::Arc { center, radius, start: 0.0, end: 2.0 * std::f64::consts::PI },
-            )
+            (EdgeSelector::Circle { center, radius }, Curve::Arc { center, radius, start: 0.0, end: 2.0 * std::f64::consts::PI })
         } else {
             let k = map.keys().next().and_then(|k| k.as_str()).unwrap_or("?");
             return Err(ctx.err_at(k, format!("unknown key; {expected}")));

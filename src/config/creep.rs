@@ -138,24 +138,8 @@ fn present_keys(raw: &CreepRaw) -> Vec<&'static str> {
     flags.iter().filter(|(_, p)| *p).map(|(k, _)| *k).collect()
 }
 
-const SINH_KEYS: [&str; 16] = [
-    "form",
-    "A",
-    "B",
-    "C",
-    "D",
-    "G",
-    "H",
-    "beta_r",
-    "n_r",
-    "beta_e",
-    "n_e",
-    "Q",
-    "R",
-    "sigma_crit",
-    "stress_unit",
-    "strain_unit",
-];
+const SINH_KEYS: [&str; 16] =
+    ["form", "A", "B", "C", "D", "G", "H", "beta_r", "n_r", "beta_e", "n_e", "Q", "R", "sigma_crit", "stress_unit", "strain_unit"];
 const TABLE_KEYS: [&str; 3] = ["form", "temperatures", "tables"];
 const NORTON_KEYS: [&str; 3] = ["A", "n", "Q"];
 const NORTON_BAILEY_KEYS: [&str; 3] = ["A", "n", "m"];
@@ -207,8 +191,7 @@ pub fn validate(ctx: &Ctx, raw: &CreepRaw, temperature_c: f64) -> Result<CreepSp
         Some("strain") => Hardening::Strain,
         Some(o) => return Err(ctx.err_at("hardening", format!("expected `units`, `time` or `strain`, got {o:?}"))),
     };
-    let alpha =
-        ctx.number("alpha", raw.alpha, Some(1.0), 0.0, 1000.0, true, false, "rate factor, 1 = best estimate")?;
+    let alpha = ctx.number("alpha", raw.alpha, Some(1.0), 0.0, 1000.0, true, false, "rate factor, 1 = best estimate")?;
 
     let law = match law_name.as_str() {
         "ornl-304h" => {
@@ -301,9 +284,7 @@ fn sinh(ctx: &Ctx, raw: &CreepRaw, temperature_c: f64) -> Result<SinhSpec, Scene
     if n_e < n_r {
         return Err(ctx.err_at(
             "n_e",
-            format!(
-                "expected n_e ≥ n_r = {n_r} so that C2 = C·edot_m/r2 ~ σ^(n_e − n_r) stays bounded as σ → 0, got {n_e}"
-            ),
+            format!("expected n_e ≥ n_r = {n_r} so that C2 = C·edot_m/r2 ~ σ^(n_e − n_r) stays bounded as σ → 0, got {n_e}"),
         ));
     }
     let q = ctx.number("Q", raw.q, None, 0.0, f64::INFINITY, false, true, "energy per mol, the unit of R·K")?;
@@ -323,9 +304,7 @@ fn table(ctx: &Ctx, raw: &CreepRaw, temperature_c: f64) -> Result<TableSpec, Sce
             return Err(tc.index(i).err(format!("expected a temperature in (-273.15, 2000] (°C), got {t}")));
         }
         if i > 0 && *t <= temps[i - 1] {
-            return Err(tc
-                .index(i)
-                .err(format!("expected strictly increasing temperatures (°C): {t} follows {}", temps[i - 1])));
+            return Err(tc.index(i).err(format!("expected strictly increasing temperatures (°C): {t} follows {}", temps[i - 1])));
         }
     }
     let lo = temps[0];
@@ -339,11 +318,7 @@ fn table(ctx: &Ctx, raw: &CreepRaw, temperature_c: f64) -> Result<TableSpec, Sce
     let raws = ctx.required("tables", &raw.tables, "one table per temperature")?;
     let tb = ctx.key("tables");
     if raws.len() != temps.len() {
-        return Err(tb.err(format!(
-            "expected one table per temperature ({} temperatures), got {} tables",
-            temps.len(),
-            raws.len()
-        )));
+        return Err(tb.err(format!("expected one table per temperature ({} temperatures), got {} tables", temps.len(), raws.len())));
     }
     let mut tables = Vec::with_capacity(raws.len());
     for (i, t) in raws.iter().enumerate() {
@@ -363,9 +338,7 @@ fn stress_table(ctx: &Ctx, raw: &TableRaw) -> Result<StressTable, SceneError> {
             return Err(sc.index(j).err(format!("expected a stress > 0 (MPa), got {s}")));
         }
         if j > 0 && *s <= stress[j - 1] {
-            return Err(sc
-                .index(j)
-                .err(format!("expected strictly increasing stresses (MPa): {s} follows {}", stress[j - 1])));
+            return Err(sc.index(j).err(format!("expected strictly increasing stresses (MPa): {s} follows {}", stress[j - 1])));
         }
     }
     let column = |key: &str, v: &Option<Vec<f64>>, positive: bool, unit: &str| -> Result<Vec<f64>, SceneError> {
@@ -378,9 +351,7 @@ fn stress_table(ctx: &Ctx, raw: &TableRaw) -> Result<StressTable, SceneError> {
         for (j, x) in col.iter().enumerate() {
             let ok = x.is_finite() && if positive { *x > 0.0 } else { *x >= 0.0 };
             if !ok {
-                return Err(c
-                    .index(j)
-                    .err(format!("expected a value {} ({unit}), got {x}", if positive { "> 0" } else { "≥ 0" })));
+                return Err(c.index(j).err(format!("expected a value {} ({unit}), got {x}", if positive { "> 0" } else { "≥ 0" })));
             }
         }
         Ok(col)

@@ -120,11 +120,7 @@ pub fn validate(ctx: &Ctx, raw: &ShapeRaw) -> Result<Shape, SceneError> {
         let base = d.base.as_ref().ok_or_else(|| c.err_at("base", "missing: expected a shape"))?;
         let base = validate(&c.key("base"), base)?;
         let minus = d.minus.as_ref().ok_or_else(|| c.err_at("minus", "missing: expected a list of shapes"))?;
-        let minus = minus
-            .iter()
-            .enumerate()
-            .map(|(i, s)| validate(&c.key("minus").index(i), s))
-            .collect::<Result<Vec<_>, _>>()?;
+        let minus = minus.iter().enumerate().map(|(i, s)| validate(&c.key("minus").index(i), s)).collect::<Result<Vec<_>, _>>()?;
         Shape::Difference { base: Box::new(base), minus }
     };
     let shape = match &raw.holes {

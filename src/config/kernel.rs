@@ -19,9 +19,8 @@ pub fn validate(ctx: &Ctx, raw: Option<&KernelRaw>) -> Result<KernelSpec, SceneE
     let raw = raw.unwrap_or(&default);
     let scheme = match raw.scheme.as_deref() {
         None => SchemeKind::Consistent,
-        Some(name) => SchemeKind::from_name(name).ok_or_else(|| {
-            ctx.err_at("scheme", format!("expected `paper`, `consistent`, `variational` or `lsmps`, got {name:?}"))
-        })?,
+        Some(name) => SchemeKind::from_name(name)
+            .ok_or_else(|| ctx.err_at("scheme", format!("expected `paper`, `consistent`, `variational` or `lsmps`, got {name:?}")))?,
     };
     let radius = ctx.number("radius", raw.radius, Some(default_radius(scheme)), 1.0, 6.0, true, false, "units of the spacing")?;
     let stabilization = ctx.number("stabilization", raw.stabilization, Some(1.0), 0.0, 100.0, false, false, "")?;

@@ -126,9 +126,9 @@ pub fn validate(
     match segments.first() {
         Some(Segment::Load { ramp, .. }) if *ramp == 0.0 => {}
         _ => {
-            return Err(c.index(0).err(
-                "the schedule must start with a step load (`load: {factor: f}` with ramp 0): it is the elastic preload",
-            ))
+            return Err(c
+                .index(0)
+                .err("the schedule must start with a step load (`load: {factor: f}` with ramp 0): it is the elastic preload"))
         }
     }
     let has_traction = boundary.iter().any(|b| matches!(b.kind, BoundaryKind::Traction(_)));
@@ -177,4 +177,3 @@ pub fn validate(
     let fixed_step = t.fixed_step.unwrap_or(false);
     Ok((segments, Some(TimeSpec { integrator, tolerance, creep_ratio, first_step, max_step, min_step, max_steps, fixed_step })))
 }
-

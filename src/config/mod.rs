@@ -235,9 +235,7 @@ pub fn check_name(ctx: &Ctx, name: &str) -> Result<(), SceneError> {
     if ok {
         Ok(())
     } else {
-        Err(ctx.err(format!(
-            "expected a name of letters, digits, '_' or '-' starting with a letter (at most 40), got {name:?}"
-        )))
+        Err(ctx.err(format!("expected a name of letters, digits, '_' or '-' starting with a letter (at most 40), got {name:?}")))
     }
 }
 
@@ -257,13 +255,7 @@ pub fn apply_override(root: &mut serde_yaml::Value, assignment: &str) -> Result<
         key: key.to_string(),
         message: format!("value is not valid YAML: {e}"),
     })?;
-    let parts: Vec<String> = key
-        .replace('[', ".")
-        .replace(']', "")
-        .split('.')
-        .filter(|s| !s.is_empty())
-        .map(str::to_string)
-        .collect();
+    let parts: Vec<String> = key.replace('[', ".").replace(']', "").split('.').filter(|s| !s.is_empty()).map(str::to_string).collect();
     if parts.is_empty() {
         return Err(SceneError { file: set_file.into(), key: key.into(), message: "empty key".into() });
     }
@@ -364,10 +356,7 @@ impl Scene {
         let ctx = Ctx::new(file);
         let version = ctx.required("version", &raw.version, "the scene format version (1)")?;
         if version != SCENE_VERSION {
-            return Err(ctx.err_at(
-                "version",
-                format!("this build reads scene version {SCENE_VERSION}, the file is version {version}"),
-            ));
+            return Err(ctx.err_at("version", format!("this build reads scene version {SCENE_VERSION}, the file is version {version}")));
         }
         let geometry = geometry::validate(
             &ctx.key("geometry"),
@@ -377,8 +366,7 @@ impl Scene {
         let kernel = kernel::validate(&ctx.key("kernel"), raw.kernel.as_ref())?;
         let material = material::validate(&ctx.key("material"), raw.material.as_ref())?;
         let boundary = boundary::validate(&ctx.key("boundary"), raw.boundary.as_deref(), &geometry, &particles)?;
-        let (loading, time) =
-            loading::validate(&ctx, raw.loading.as_deref(), raw.time.as_ref(), &material, &boundary)?;
+        let (loading, time) = loading::validate(&ctx, raw.loading.as_deref(), raw.time.as_ref(), &material, &boundary)?;
         let solver = solver::validate(&ctx.key("solver"), raw.solver.as_ref())?;
         // Group names: boundary conditions and particle groups share one namespace (and the
         // 32 bits of the group mask); `body` is reserved for the whole body.
@@ -420,7 +408,10 @@ impl Scene {
         };
         // The lsmps creep march leaves equilibrium at curved free boundaries (docs/verification.md,
         // "Creep at a hole"): refuse rather than write drifting results.
-        if scene.kernel.scheme == SchemeKind::Lsmps && scene.material.creep.is_some() && mpscreep_core::conforming::has_curved_free_boundary(&scene.geometry, &scene.boundary, scene.particles.spacing) {
+        if scene.kernel.scheme == SchemeKind::Lsmps
+            && scene.material.creep.is_some()
+            && mpscreep_core::conforming::has_curved_free_boundary(&scene.geometry, &scene.boundary, scene.particles.spacing)
+        {
             return Err(ctx.err_at(
                 "kernel.scheme",
                 "`lsmps` cannot march creep on a body with a curved free or loaded boundary (a hole, fillet or notch): its \

@@ -79,9 +79,9 @@ pub fn validate(
         Some(list) => {
             for (i, f) in list.iter().enumerate() {
                 let field = Field::ALL.into_iter().find(|g| g.name() == f).ok_or_else(|| {
-                    ctx.key("fields").index(i).err(format!(
-                        "unknown field {f:?}; expected one of U, R, D, strain, stress, von_mises, eps_c"
-                    ))
+                    ctx.key("fields")
+                        .index(i)
+                        .err(format!("unknown field {f:?}; expected one of U, R, D, strain, stress, von_mises, eps_c"))
                 })?;
                 if !fields.contains(&field) {
                     fields.push(field);

@@ -41,10 +41,7 @@ pub fn validate(ctx: &Ctx, raw: Option<&ParticlesRaw>, geometry: &Shape) -> Resu
     }
     let cells = size[0] * size[1] / (spacing * spacing);
     if cells > 5.0e7 {
-        return Err(ctx.err_at(
-            "spacing",
-            format!("{spacing} m gives about {cells:.2e} particles; more than 5e7 is refused"),
-        ));
+        return Err(ctx.err_at("spacing", format!("{spacing} m gives about {cells:.2e} particles; more than 5e7 is refused")));
     }
     let lattice = match raw.lattice.as_deref() {
         None | Some("square") => Lattice::Square,
@@ -92,9 +89,9 @@ pub fn validate(ctx: &Ctx, raw: Option<&ParticlesRaw>, geometry: &Shape) -> Resu
         if groups.iter().any(|h: &Group| h.name == name) {
             return Err(c.err_at("name", format!("the group name {name:?} is used twice")));
         }
-        let region = geo_cfg::validate(&c.key("region"), g.region.as_ref().ok_or_else(|| c.err_at("region", "missing: expected a shape"))?)?;
+        let region =
+            geo_cfg::validate(&c.key("region"), g.region.as_ref().ok_or_else(|| c.err_at("region", "missing: expected a shape"))?)?;
         groups.push(Group { name, region });
     }
     Ok(ParticleSpec { spacing, lattice, jitter, seed, anchor, boundary_layers, groups })
 }
-

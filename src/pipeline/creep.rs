@@ -24,11 +24,11 @@ use super::{file_meta, stage_hashes, Stage};
 use crate::config::Scene;
 use crate::error::{Error, Result};
 use mpscreep_core::fields::{CreepStrains, Fields};
-use mpscreep_io::hdf5::{self as h5, FileMeta};
+use mpscreep_core::march::{CheckpointReason, MarchState, Observer, HISTORY_NAMES};
 use mpscreep_core::neighbors::NeighborTable;
 use mpscreep_core::particles::ParticleSet;
 use mpscreep_core::schedule::expand;
-use mpscreep_core::march::{CheckpointReason, MarchState, Observer, HISTORY_NAMES};
+use mpscreep_io::hdf5::{self as h5, FileMeta};
 
 /// How the creep stage starts.
 #[derive(Debug, Clone, PartialEq)]
@@ -277,7 +277,13 @@ impl Observer for Files<'_> {
         if m - self.chunked >= CHUNK_ROWS {
             let mut meta = self.checkpoint_meta.clone();
             meta.stage = h5::STAGE_HISTORY.into();
-            h5::write_history_chunk(&chunk_path(self.dir, self.chunked, m), &meta, &self.names, self.chunked, &self.history[self.chunked..m])?;
+            h5::write_history_chunk(
+                &chunk_path(self.dir, self.chunked, m),
+                &meta,
+                &self.names,
+                self.chunked,
+                &self.history[self.chunked..m],
+            )?;
             self.chunked = m;
         }
         let path = restart_dir(self.dir).join(format!("checkpoint-{m:012}.h5"));
@@ -292,7 +298,12 @@ impl Observer for Files<'_> {
     fn progress(&mut self, time: f64, end: f64, state: &MarchState) {
         if let Some(pb) = &self.bar {
             pb.set_position((time / end.max(1e-300) * 1e6) as u64);
-            pb.set_message(format!("t = {time:.4} / {} h, {} steps, {} rejected", crate::config::show_number(end), state.accepted, state.rejected));
+            pb.set_message(format!(
+                "t = {time:.4} / {} h, {} steps, {} rejected",
+                crate::config::show_number(end),
+                state.accepted,
+                state.rejected
+            ));
         }
     }
     fn stop_requested(&mut self, st: &MarchState) -> bool {
@@ -386,7 +397,9 @@ pub fn run_creep(
     super::write_scene_file(&restart_dir(dir), &yaml)?;
     let bar = progress.then(|| {
         let pb = indicatif::ProgressBar::new(1_000_000);
-        pb.set_style(indicatif::ProgressStyle::with_template("creep [{bar:40}] {msg} (ETA {eta})").expect("valid template").progress_chars("=> "));
+        pb.set_style(
+            indicatif::ProgressStyle::with_template("creep [{bar:40}] {msg} (ETA {eta})").expect("valid template").progress_chars("=> "),
+        );
         pb
     });
     let next_frame = state.outputs;

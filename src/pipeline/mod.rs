@@ -20,10 +20,10 @@ use sha2::{Digest, Sha256};
 
 use crate::config::{show_number, Scene};
 use crate::error::{Error, Result};
-use mpscreep_io::hdf5::{self as h5, FileMeta};
+use crate::stages::{generate, neighbors, preload};
 use mpscreep_core::neighbors::NeighborTable;
 use mpscreep_core::particles::ParticleSet;
-use crate::stages::{generate, neighbors, preload};
+use mpscreep_io::hdf5::{self as h5, FileMeta};
 
 pub mod creep;
 pub mod verify;
@@ -89,10 +89,14 @@ impl Default for Options {
 /// What happened to a stage.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Action {
-    Ran { seconds: f64 },
+    Ran {
+        seconds: f64,
+    },
     Skipped,
     /// The creep march stopped on request at this simulated time (h).
-    Stopped { hours: f64 },
+    Stopped {
+        hours: f64,
+    },
 }
 
 /// One line of the run's report.
@@ -341,7 +345,13 @@ fn run_in_pool(scene: &Scene, dir: &Path, opts: &Options, log: &mut (dyn FnMut(&
         let reason = match rerun_reason(&file, &hashes[k], opts.force, ran) {
             Err(reason) => reason,
             Ok(meta) => {
-                let line = format!("{}: skipped, {} is up to date (inputs {}){}", stage.name(), stage.file(), &hashes[k][..12], other_build(&meta));
+                let line = format!(
+                    "{}: skipped, {} is up to date (inputs {}){}",
+                    stage.name(),
+                    stage.file(),
+                    &hashes[k][..12],
+                    other_build(&meta)
+                );
                 log(&line);
                 if stage == Stage::Creep {
                     creep::tidy_finished(dir);
@@ -375,8 +385,13 @@ fn run_in_pool(scene: &Scene, dir: &Path, opts: &Options, log: &mut (dyn FnMut(&
                 mpscreep_core::system::DofMap::check_support(&p)?;
                 h5::write_particles(&file, &meta, &p)?;
                 let (free, fixed, mirror) = p.counts();
-                let s = format!("{} particles ({free} body, {fixed} fixed, {mirror} mirror), spacing {} m, {:?} lattice", p.len(), p.spacing, p.lattice)
-                    .to_lowercase();
+                let s = format!(
+                    "{} particles ({free} body, {fixed} fixed, {mirror} mirror), spacing {} m, {:?} lattice",
+                    p.len(),
+                    p.spacing,
+                    p.lattice
+                )
+                .to_lowercase();
                 particles = Some(p);
                 s
             }
@@ -403,7 +418,14 @@ fn run_in_pool(scene: &Scene, dir: &Path, opts: &Options, log: &mut (dyn FnMut(&
                     factored = Some(f);
                 }
                 h5::write_preload(&file, &meta, &out.fields, &out.stats, out.load_factor, &scene.output.fields, &out.surface)?;
-                let vm = out.fields.von_mises.iter().zip(&p.kind).filter(|(_, k)| **k == mpscreep_core::particles::Kind::Free).map(|(v, _)| *v).fold(0.0, f64::max);
+                let vm = out
+                    .fields
+                    .von_mises
+                    .iter()
+                    .zip(&p.kind)
+                    .filter(|(_, k)| **k == mpscreep_core::particles::Kind::Free)
+                    .map(|(v, _)| *v)
+                    .fold(0.0, f64::max);
                 let umax = out.fields.u.iter().map(|u| mpscreep_core::math::norm(*u)).fold(0.0, f64::max);
                 let res: Vec<String> = out.resultants.iter().map(|(n, r)| format!("{n} [{:.6e}, {:.6e}] MN", r[0], r[1])).collect();
                 format!(
@@ -437,15 +459,20 @@ fn run_in_pool(scene: &Scene, dir: &Path, opts: &Options, log: &mut (dyn FnMut(&
                 // read by `resume`); scene.yaml follows when the stage has finished, so a failed
                 // march leaves the directory's scene.yaml with its results.
                 let mut notes: Vec<String> = Vec::new();
-                let start = if ran.is_some() { creep::Start::Fresh } else { creep::plan(scene, dir, opts.force, &mut |m| notes.push(m.to_string())) };
-                let notes = if notes.is_empty() { String::new() } else { format!("{}; ", notes.join("; ")) };
-                let how = notes + &match &start {
-                    creep::Start::Fresh => String::new(),
-                    creep::Start::Continue { time, .. } => format!("continued from the checkpoint at t = {} h; ", show_number(*time)),
-                    creep::Start::Extend { time, .. } => {
-                        format!("extended the finished run from its final checkpoint at t = {} h; ", show_number(*time))
-                    }
+                let start = if ran.is_some() {
+                    creep::Start::Fresh
+                } else {
+                    creep::plan(scene, dir, opts.force, &mut |m| notes.push(m.to_string()))
                 };
+                let notes = if notes.is_empty() { String::new() } else { format!("{}; ", notes.join("; ")) };
+                let how = notes
+                    + &match &start {
+                        creep::Start::Fresh => String::new(),
+                        creep::Start::Continue { time, .. } => format!("continued from the checkpoint at t = {} h; ", show_number(*time)),
+                        creep::Start::Extend { time, .. } => {
+                            format!("extended the finished run from its final checkpoint at t = {} h; ", show_number(*time))
+                        }
+                    };
                 let out = creep::run_creep(scene, dir, p, t, par, opts.progress, &start, &opts.stop, factored.take())?;
                 if let Some(hours) = out.stopped {
                     let seconds = t0.elapsed().as_secs_f64();
@@ -484,7 +511,12 @@ fn run_in_pool(scene: &Scene, dir: &Path, opts: &Options, log: &mut (dyn FnMut(&
         };
         let meta = file_meta(last, &hashes[last as usize], &yaml);
         let steps = write_results(&results, &meta, &p, &path(last), last == Stage::Creep)?;
-        log(&format!("results: {RESULTS_FILE} ({steps} step{}, {} body particles) in {:.2} s", if steps == 1 { "" } else { "s" }, p.counts().0, t0.elapsed().as_secs_f64()));
+        log(&format!(
+            "results: {RESULTS_FILE} ({steps} step{}, {} body particles) in {:.2} s",
+            if steps == 1 { "" } else { "s" },
+            p.counts().0,
+            t0.elapsed().as_secs_f64()
+        ));
     }
     Ok(reports)
 }

@@ -37,7 +37,10 @@ pub fn verify(dir: &Path) -> Result<Verification> {
     }
     let present: Vec<Stage> = Stage::ALL.into_iter().filter(|s| dir.join(s.file()).exists()).collect();
     if present.is_empty() {
-        return Err(Error::Input(format!("{}: not a run directory (no particles.h5, neighbors.h5, preload.h5 or creep.h5)", dir.display())));
+        return Err(Error::Input(format!(
+            "{}: not a run directory (no particles.h5, neighbors.h5, preload.h5 or creep.h5)",
+            dir.display()
+        )));
     }
     let mut v = Verification::default();
     let mut hashes: Vec<Option<String>> = vec![None; 4];
@@ -70,14 +73,22 @@ pub fn verify(dir: &Path) -> Result<Verification> {
                 let h = stage_hashes(&scene);
                 let k = stage as usize;
                 if h[k] == meta.inputs_hash {
-                    v.ok(format!("{}: inputs hash {} matches its stored scene", stage.file(), &meta.inputs_hash[..12.min(meta.inputs_hash.len())]));
+                    v.ok(format!(
+                        "{}: inputs hash {} matches its stored scene",
+                        stage.file(),
+                        &meta.inputs_hash[..12.min(meta.inputs_hash.len())]
+                    ));
                 } else {
                     v.bad(format!("{}: inputs hash does not match its stored scene (file or scene altered)", stage.file()));
                 }
                 if k > 0 {
                     match &hashes[k - 1] {
                         Some(up) if *up == h[k - 1] => v.ok(format!("{}: chained to {}", stage.file(), Stage::ALL[k - 1].file())),
-                        Some(_) => v.bad(format!("{}: made from another {} than the one in this directory", stage.file(), Stage::ALL[k - 1].file())),
+                        Some(_) => v.bad(format!(
+                            "{}: made from another {} than the one in this directory",
+                            stage.file(),
+                            Stage::ALL[k - 1].file()
+                        )),
                         None => v.bad(format!("{}: {} is missing or unreadable", stage.file(), Stage::ALL[k - 1].file())),
                     }
                 }
@@ -85,7 +96,14 @@ pub fn verify(dir: &Path) -> Result<Verification> {
                 scene_of_last = Some(scene);
             }
         }
-        v.lines.push(format!("        {}: code {} (git {}), host {}, written {}", stage.file(), meta.code_version, if meta.git_commit.is_empty() { "unknown" } else { &meta.git_commit }, meta.host, meta.created));
+        v.lines.push(format!(
+            "        {}: code {} (git {}), host {}, written {}",
+            stage.file(),
+            meta.code_version,
+            if meta.git_commit.is_empty() { "unknown" } else { &meta.git_commit },
+            meta.host,
+            meta.created
+        ));
     }
     // Completeness.
     if let Some(scene) = scene_of_last {

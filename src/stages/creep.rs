@@ -23,6 +23,12 @@ pub fn march_spec(scene: &Scene) -> Result<MarchSpec<'_>> {
 
 /// Builds the creep march of a scene: the creep law, the factored system (taken from `reuse`,
 /// the preload's of the same run, when it is this system's) and the expanded schedule.
-pub fn march<'a>(scene: &Scene, particles: &'a ParticleSet, table: &'a NeighborTable, par: faer::Par, reuse: Option<Factored>) -> Result<March<'a>> {
+pub fn march<'a>(
+    scene: &Scene,
+    particles: &'a ParticleSet,
+    table: &'a NeighborTable,
+    par: faer::Par,
+    reuse: Option<Factored>,
+) -> Result<March<'a>> {
     Ok(March::with_factor(&scene.problem(), march_spec(scene)?, particles, table, par, reuse)?)
 }

@@ -217,8 +217,7 @@ pub fn load(path: &Path) -> Result<Sweep, SweepError> {
 /// Parses sweep-file text (as if read from `file`) and validates it.
 pub fn from_yaml(text: &str, file: &Path) -> Result<Sweep, SweepError> {
     let top = Ctx::new(file);
-    let value: serde_yaml::Value =
-        serde_yaml::from_str(text).map_err(|e| top.key("(yaml)").err(format!("not valid YAML: {e}")))?;
+    let value: serde_yaml::Value = serde_yaml::from_str(text).map_err(|e| top.key("(yaml)").err(format!("not valid YAML: {e}")))?;
     if !value.is_mapping() {
         return Err(top.key("(top level)").err("expected a map of keys (version, base, set, axes, combine, gather)").into());
     }
@@ -236,7 +235,10 @@ pub fn validate(raw: SweepRaw, file: &Path) -> Result<Sweep, SweepError> {
     let ctx = Ctx::new(file);
     let version = raw.version.ok_or_else(|| ctx.key("version").err("missing: expected the sweep format version (1)"))?;
     if version != SWEEP_VERSION {
-        return Err(ctx.key("version").err(format!("this build reads sweep version {SWEEP_VERSION}, the file is version {version}")).into());
+        return Err(ctx
+            .key("version")
+            .err(format!("this build reads sweep version {SWEEP_VERSION}, the file is version {version}"))
+            .into());
     }
     let base = validate_base(&ctx.key("base"), raw.base.as_deref(), file)?;
     let set = validate_set(&ctx.key("set"), raw.set.as_ref())?;
@@ -253,7 +255,9 @@ pub fn validate(raw: SweepRaw, file: &Path) -> Result<Sweep, SweepError> {
 }
 
 fn validate_base(ctx: &Ctx, base: Option<&str>, file: &Path) -> Result<PathBuf, SceneError> {
-    let base = base.filter(|b| !b.trim().is_empty()).ok_or_else(|| ctx.err("missing: expected the path of the base scene (relative to the sweep file)"))?;
+    let base = base
+        .filter(|b| !b.trim().is_empty())
+        .ok_or_else(|| ctx.err("missing: expected the path of the base scene (relative to the sweep file)"))?;
     let dir = file.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
     let path = dir.join(base);
     if !path.is_file() {
@@ -345,7 +349,11 @@ fn validate_times(ctx: &Ctx, at: Option<&TimesRaw>) -> Result<Vec<f64>, SceneErr
             return Err(ctx.index(i).err(format!("expected a time > 0 (h), got {}", show_number(*t))));
         }
         if i > 0 && *t <= times[i - 1] {
-            return Err(ctx.index(i).err(format!("expected increasing times (h), got {} after {}", show_number(*t), show_number(times[i - 1]))));
+            return Err(ctx.index(i).err(format!(
+                "expected increasing times (h), got {} after {}",
+                show_number(*t),
+                show_number(times[i - 1])
+            )));
         }
     }
     Ok(times)
@@ -373,7 +381,9 @@ fn validate_gather(ctx: &Ctx, gather: Option<&[QuantityRaw]>) -> Result<Vec<Quan
             && name.chars().all(|ch| ch.is_ascii_alphanumeric() || ch == '_')
             && name.starts_with(|ch: char| ch.is_ascii_alphabetic());
         if !ok {
-            return Err(c.key("name").err(format!("expected a name of letters, digits or '_' starting with a letter (at most 40), got {name:?}")));
+            return Err(c
+                .key("name")
+                .err(format!("expected a name of letters, digits or '_' starting with a letter (at most 40), got {name:?}")));
         }
         if let Some(j) = out.iter().position(|o| o.name == name) {
             return Err(c.key("name").err(format!("{name:?} is already the name of gather[{j}]")));
@@ -384,7 +394,10 @@ fn validate_gather(ctx: &Ctx, gather: Option<&[QuantityRaw]>) -> Result<Vec<Quan
             .map(|(k, _)| *k)
             .collect();
         if given.len() != 1 {
-            return Err(c.err(format!("expected exactly one of history, final, max, field_max, got {}", if given.is_empty() { "none".into() } else { given.join(", ") })));
+            return Err(c.err(format!(
+                "expected exactly one of history, final, max, field_max, got {}",
+                if given.is_empty() { "none".into() } else { given.join(", ") }
+            )));
         }
         let times = validate_times(&c.key("at"), q.at.as_ref())?;
         let refuse = |key: &str, present: bool, why: &str| if present { Err(c.key(key).err(why.to_string())) } else { Ok(()) };
@@ -454,11 +467,13 @@ pub fn expand(sweep: &Sweep) -> Vec<Vec<serde_yaml::Value>> {
             for a in &sweep.axes {
                 points = points
                     .into_iter()
-                    .flat_map(|p| a.values.iter().map(move |v| {
-                        let mut q = p.clone();
-                        q.push(v.clone());
-                        q
-                    }))
+                    .flat_map(|p| {
+                        a.values.iter().map(move |v| {
+                            let mut q = p.clone();
+                            q.push(v.clone());
+                            q
+                        })
+                    })
                     .collect();
             }
             points
@@ -656,7 +671,13 @@ pub fn flow_yaml(v: &serde_yaml::Value) -> String {
             (Some(i), _, _) => i.to_string(),
             (_, Some(u), _) => u.to_string(),
             (_, _, Some(f)) if f.is_nan() => ".nan".into(),
-            (_, _, Some(f)) if f.is_infinite() => if f > 0.0 { ".inf".into() } else { "-.inf".into() },
+            (_, _, Some(f)) if f.is_infinite() => {
+                if f > 0.0 {
+                    ".inf".into()
+                } else {
+                    "-.inf".into()
+                }
+            }
             (_, _, Some(f)) => format!("{f:?}"),
             _ => n.to_string(),
         },
@@ -676,7 +697,11 @@ pub fn flow_yaml(v: &serde_yaml::Value) -> String {
             out
         }
         Value::Sequence(s) => format!("[{}]", s.iter().map(flow_yaml).collect::<Vec<_>>().join(", ")),
-        Value::Mapping(m) => format!("{{{}}}", m.iter().map(|(k, v)| format!("{}: {}", flow_yaml(k), flow_yaml(v))).collect::<Vec<_>>().join(", ")),
-        Value::Tagged(t) => format!("{{{}: {}}}", flow_yaml(&Value::String(t.tag.to_string().trim_start_matches('!').to_string())), flow_yaml(&t.value)),
+        Value::Mapping(m) => {
+            format!("{{{}}}", m.iter().map(|(k, v)| format!("{}: {}", flow_yaml(k), flow_yaml(v))).collect::<Vec<_>>().join(", "))
+        }
+        Value::Tagged(t) => {
+            format!("{{{}: {}}}", flow_yaml(&Value::String(t.tag.to_string().trim_start_matches('!').to_string())), flow_yaml(&t.value))
+        }
     }
 }

@@ -17,14 +17,14 @@
 
 use std::path::Path;
 
-use mpscreep_core::boundary::{edge_forces, loaded_edges, prescribed_displacements, traction_forces, LoadedEdge};
 use mpscreep::config::{PlaneMode, Scene};
+use mpscreep::stages::{generate, neighbors};
+use mpscreep_core::boundary::{edge_forces, loaded_edges, prescribed_displacements, traction_forces, LoadedEdge};
 use mpscreep_core::material::elastic::Elastic;
 use mpscreep_core::math::Vec2;
 use mpscreep_core::neighbors::NeighborTable;
 use mpscreep_core::particles::{Kind, ParticleSet};
 use mpscreep_core::schemes::{self, RowAccumulator, Scheme, SchemeInput};
-use mpscreep::stages::{generate, neighbors};
 use mpscreep_core::system::{ElasticSystem, Solution};
 
 /// Parses and validates a scene given as YAML text (panics with the library's message).

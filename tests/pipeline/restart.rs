@@ -77,7 +77,8 @@ fn collect(g: &hdf5::Group, prefix: &str, out: &mut BTreeMap<String, (Vec<usize>
             d.read_raw::<i8>().unwrap().iter().map(|x| *x as u8).collect()
         } else {
             // Strings and other types: their text form.
-            format!("{:?}", d.read_raw::<hdf5::types::VarLenUnicode>().map(|v| v.iter().map(|s| s.to_string()).collect::<Vec<_>>()).ok()).into_bytes()
+            format!("{:?}", d.read_raw::<hdf5::types::VarLenUnicode>().map(|v| v.iter().map(|s| s.to_string()).collect::<Vec<_>>()).ok())
+                .into_bytes()
         };
         out.insert(full, (shape, bytes));
     }
@@ -153,10 +154,7 @@ fn p1_extended_run_equals_the_longer_run() {
     let b = tmp.join("b");
     ok(mpscreep(&creep_args(&b, "0.005", "100", "[1,10,50,100]", "100"), &manifest()));
     let bs = b.display().to_string();
-    let o = ok(mpscreep(
-        &["resume", &bs, "--set", "loading.1.hold.duration=200", "--set", &format!("output.times={TIMES}")],
-        &manifest(),
-    ));
+    let o = ok(mpscreep(&["resume", &bs, "--set", "loading.1.hold.duration=200", "--set", &format!("output.times={TIMES}")], &manifest()));
     assert!(o.stdout.contains("extended the finished run"), "{}", o.describe());
     assert_same_creep(&a, &b, "100 h extended to 200 h");
     // The extension is a change of the past: a shorter hold cannot be continued, and resume
@@ -204,13 +202,8 @@ impl Moment {
 /// Runs `args` (a run into `dir`) and kills it with SIGKILL at `moment`; true when it was
 /// still running then.
 fn run_and_kill(args: &[String], dir: &Path, moment: Moment) -> bool {
-    let mut child = Command::new(BIN)
-        .args(args)
-        .current_dir(manifest())
-        .stdout(Stdio::null())
-        .stderr(Stdio::null())
-        .spawn()
-        .expect("start mpscreep");
+    let mut child =
+        Command::new(BIN).args(args).current_dir(manifest()).stdout(Stdio::null()).stderr(Stdio::null()).spawn().expect("start mpscreep");
     let start = Instant::now();
     loop {
         if child.try_wait().unwrap().is_some() {
@@ -282,7 +275,11 @@ fn p2_killed_runs_resume_to_the_uninterrupted_result() {
         }
         assert_no_temporaries(&dir, &format!("killed at {moment:?}"));
         assert!(!dir.join("frames").exists(), "killed at {moment:?}: frames/ left behind");
-        let kept = fs::read_dir(dir.join("restart")).unwrap().flatten().filter(|e| e.file_name().to_string_lossy().starts_with("checkpoint-")).count();
+        let kept = fs::read_dir(dir.join("restart"))
+            .unwrap()
+            .flatten()
+            .filter(|e| e.file_name().to_string_lossy().starts_with("checkpoint-"))
+            .count();
         assert_eq!(kept, 1, "killed at {moment:?}: a finished run keeps its final checkpoint only");
         let o = mpscreep(&["verify", &ds], &manifest());
         assert_eq!(o.code, Some(0), "kill at {moment:?}: verify:\n{}", o.describe());
@@ -365,7 +362,11 @@ fn verify_detects_a_flipped_byte_in_every_dataset() {
             let o = mpscreep(&["verify", &rs], &manifest());
             assert_eq!(o.code, Some(1), "{stage}{name}: a flipped byte at {at} went unnoticed:\n{}", o.describe());
             let leaf = name.rsplit('/').next().unwrap();
-            assert!(o.stdout.contains("PROBLEM") && o.stdout.contains(leaf), "{stage}{name}: the report does not name the dataset:\n{}", o.describe());
+            assert!(
+                o.stdout.contains("PROBLEM") && o.stdout.contains(leaf),
+                "{stage}{name}: the report does not name the dataset:\n{}",
+                o.describe()
+            );
             checked += 1;
         }
         fs::write(&file, &pristine).unwrap();
@@ -396,7 +397,12 @@ fn issue6_history_chunks_resume_equals_the_uninterrupted_run() {
     stopped.extend(["--stop-at".into(), "190".into()]);
     ok(mpscreep(&stopped, &manifest()));
     let restart = b.join("restart");
-    let chunks: Vec<String> = fs::read_dir(&restart).unwrap().flatten().map(|e| e.file_name().to_string_lossy().into_owned()).filter(|n| n.starts_with("history-")).collect();
+    let chunks: Vec<String> = fs::read_dir(&restart)
+        .unwrap()
+        .flatten()
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .filter(|n| n.starts_with("history-"))
+        .collect();
     assert_eq!(chunks.len(), 1, "{chunks:?}");
     for e in fs::read_dir(&restart).unwrap().flatten() {
         let name = e.file_name().to_string_lossy().into_owned();

@@ -7,11 +7,11 @@ use std::path::Path;
 
 use mpscreep::config::{Lattice, Scene};
 use mpscreep::error::SceneError;
+use mpscreep::stages::generate::generate;
 use mpscreep_core::geometry::Shape;
 use mpscreep_core::kernel::cell_area;
 use mpscreep_core::math::{norm, sub, Vec2};
 use mpscreep_core::particles::Kind;
-use mpscreep::stages::generate::generate;
 use mpscreep_core::voronoi::{clipped_area, polygon_area};
 
 /// A shape with a closed-form area: name, geometry YAML, area (m²), hole centre and radius.
@@ -127,7 +127,8 @@ fn issue7_conforming_particles_tile_the_body() {
                 .expect("scene");
                 let p = generate(&scene).unwrap_or_else(|e| panic!("{name} {lattice} {layers}: {e}"));
                 let shape = &scene.geometry;
-                let body: Vec<usize> = (0..p.len()).filter(|&i| p.kind[i] != Kind::Mirror && shape.contains_eps(p.position[i], 1e-9 * l0)).collect();
+                let body: Vec<usize> =
+                    (0..p.len()).filter(|&i| p.kind[i] != Kind::Mirror && shape.contains_eps(p.position[i], 1e-9 * l0)).collect();
                 let total: f64 = body.iter().map(|&i| p.volume[i]).sum::<f64>() / 0.002;
                 let rel = (total / area - 1.0).abs();
                 let cell = cell_area(if lattice == "hex" { Lattice::Hex } else { Lattice::Square }, l0);
@@ -211,7 +212,8 @@ fn issue7_conforming_particles_keep_the_minimum_distance_in_a_slot() {
             dmin = dmin.min(norm(sub(p.position[a], p.position[b])));
         }
     }
-    let body: f64 = (0..n).filter(|&i| p.kind[i] != Kind::Mirror && scene.geometry.contains_eps(p.position[i], 1e-12)).map(|i| p.volume[i]).sum();
+    let body: f64 =
+        (0..n).filter(|&i| p.kind[i] != Kind::Mirror && scene.geometry.contains_eps(p.position[i], 1e-12)).map(|i| p.volume[i]).sum();
     let area = 0.02 * 0.02 - 0.0003 * 0.015;
     println!("slot: {n} particles, smallest distance {:.3} l0, volume error {:.1e}", dmin / 0.001, (body / area - 1.0).abs());
     assert!(dmin >= 0.6 * 0.001 * (1.0 - 1e-9), "{dmin}");

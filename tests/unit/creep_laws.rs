@@ -8,9 +8,9 @@
 use std::path::Path;
 use std::sync::Arc;
 
-use mpscreep_core::material::creep::spec::{BlackburnSpec, CreepSpec, Hardening, LawSpec};
 use mpscreep::config::Scene;
 use mpscreep::error::SceneError;
+use mpscreep_core::material::creep::spec::{BlackburnSpec, CreepSpec, Hardening, LawSpec};
 use mpscreep_core::material::creep::*;
 
 // ---------------------------------------------------------------------------------------
@@ -28,11 +28,7 @@ fn scene_text(creep: &str, temperature: f64) -> String {
 }
 
 fn parse(creep: &str, temperature: f64) -> Result<Scene, SceneError> {
-    Scene::from_yaml(
-        &scene_text(creep, temperature),
-        Path::new("scene.yaml"),
-        &[],
-    )
+    Scene::from_yaml(&scene_text(creep, temperature), Path::new("scene.yaml"), &[])
 }
 
 fn spec(creep: &str, temperature: f64) -> CreepSpec {
@@ -60,11 +56,7 @@ fn bad(creep: &str, temperature: f64) -> SceneError {
 fn assert_err(e: &SceneError, key: &str, words: &[&str]) {
     assert_eq!(e.key, key, "error at the wrong key: {e}");
     for w in words {
-        assert!(
-            e.message.contains(w),
-            "message {:?} should mention {w:?}",
-            e.message
-        );
+        assert!(e.message.contains(w), "message {:?} should mention {w:?}", e.message);
     }
 }
 
@@ -77,21 +69,14 @@ fn rel(a: f64, b: f64) -> f64 {
 }
 
 fn assert_rel(a: f64, b: f64, tol: f64, what: &str) {
-    assert!(
-        rel(a, b) <= tol,
-        "{what}: {a:e} vs {b:e} (relative difference {:e} > {tol:e})",
-        rel(a, b)
-    );
+    assert!(rel(a, b) <= tol, "{what}: {a:e} vs {b:e} (relative difference {:e} > {tol:e})", rel(a, b));
 }
 
 /// `x` rounds to the published `p` given with `digits` significant digits.
 fn assert_published(x: f64, p: f64, digits: i32, what: &str) {
     let e = p.abs().log10().floor() as i32;
     let half = 0.5 * 10f64.powi(e - digits + 1);
-    assert!(
-        (x - p).abs() <= half * 1.0001,
-        "{what}: {x:e} does not round to the published {p:e}"
-    );
+    assert!((x - p).abs() <= half * 1.0001, "{what}: {x:e} does not round to the published {p:e}");
 }
 
 fn closed_form(u: &UnitParams, t: f64) -> f64 {
@@ -108,13 +93,7 @@ const PSI: f64 = 0.00689476;
 fn ornl_ref_band(b: usize, sigma: f64, t_c: f64) -> [f64; 5] {
     let tk = t_c + 273.15;
     let s = sigma / PSI;
-    let (mut g, mut h, mut d, mut beta_r, mut c) = (
-        0.0,
-        0.0,
-        2.266e15,
-        -2.252e-4 + 5.401e-7 * tk,
-        2.469e-3 * (6580.986 / tk).exp(),
-    );
+    let (mut g, mut h, mut d, mut beta_r, mut c) = (0.0, 0.0, 2.266e15, -2.252e-4 + 5.401e-7 * tk, 2.469e-3 * (6580.986 / tk).exp());
     match b {
         0 => {}
         1 => {
@@ -137,11 +116,7 @@ fn ornl_ref_band(b: usize, sigma: f64, t_c: f64) -> [f64; 5] {
     }
     let (bb, a, n_r, n_e, q, r) = (2.518e13, 1.38e13, 3.5, 6.0, 67000.0, 1.987);
     let beta_e = -3.652e-4 + 7.518e-7 * tk;
-    let ex = if s < 6000.0 {
-        0.0
-    } else {
-        (g + h * s).max(0.0)
-    };
+    let ex = if s < 6000.0 { 0.0 } else { (g + h * s).max(0.0) };
     let arr = (-q / (r * tk)).exp();
     let r1 = d * (beta_r * s / n_r).sinh().powf(n_r) * arr;
     let r2 = bb * (beta_r * s / n_r).sinh().powf(n_r) * arr;
@@ -192,12 +167,7 @@ fn ornl_published_values_at_650c_88mpa() {
     assert_published(u.c2, 2.987e-3, 4, "C2");
     assert_published(u.r2, 6.127e-3, 4, "r2");
     assert_published(u.edot_m, 3.660e-6, 4, "edot_m");
-    for (t, p, digits) in [
-        (1.0, 1.95e-4, 3),
-        (10.0, 1.550e-3, 4),
-        (100.0, 4.643e-3, 4),
-        (1000.0, 9.556e-3, 4),
-    ] {
+    for (t, p, digits) in [(1.0, 1.95e-4, 3), (10.0, 1.550e-3, 4), (100.0, 4.643e-3, 4), (1000.0, 9.556e-3, 4)] {
         assert_published(l.strain(88.263, t), p, digits, &format!("strain at {t} h"));
     }
     // and to round-off against the module's formula
@@ -208,28 +178,16 @@ fn ornl_published_values_at_650c_88mpa() {
 fn ornl_matches_the_module_formula_in_every_band() {
     // 430, 440 °C: band 799–850 °F; 460, 500, 537 °C: 850–1000 °F; 545, 580 °C: 1000–1100 °F;
     // 600, 650, 700, 800, 815 °C: 1100–1500 °F.
-    let temps = [
-        430.0, 440.0, 460.0, 500.0, 537.0, 545.0, 580.0, 600.0, 650.0, 700.0, 800.0, 815.0,
-    ];
+    let temps = [430.0, 440.0, 460.0, 500.0, 537.0, 545.0, 580.0, 600.0, 650.0, 700.0, 800.0, 815.0];
     let bands = [0, 0, 1, 1, 1, 2, 2, 3, 3, 3, 3, 3];
     for (tc, b) in temps.iter().zip(bands) {
         assert_eq!(ornl_band_index(*tc), b);
         let l = law(ORNL, *tc);
         for sigma in [1.0, 10.0, 41.0, 42.0, 60.0, 88.263, 104.0, 150.0, 250.0] {
             let u = l.units(sigma).unwrap();
-            assert_units_match_ref(
-                &u,
-                ornl_ref_band(b, sigma, *tc),
-                1e-11,
-                &format!("{tc} °C, {sigma} MPa"),
-            );
+            assert_units_match_ref(&u, ornl_ref_band(b, sigma, *tc), 1e-11, &format!("{tc} °C, {sigma} MPa"));
             for t in [0.1, 1.0, 10.0, 1000.0, 1e5] {
-                assert_rel(
-                    l.strain(sigma, t),
-                    ornl_ref_strain_band(b, sigma, *tc, t),
-                    1e-11,
-                    &format!("strain {tc} °C {sigma} MPa {t} h"),
-                );
+                assert_rel(l.strain(sigma, t), ornl_ref_strain_band(b, sigma, *tc, t), 1e-11, &format!("strain {tc} °C {sigma} MPa {t} h"));
             }
         }
     }
@@ -250,18 +208,8 @@ fn ornl_band_edges_continuity_report() {
         let lb = law(ORNL, below);
         let la = law(ORNL, above);
         for sigma in [60.0, 88.263, 150.0] {
-            assert_units_match_ref(
-                &lb.units(sigma).unwrap(),
-                ornl_ref_band(lo_b, sigma, below),
-                1e-11,
-                "below",
-            );
-            assert_units_match_ref(
-                &la.units(sigma).unwrap(),
-                ornl_ref_band(hi_b, sigma, above),
-                1e-11,
-                "above",
-            );
+            assert_units_match_ref(&lb.units(sigma).unwrap(), ornl_ref_band(lo_b, sigma, below), 1e-11, "below");
+            assert_units_match_ref(&la.units(sigma).unwrap(), ornl_ref_band(hi_b, sigma, above), 1e-11, "above");
             let ub = lb.units(sigma).unwrap();
             let ua = la.units(sigma).unwrap();
             println!(
@@ -270,19 +218,10 @@ fn ornl_band_edges_continuity_report() {
             );
             for t in [1.0, 10.0, 100.0, 1000.0, 10000.0] {
                 let (eb, ea) = (lb.strain(sigma, t), la.strain(sigma, t));
-                let (rb, ra) = (
-                    ornl_ref_strain_band(lo_b, sigma, below, t),
-                    ornl_ref_strain_band(hi_b, sigma, above, t),
-                );
-                println!(
-                    "    t = {t:>7} h: strain {eb:.5e} → {ea:.5e} (jump {:+.2} %)",
-                    100.0 * (ea - eb) / eb
-                );
+                let (rb, ra) = (ornl_ref_strain_band(lo_b, sigma, below, t), ornl_ref_strain_band(hi_b, sigma, above, t));
+                println!("    t = {t:>7} h: strain {eb:.5e} → {ea:.5e} (jump {:+.2} %)", 100.0 * (ea - eb) / eb);
                 // the jump is the coefficients' jump at the edge, not hidden and not made up
-                assert!(
-                    ((ea - eb) - (ra - rb)).abs() <= 1e-10 * eb.abs().max(ea.abs()),
-                    "jump differs from the formula's"
-                );
+                assert!(((ea - eb) - (ra - rb)).abs() <= 1e-10 * eb.abs().max(ea.abs()), "jump differs from the formula's");
             }
         }
     }
@@ -292,10 +231,7 @@ fn ornl_band_edges_continuity_report() {
 fn ornl_600c_104mpa_is_finite_and_increasing() {
     let l = law(ORNL, 600.0);
     let u = l.units(104.0).unwrap();
-    assert!(
-        u.is_finite() && u.c1 > 0.0 && u.r1 > 0.0 && u.c2 > 0.0 && u.r2 > 0.0 && u.edot_m > 0.0,
-        "{u:?}"
-    );
+    assert!(u.is_finite() && u.c1 > 0.0 && u.r1 > 0.0 && u.c2 > 0.0 && u.r2 > 0.0 && u.edot_m > 0.0, "{u:?}");
     assert_units_match_ref(&u, ornl_ref_band(3, 104.0, 600.0), 1e-12, "600 °C 104 MPa");
     let mut prev = 0.0;
     for t in [1e-3, 0.1, 1.0, 10.0, 100.0, 1000.0, 1e4] {
@@ -312,14 +248,7 @@ fn ornl_is_monotone_in_stress() {
     let mut s = 0.5;
     while s < 400.0 {
         let u = l.units(s).unwrap();
-        assert!(
-            u.r1 >= prev.r1
-                && u.r2 >= prev.r2
-                && u.edot_m >= prev.edot_m
-                && u.c1 >= prev.c1
-                && u.c2 >= prev.c2,
-            "at {s} MPa"
-        );
+        assert!(u.r1 >= prev.r1 && u.r2 >= prev.r2 && u.edot_m >= prev.edot_m && u.c1 >= prev.c1 && u.c2 >= prev.c2, "at {s} MPa");
         prev = u;
         s *= 1.1;
     }
@@ -328,12 +257,7 @@ fn ornl_is_monotone_in_stress() {
 #[test]
 fn blackburn_modulus_values() {
     // (3.3675e7 − 13823 T[K]) psi
-    assert_rel(
-        blackburn_modulus_mpa(600.0),
-        (3.3675e7 - 13823.0 * 873.15) * PSI,
-        1e-14,
-        "600 °C",
-    );
+    assert_rel(blackburn_modulus_mpa(600.0), (3.3675e7 - 13823.0 * 873.15) * PSI, 1e-14, "600 °C");
     assert!((blackburn_modulus_mpa(600.0) - 148_964.0).abs() < 1.0);
     assert!((blackburn_modulus_mpa(650.0) - 144_199.0).abs() < 1.0);
 }
@@ -383,10 +307,7 @@ fn unit_laws() -> Vec<(&'static str, Arc<dyn CreepLaw>)> {
 fn all_laws() -> Vec<(&'static str, Arc<dyn CreepLaw>)> {
     let mut v = unit_laws();
     v.push(("norton-bailey", law(NORTON_BAILEY, 650.0)));
-    v.push((
-        "norton-bailey m=1",
-        law("{law: norton-bailey, A: 1.0e-12, n: 4, m: 1}", 650.0),
-    ));
+    v.push(("norton-bailey m=1", law("{law: norton-bailey, A: 1.0e-12, n: 4, m: 1}", 650.0)));
     v
 }
 
@@ -396,13 +317,7 @@ fn user_sinh_constants_reproduce_ornl() {
     let b = law(ORNL, 650.0);
     for sigma in [0.0, 5.0, 41.0, 42.0, 88.263, 200.0] {
         let (ua, ub) = (a.units(sigma).unwrap(), b.units(sigma).unwrap());
-        for (x, y) in [
-            (ua.c1, ub.c1),
-            (ua.r1, ub.r1),
-            (ua.c2, ub.c2),
-            (ua.r2, ub.r2),
-            (ua.edot_m, ub.edot_m),
-        ] {
+        for (x, y) in [(ua.c1, ub.c1), (ua.r1, ub.r1), (ua.c2, ub.c2), (ua.r2, ub.r2), (ua.edot_m, ub.edot_m)] {
             assert_rel(x, y, 1e-13, &format!("sinh psi vs ornl at {sigma}"));
         }
     }
@@ -420,13 +335,7 @@ fn user_sinh_constants_reproduce_ornl() {
     let c = law(&mpa, 650.0);
     for sigma in [5.0, 42.0, 88.263, 200.0] {
         let (uc, ub) = (c.units(sigma).unwrap(), b.units(sigma).unwrap());
-        for (x, y) in [
-            (uc.c1, ub.c1),
-            (uc.r1, ub.r1),
-            (uc.c2, ub.c2),
-            (uc.r2, ub.r2),
-            (uc.edot_m, ub.edot_m),
-        ] {
+        for (x, y) in [(uc.c1, ub.c1), (uc.r1, ub.r1), (uc.c2, ub.c2), (uc.r2, ub.r2), (uc.edot_m, ub.edot_m)] {
             assert_rel(x, y, 1e-12, &format!("sinh MPa vs ornl at {sigma}"));
         }
     }
@@ -440,10 +349,7 @@ fn strain_is_the_closed_form_of_the_units() {
             for t in [0.0, 1e-3, 1.0, 10.0, 100.0, 1000.0, 1e5] {
                 let a = l.strain(sigma, t);
                 let b = closed_form(&u, t);
-                assert!(
-                    (a - b).abs() <= 1e-13 * b.abs() + 1e-300,
-                    "{name} {sigma} MPa {t} h: {a:e} vs {b:e}"
-                );
+                assert!((a - b).abs() <= 1e-13 * b.abs() + 1e-300, "{name} {sigma} MPa {t} h: {a:e} vs {b:e}");
             }
         }
     }
@@ -458,14 +364,8 @@ fn rate_terms_sum_is_the_time_derivative_of_strain() {
                 let fd = (l.strain(sigma, t + h) - l.strain(sigma, t - h)) / (2.0 * h);
                 let r = l.rate_terms(sigma, t);
                 let sum = r[0] + r[1] + r[2];
-                assert!(
-                    r.iter().all(|x| x.is_finite() && *x >= 0.0),
-                    "{name}: {r:?}"
-                );
-                assert!(
-                    rel(sum, fd) < 1e-6 || (sum - fd).abs() < 1e-22,
-                    "{name} {sigma} MPa {t} h: {sum:e} vs {fd:e}"
-                );
+                assert!(r.iter().all(|x| x.is_finite() && *x >= 0.0), "{name}: {r:?}");
+                assert!(rel(sum, fd) < 1e-6 || (sum - fd).abs() < 1e-22, "{name} {sigma} MPa {t} h: {sum:e} vs {fd:e}");
             }
         }
     }
@@ -518,21 +418,10 @@ fn units_derivative_matches_a_finite_difference() {
                 (b.edot_m - a.edot_m) / (2.0 * h),
             ];
             let an = [d.c1, d.r1, d.c2, d.r2, d.edot_m];
-            let scale = [
-                a.c1.max(b.c1),
-                a.r1.max(b.r1),
-                a.c2.max(b.c2),
-                a.r2.max(b.r2),
-                a.edot_m.max(b.edot_m),
-            ];
+            let scale = [a.c1.max(b.c1), a.r1.max(b.r1), a.c2.max(b.c2), a.r2.max(b.r2), a.edot_m.max(b.edot_m)];
             for k in 0..5 {
-                let ok =
-                    rel(an[k], fd[k]) < 1e-5 || (an[k] - fd[k]).abs() * sigma <= 1e-9 * scale[k];
-                assert!(
-                    ok,
-                    "{name} {sigma} MPa, field {k}: analytic {:e} vs difference {:e}",
-                    an[k], fd[k]
-                );
+                let ok = rel(an[k], fd[k]) < 1e-5 || (an[k] - fd[k]).abs() * sigma <= 1e-9 * scale[k];
+                assert!(ok, "{name} {sigma} MPa, field {k}: analytic {:e} vs difference {:e}", an[k], fd[k]);
             }
         }
     }
@@ -543,31 +432,18 @@ fn units_derivative_matches_a_finite_difference() {
 fn zero_stress_limits_are_finite_and_zero() {
     for (name, l) in unit_laws() {
         let u0 = l.units(0.0).unwrap();
-        assert_eq!(
-            (u0.r1, u0.r2, u0.edot_m, u0.c1, u0.c2),
-            (0.0, 0.0, 0.0, 0.0, 0.0),
-            "{name}: {u0:?}"
-        );
+        assert_eq!((u0.r1, u0.r2, u0.edot_m, u0.c1, u0.c2), (0.0, 0.0, 0.0, 0.0, 0.0), "{name}: {u0:?}");
         let d0 = l.units_derivative(0.0).unwrap();
         assert!(d0.is_finite(), "{name}: {d0:?}");
         for s in [1e-300, 1e-100, 1e-12, 1e-6, 1e-3] {
             let u = l.units(s).unwrap();
             assert!(u.is_finite(), "{name} at {s:e}: {u:?}");
-            assert!(
-                u.r1 < 1e-3 * (1.0 + l.units(1.0).unwrap().r1) || s >= 1e-3,
-                "{name}: r1 not small at {s:e}"
-            );
-            assert!(
-                l.units_derivative(s).unwrap().is_finite(),
-                "{name} at {s:e}"
-            );
+            assert!(u.r1 < 1e-3 * (1.0 + l.units(1.0).unwrap().r1) || s >= 1e-3, "{name}: r1 not small at {s:e}");
+            assert!(l.units_derivative(s).unwrap().is_finite(), "{name} at {s:e}");
         }
         // continuity: the parameters shrink towards the σ = 0 values
         let (a, b) = (l.units(1e-4).unwrap(), l.units(1e-2).unwrap());
-        assert!(
-            a.edot_m <= b.edot_m && a.c2 <= b.c2 && a.r2 <= b.r2,
-            "{name}"
-        );
+        assert!(a.edot_m <= b.edot_m && a.c2 <= b.c2 && a.r2 <= b.r2, "{name}");
         assert_eq!(l.strain(0.0, 1000.0), 0.0, "{name}");
         assert_eq!(l.rate_terms(0.0, 1.0), [0.0; 3], "{name}");
     }
@@ -592,8 +468,7 @@ fn c2_limit_with_equal_exponents() {
     assert_rel(l.units(50.0).unwrap().c1, 1.0e-5 * 50.0, 1e-14, "C1");
     // and C2 against its closed form at a finite stress
     let s: f64 = 70.0;
-    let c2 =
-        3.0 * 2.0e-3 / 4.0e-1 * (0.03 * s / 4.0).sinh().powi(4) / (0.02 * s / 4.0).sinh().powi(4);
+    let c2 = 3.0 * 2.0e-3 / 4.0e-1 * (0.03 * s / 4.0).sinh().powi(4) / (0.02 * s / 4.0).sinh().powi(4);
     assert_rel(l.units(s).unwrap().c2, c2, 1e-13, "C2(70)");
 }
 
@@ -611,22 +486,13 @@ fn no_nan_up_to_the_stress_limit() {
         for s in sigmas {
             if let Some(u) = l.units(s) {
                 assert!(u.is_finite(), "{name} at {s}: {u:?}");
-                assert!(
-                    l.units_derivative(s).unwrap().is_finite() || s == 0.0,
-                    "{name} at {s}"
-                );
+                assert!(l.units_derivative(s).unwrap().is_finite() || s == 0.0, "{name} at {s}");
             }
             for t in [0.0, 1e-3, 1.0, 1e3, 1e6] {
                 let e = l.strain(s, t);
-                assert!(
-                    e.is_finite() && e >= 0.0,
-                    "{name} strain at {s} MPa, {t} h: {e}"
-                );
+                assert!(e.is_finite() && e >= 0.0, "{name} strain at {s} MPa, {t} h: {e}");
                 let r = l.rate_terms(s, t);
-                assert!(
-                    r.iter().all(|x| !x.is_nan()),
-                    "{name} rates at {s} MPa, {t} h: {r:?}"
-                );
+                assert!(r.iter().all(|x| !x.is_nan()), "{name} rates at {s} MPa, {t} h: {r:?}");
                 let ts = l.time_at_strain(s, e);
                 assert!(!ts.is_nan(), "{name} t* at {s} MPa, {t} h");
             }
@@ -637,41 +503,22 @@ fn no_nan_up_to_the_stress_limit() {
     // Norton: the stress where A σ^n e^(−Q/RT) reaches 1e100, or the 1e6 MPa ceiling
     let k = 1.0e-20 * (-300000.0 / (8.314462618 * 923.15f64)).exp();
     let expect = (1e100 / k).powf(1.0 / 5.0).min(1e6);
-    assert_rel(
-        law(NORTON, 650.0).stress_limit(),
-        expect,
-        1e-10,
-        "norton limit",
-    );
+    assert_rel(law(NORTON, 650.0).stress_limit(), expect, 1e-10, "norton limit");
 }
 
 #[test]
 fn alpha_scales_time() {
     let pairs = [
         (ORNL.to_string(), "{law: ornl-304h, alpha: 3.5}".to_string()),
-        (
-            TABLE.to_string(),
-            TABLE.replacen("{law: blackburn,", "{law: blackburn, alpha: 3.5,", 1),
-        ),
-        (
-            NORTON.to_string(),
-            "{law: norton, A: 1.0e-20, n: 5, Q: 300000, alpha: 3.5}".to_string(),
-        ),
-        (
-            NORTON_BAILEY.to_string(),
-            "{law: norton-bailey, A: 1.0e-12, n: 4, m: 0.4, alpha: 3.5}".to_string(),
-        ),
+        (TABLE.to_string(), TABLE.replacen("{law: blackburn,", "{law: blackburn, alpha: 3.5,", 1)),
+        (NORTON.to_string(), "{law: norton, A: 1.0e-20, n: 5, Q: 300000, alpha: 3.5}".to_string()),
+        (NORTON_BAILEY.to_string(), "{law: norton-bailey, A: 1.0e-12, n: 4, m: 0.4, alpha: 3.5}".to_string()),
     ];
     for (one, three) in &pairs {
         let (l1, la) = (law(one, 630.0), law(three, 630.0));
         for sigma in [20.0, 60.0, 88.263, 110.0] {
             for t in [0.01, 1.0, 100.0, 1e4] {
-                assert_rel(
-                    la.strain(sigma, t),
-                    l1.strain(sigma, 3.5 * t),
-                    1e-12,
-                    &format!("{three} {sigma} {t}"),
-                );
+                assert_rel(la.strain(sigma, t), l1.strain(sigma, 3.5 * t), 1e-12, &format!("{three} {sigma} {t}"));
                 let (ra, r1) = (la.rate_terms(sigma, t), l1.rate_terms(sigma, 3.5 * t));
                 for k in 0..3 {
                     assert_rel(ra[k], 3.5 * r1[k], 1e-12, "rate");
@@ -700,25 +547,12 @@ fn norton_closed_form() {
         assert_eq!(l.rate_terms(sigma, 5.0)[0], 0.0);
         let u = l.units(sigma).unwrap();
         assert_eq!((u.c1, u.r1, u.c2, u.r2), (0.0, 0.0, 0.0, 0.0));
-        assert_rel(
-            l.units_derivative(sigma).unwrap().edot_m,
-            5.0 * rate / sigma,
-            1e-13,
-            "derivative",
-        );
+        assert_rel(l.units_derivative(sigma).unwrap().edot_m, 5.0 * rate / sigma, 1e-13, "derivative");
     }
     // Q defaults to 0
     let l0 = law("{law: norton, A: 2.0e-15, n: 3}", 500.0);
-    assert_rel(
-        l0.strain(80.0, 10.0),
-        2.0e-15 * 80f64.powi(3) * 10.0,
-        1e-13,
-        "Q = 0",
-    );
-    assert_eq!(
-        spec("{law: norton, A: 2.0e-15, n: 3}", 500.0).hardening,
-        Hardening::Units
-    );
+    assert_rel(l0.strain(80.0, 10.0), 2.0e-15 * 80f64.powi(3) * 10.0, 1e-13, "Q = 0");
+    assert_eq!(spec("{law: norton, A: 2.0e-15, n: 3}", 500.0).hardening, Hardening::Units);
 }
 
 #[test]
@@ -734,24 +568,12 @@ fn norton_bailey_closed_form() {
             assert_eq!((r[0], r[1]), (0.0, 0.0));
             assert_rel(r[2], 0.4 * k * t.powf(-0.6), 1e-13, "rate");
             let eps = 2.5e-3;
-            assert_rel(
-                l.time_at_strain(sigma, eps),
-                (eps / k).powf(1.0 / 0.4),
-                1e-13,
-                "t*",
-            );
+            assert_rel(l.time_at_strain(sigma, eps), (eps / k).powf(1.0 / 0.4), 1e-13, "t*");
         }
     }
     assert_eq!(l.strain(50.0, 0.0), 0.0);
     assert_eq!(spec(NORTON_BAILEY, 650.0).hardening, Hardening::Strain);
-    assert_eq!(
-        spec(
-            "{law: norton-bailey, A: 1.0e-12, n: 4, m: 0.4, hardening: time}",
-            650.0
-        )
-        .hardening,
-        Hardening::Time
-    );
+    assert_eq!(spec("{law: norton-bailey, A: 1.0e-12, n: 4, m: 0.4, hardening: time}", 650.0).hardening, Hardening::Time);
 }
 
 // ---------------------------------------------------------------------------------------
@@ -827,11 +649,7 @@ fn table_interpolates_log_log_in_stress_and_linearly_in_temperature() {
         let f = fields(&l.units(s).unwrap());
         for k in 0..5 {
             let (q0, q1) = (T600[k + 1][i], T600[k + 1][i + 1]);
-            let expect = if q0 > 0.0 {
-                (q0 * q1).sqrt()
-            } else {
-                interp_ref(&T600[0], &T600[k + 1], s)
-            };
+            let expect = if q0 > 0.0 { (q0 * q1).sqrt() } else { interp_ref(&T600[0], &T600[k + 1], s) };
             assert_rel(f[k], expect, 1e-13, &format!("segment {i} field {k}"));
         }
     }
@@ -841,12 +659,7 @@ fn table_interpolates_log_log_in_stress_and_linearly_in_temperature() {
     for s in [1.0, 10.0, 19.0] {
         let f = fields(&l.units(s).unwrap());
         for k in 0..5 {
-            assert_rel(
-                f[k],
-                interp_ref(&T600[0], &T600[k + 1], s),
-                1e-13,
-                &format!("below, field {k}"),
-            );
+            assert_rel(f[k], interp_ref(&T600[0], &T600[k + 1], s), 1e-13, &format!("below, field {k}"));
         }
     }
     // between the table temperatures: (1 − w) q_600 + w q_650, w = 0.6 at 630 °C
@@ -854,8 +667,7 @@ fn table_interpolates_log_log_in_stress_and_linearly_in_temperature() {
     for s in [5.0, 20.0, 37.0, 60.0, 88.263, 100.0, 133.0] {
         let f = fields(&l.units(s).unwrap());
         for k in 0..5 {
-            let expect = 0.4 * interp_ref(&T600[0], &T600[k + 1], s)
-                + 0.6 * interp_ref(&T650[0], &T650[k + 1], s);
+            let expect = 0.4 * interp_ref(&T600[0], &T600[k + 1], s) + 0.6 * interp_ref(&T650[0], &T650[k + 1], s);
             assert_rel(f[k], expect, 1e-12, &format!("630 °C, {s} MPa, field {k}"));
         }
     }
@@ -866,17 +678,8 @@ fn table_with_a_single_temperature() {
     let one = "{law: blackburn, form: table, temperatures: [650], tables: [{stress: [10, 100], C1: [1.0e-4, 1.0e-3], \
                r1: [1.0e-2, 1.0e-1], C2: [1.0e-4, 1.0e-3], r2: [1.0e-3, 1.0e-2], edot_m: [1.0e-8, 1.0e-5]}]}";
     let l = law(one, 650.0);
-    assert_rel(
-        l.units(31.622776601683793).unwrap().edot_m,
-        (1.0e-8f64 * 1.0e-5).sqrt(),
-        1e-12,
-        "mid",
-    );
-    assert_err(
-        &bad(one, 649.0),
-        "material.creep.temperatures",
-        &["649", "650"],
-    );
+    assert_rel(l.units(31.622776601683793).unwrap().edot_m, (1.0e-8f64 * 1.0e-5).sqrt(), 1e-12, "mid");
+    assert_err(&bad(one, 649.0), "material.creep.temperatures", &["649", "650"]);
     // a first segment flatter than linear (C2: slope ln 1.2/ln 10 < 1) is continued towards the
     // origin linearly, a steeper one (r1: slope 2) with its own slope
     let flat = "{law: blackburn, form: table, temperatures: [650], tables: [{stress: [10, 100], C1: [1.0e-4, 1.0e-3], \
@@ -885,12 +688,7 @@ fn table_with_a_single_temperature() {
     let u = l.units(5.0).unwrap();
     assert_rel(u.c2, 1.0e-3 * 0.5, 1e-13, "C2 below the table");
     assert_rel(u.r1, 1.0e-2 * 0.25, 1e-13, "r1 below the table");
-    assert_rel(
-        l.units(40.0).unwrap().c2,
-        1.0e-3 * 4f64.powf(1.2f64.ln() / 10f64.ln()),
-        1e-13,
-        "C2 inside",
-    );
+    assert_rel(l.units(40.0).unwrap().c2, 1.0e-3 * 4f64.powf(1.2f64.ln() / 10f64.ln()), 1e-13, "C2 inside");
     // above the top stress: the last segment continued (the stress limit is the top stress)
     assert_eq!(l.stress_limit(), 100.0);
     assert_rel(l.units(200.0).unwrap().r1, 4.0, 1e-13, "r1 above the table");
@@ -932,12 +730,10 @@ fn reparse_resolved_creep(creep: &str, temperature: f64) -> (CreepSpec, CreepSpe
     let resolved: serde_yaml::Value = serde_yaml::from_str(&scene.to_yaml()).unwrap();
     let resolved_creep = resolved["material"]["creep"].clone();
     assert!(resolved_creep.is_mapping(), "{resolved_creep:?}");
-    let mut original: serde_yaml::Value =
-        serde_yaml::from_str(&scene_text(creep, temperature)).unwrap();
+    let mut original: serde_yaml::Value = serde_yaml::from_str(&scene_text(creep, temperature)).unwrap();
     original["material"]["creep"] = resolved_creep;
     let text = serde_yaml::to_string(&original).unwrap();
-    let again = Scene::from_yaml(&text, Path::new("resolved.yaml"), &[])
-        .unwrap_or_else(|e| panic!("{e}\n{text}"));
+    let again = Scene::from_yaml(&text, Path::new("resolved.yaml"), &[]).unwrap_or_else(|e| panic!("{e}\n{text}"));
     (scene.material.creep.unwrap(), again.material.creep.unwrap())
 }
 
@@ -957,150 +753,52 @@ fn resolved_creep_section_round_trips() {
         assert_eq!(first, again, "{c}");
         // every default is written out, in the raw key layout
         let creep = serde_yaml::to_string(&first).unwrap();
-        assert!(
-            creep.contains("alpha:") && creep.contains("hardening:") && creep.contains("law:"),
-            "{creep}"
-        );
+        assert!(creep.contains("alpha:") && creep.contains("hardening:") && creep.contains("law:"), "{creep}");
         assert_eq!(serde_yaml::to_string(&again).unwrap(), creep);
     }
     let creep = serde_yaml::to_string(&spec("{law: norton, A: 2.0e-15, n: 3}", 650.0)).unwrap();
-    assert!(
-        creep.contains("Q: 0.0")
-            && creep.contains("hardening: units")
-            && creep.contains("alpha: 1.0"),
-        "{creep}"
-    );
+    assert!(creep.contains("Q: 0.0") && creep.contains("hardening: units") && creep.contains("alpha: 1.0"), "{creep}");
     let creep = serde_yaml::to_string(&spec(TABLE, 630.0)).unwrap();
-    assert!(
-        creep.contains("form: table") && creep.contains("edot_m:") && creep.contains("C1:"),
-        "{creep}"
-    );
+    assert!(creep.contains("form: table") && creep.contains("edot_m:") && creep.contains("C1:"), "{creep}");
 }
 
 #[test]
 fn bad_inputs_name_their_key() {
     let t = 650.0;
     let e = bad("{law: creepy}", t);
-    assert_err(
-        &e,
-        "material.creep.law",
-        &[
-            "ornl-304h",
-            "blackburn",
-            "norton",
-            "norton-bailey",
-            "creepy",
-        ],
-    );
-    assert_err(
-        &bad("{alpha: 2}", t),
-        "material.creep.law",
-        &["missing", "ornl-304h"],
-    );
+    assert_err(&e, "material.creep.law", &["ornl-304h", "blackburn", "norton", "norton-bailey", "creepy"]);
+    assert_err(&bad("{alpha: 2}", t), "material.creep.law", &["missing", "ornl-304h"]);
     // missing coefficients
-    assert_err(
-        &bad("{law: norton, A: 1.0e-20}", t),
-        "material.creep.n",
-        &["missing", "> 0"],
-    );
-    assert_err(
-        &bad("{law: norton-bailey, A: 1.0e-12, n: 4}", t),
-        "material.creep.m",
-        &["missing", "(0, 1]"],
-    );
-    assert_err(
-        &bad(&SINH_PSI.replace("D: 2.518e14, ", ""), t),
-        "material.creep.D",
-        &["missing", "1/h"],
-    );
-    assert_err(
-        &bad(&SINH_PSI.replace(", stress_unit: psi", ""), t),
-        "material.creep.stress_unit",
-        &["psi", "MPa"],
-    );
-    assert_err(
-        &bad("{law: blackburn}", t),
-        "material.creep.form",
-        &["sinh", "table"],
-    );
+    assert_err(&bad("{law: norton, A: 1.0e-20}", t), "material.creep.n", &["missing", "> 0"]);
+    assert_err(&bad("{law: norton-bailey, A: 1.0e-12, n: 4}", t), "material.creep.m", &["missing", "(0, 1]"]);
+    assert_err(&bad(&SINH_PSI.replace("D: 2.518e14, ", ""), t), "material.creep.D", &["missing", "1/h"]);
+    assert_err(&bad(&SINH_PSI.replace(", stress_unit: psi", ""), t), "material.creep.stress_unit", &["psi", "MPa"]);
+    assert_err(&bad("{law: blackburn}", t), "material.creep.form", &["sinh", "table"]);
     // negative or zero rate constants
-    assert_err(
-        &bad("{law: norton, A: -1.0e-20, n: 5}", t),
-        "material.creep.A",
-        &["> 0", "-1e-20"],
-    );
-    assert_err(
-        &bad(&SINH_PSI.replace("B: 2.518e13", "B: 0"), t),
-        "material.creep.B",
-        &["> 0", "1/h"],
-    );
-    assert_err(
-        &bad(&SINH_PSI.replace("A: 1.38e13", "A: -1.38e13"), t),
-        "material.creep.A",
-        &["> 0", "%/h"],
-    );
-    assert_err(
-        &bad("{law: norton-bailey, A: 1.0e-12, n: 4, m: 1.5}", t),
-        "material.creep.m",
-        &["(0, 1]", "1.5"],
-    );
-    assert_err(
-        &bad("{law: ornl-304h, alpha: 0}", t),
-        "material.creep.alpha",
-        &["(0, 1000]"],
-    );
-    assert_err(
-        &bad("{law: ornl-304h, alpha: 2000}", t),
-        "material.creep.alpha",
-        &["(0, 1000]"],
-    );
+    assert_err(&bad("{law: norton, A: -1.0e-20, n: 5}", t), "material.creep.A", &["> 0", "-1e-20"]);
+    assert_err(&bad(&SINH_PSI.replace("B: 2.518e13", "B: 0"), t), "material.creep.B", &["> 0", "1/h"]);
+    assert_err(&bad(&SINH_PSI.replace("A: 1.38e13", "A: -1.38e13"), t), "material.creep.A", &["> 0", "%/h"]);
+    assert_err(&bad("{law: norton-bailey, A: 1.0e-12, n: 4, m: 1.5}", t), "material.creep.m", &["(0, 1]", "1.5"]);
+    assert_err(&bad("{law: ornl-304h, alpha: 0}", t), "material.creep.alpha", &["(0, 1000]"]);
+    assert_err(&bad("{law: ornl-304h, alpha: 2000}", t), "material.creep.alpha", &["(0, 1000]"]);
     // β ≤ 0 at the temperature, n_e < n_r
     assert_err(
-        &bad(
-            &SINH_PSI.replace(
-                "beta_r: [-2.252e-4, 5.407e-7]",
-                "beta_r: [-2.252e-4, 1.0e-7]",
-            ),
-            t,
-        ),
+        &bad(&SINH_PSI.replace("beta_r: [-2.252e-4, 5.407e-7]", "beta_r: [-2.252e-4, 1.0e-7]"), t),
         "material.creep.beta_r",
         &["> 0", "650", "1/psi"],
     );
-    assert_err(
-        &bad(&SINH_PSI.replace("n_e: 6", "n_e: 3"), t),
-        "material.creep.n_e",
-        &["n_r", "3.5"],
-    );
+    assert_err(&bad(&SINH_PSI.replace("n_e: 6", "n_e: 3"), t), "material.creep.n_e", &["n_r", "3.5"]);
     // the hardening rule
     assert_err(
-        &bad(
-            "{law: norton-bailey, A: 1.0e-12, n: 4, m: 0.4, hardening: units}",
-            t,
-        ),
+        &bad("{law: norton-bailey, A: 1.0e-12, n: 4, m: 0.4, hardening: units}", t),
         "material.creep.hardening",
         &["units", "norton-bailey", "time", "strain"],
     );
-    assert_err(
-        &bad("{law: ornl-304h, hardening: plastic}", t),
-        "material.creep.hardening",
-        &["units", "plastic"],
-    );
+    assert_err(&bad("{law: ornl-304h, hardening: plastic}", t), "material.creep.hardening", &["units", "plastic"]);
     // keys of another law, unknown keys, wrong types
-    assert_err(
-        &bad("{law: ornl-304h, A: 1}", t),
-        "material.creep.A",
-        &["ornl-304h"],
-    );
-    assert_err(
-        &bad("{law: norton, A: 1.0e-20, n: 5, m: 0.3}", t),
-        "material.creep.m",
-        &["norton", "`Q`"],
-    );
-    assert_err(
-        &bad(&TABLE.replace("form: table,", "form: table, A: 1,"), t),
-        "material.creep.A",
-        &["table"],
-    );
+    assert_err(&bad("{law: ornl-304h, A: 1}", t), "material.creep.A", &["ornl-304h"]);
+    assert_err(&bad("{law: norton, A: 1.0e-20, n: 5, m: 0.3}", t), "material.creep.m", &["norton", "`Q`"]);
+    assert_err(&bad(&TABLE.replace("form: table,", "form: table, A: 1,"), t), "material.creep.A", &["table"]);
     let e = bad("{law: ornl-304h, colour: red}", t);
     assert!(e.key.starts_with("material.creep"), "{e}");
     assert!(e.message.contains("colour"), "{e}");
@@ -1114,24 +812,10 @@ fn bad_inputs_name_their_key() {
 fn bad_tables_name_their_key() {
     let t = 630.0;
     // unsorted stresses
-    let e = bad(
-        &TABLE.replacen(
-            "stress: [20, 50, 100, 150]",
-            "stress: [20, 100, 50, 150]",
-            1,
-        ),
-        t,
-    );
-    assert_err(
-        &e,
-        "material.creep.tables[0].stress[2]",
-        &["increasing", "50", "100"],
-    );
+    let e = bad(&TABLE.replacen("stress: [20, 50, 100, 150]", "stress: [20, 100, 50, 150]", 1), t);
+    assert_err(&e, "material.creep.tables[0].stress[2]", &["increasing", "50", "100"]);
     // a non-positive rate
-    let e = bad(
-        &TABLE.replacen("r2: [2.0e-4, 2.0e-3", "r2: [2.0e-4, -2.0e-3", 1),
-        t,
-    );
+    let e = bad(&TABLE.replacen("r2: [2.0e-4, 2.0e-3", "r2: [2.0e-4, -2.0e-3", 1), t);
     assert_err(&e, "material.creep.tables[1].r2[1]", &["> 0", "1/h"]);
     let e = bad(&TABLE.replacen("edot_m: [1.0e-9,", "edot_m: [0,", 1), t);
     assert_err(&e, "material.creep.tables[0].edot_m[0]", &["> 0"]);
@@ -1139,50 +823,22 @@ fn bad_tables_name_their_key() {
     let e = bad(&TABLE.replacen("C2: [1.0e-4,", "C2: [-1.0e-4,", 1), t);
     assert_err(&e, "material.creep.tables[0].C2[0]", &["≥ 0"]);
     // lengths
-    let e = bad(
-        &TABLE.replacen(
-            "C1: [0, 1.0e-3, 3.0e-3, 5.0e-3]",
-            "C1: [0, 1.0e-3, 3.0e-3]",
-            1,
-        ),
-        t,
-    );
+    let e = bad(&TABLE.replacen("C1: [0, 1.0e-3, 3.0e-3, 5.0e-3]", "C1: [0, 1.0e-3, 3.0e-3]", 1), t);
     assert_err(&e, "material.creep.tables[0].C1", &["4", "3"]);
-    let e = bad(
-        &TABLE.replacen(
-            "temperatures: [600, 650]",
-            "temperatures: [600, 650, 700]",
-            1,
-        ),
-        t,
-    );
+    let e = bad(&TABLE.replacen("temperatures: [600, 650]", "temperatures: [600, 650, 700]", 1), t);
     assert_err(&e, "material.creep.tables", &["3 temperatures", "2 tables"]);
     // a missing column
-    let e = bad(
-        &TABLE.replacen("r1: [1.0e-3, 1.0e-2, 6.0e-2, 2.0e-1], ", "", 1),
-        t,
-    );
+    let e = bad(&TABLE.replacen("r1: [1.0e-3, 1.0e-2, 6.0e-2, 2.0e-1], ", "", 1), t);
     assert_err(&e, "material.creep.tables[0].r1", &["missing"]);
     // temperatures: unsorted, and the scene temperature outside them
-    let e = bad(
-        &TABLE.replacen("temperatures: [600, 650]", "temperatures: [650, 600]", 1),
-        t,
-    );
+    let e = bad(&TABLE.replacen("temperatures: [600, 650]", "temperatures: [650, 600]", 1), t);
     assert_err(&e, "material.creep.temperatures[1]", &["increasing"]);
-    assert_err(
-        &bad(TABLE, 660.0),
-        "material.creep.temperatures",
-        &["660", "600", "650", "not extrapolated"],
-    );
+    assert_err(&bad(TABLE, 660.0), "material.creep.temperatures", &["660", "600", "650", "not extrapolated"]);
     assert_err(&bad(TABLE, 590.0), "material.creep.temperatures", &["590"]);
     // a single stress
     let one = "{law: blackburn, form: table, temperatures: [650], tables: [{stress: [10], C1: [0], r1: [1], C2: [0], \
                r2: [1], edot_m: [1]}]}";
-    assert_err(
-        &bad(one, 650.0),
-        "material.creep.tables[0].stress",
-        &["at least 2"],
-    );
+    assert_err(&bad(one, 650.0), "material.creep.tables[0].stress", &["at least 2"]);
 }
 
 #[test]
@@ -1239,19 +895,11 @@ fn default_units_derivative_is_a_central_difference() {
     let o = law(ORNL, 650.0);
     let l = DefaultDerivative(o.clone());
     for sigma in [20.0, 60.0, 88.263, 150.0] {
-        let (a, b) = (
-            l.units_derivative(sigma).unwrap(),
-            o.units_derivative(sigma).unwrap(),
-        );
+        let (a, b) = (l.units_derivative(sigma).unwrap(), o.units_derivative(sigma).unwrap());
         for (x, y) in fields(&a).iter().zip(fields(&b).iter()) {
-            assert!(
-                rel(*x, *y) < 1e-6 || (x - y).abs() < 1e-20,
-                "{sigma} MPa: {x:e} vs {y:e}"
-            );
+            assert!(rel(*x, *y) < 1e-6 || (x - y).abs() < 1e-20, "{sigma} MPa: {x:e} vs {y:e}");
         }
     }
     // a law without units has no derivative either
-    assert!(DefaultDerivative(law(NORTON_BAILEY, 650.0))
-        .units_derivative(10.0)
-        .is_none());
+    assert!(DefaultDerivative(law(NORTON_BAILEY, 650.0)).units_derivative(10.0).is_none());
 }

@@ -6,10 +6,10 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 
 use mpscreep::config::{Field, Lattice, SchemeKind};
 use mpscreep_core::fields::{CreepStrains, Fields, SolverStats};
-use mpscreep_io::hdf5::{self as h5io, CreepWriter, FileMeta, SCHEMA};
 use mpscreep_core::neighbors::NeighborTable;
 use mpscreep_core::particles::{Kind, ParticleSet};
 use mpscreep_core::recovery::SurfaceStress;
+use mpscreep_io::hdf5::{self as h5io, CreepWriter, FileMeta, SCHEMA};
 use mpscreep_io::Error;
 
 /// A fresh, empty directory under the system temp dir, removed when dropped.
@@ -40,10 +40,7 @@ fn tmpdir(name: &str) -> TmpDir {
 struct Lcg(u64);
 impl Lcg {
     fn next(&mut self) -> u64 {
-        self.0 = self
-            .0
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
+        self.0 = self.0.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
         self.0 >> 11
     }
     fn f(&mut self) -> f64 {
@@ -70,33 +67,20 @@ fn meta(stage: &str) -> FileMeta {
         code_version: "0.1.0".into(),
         git_commit: String::new(),
         host: "testhost".into(),
-        scene: "version: 1\ngeometry:\n  rectangle: {width: 1.0, height: 0.5}  # ünïcode ✓\n"
-            .into(),
+        scene: "version: 1\ngeometry:\n  rectangle: {width: 1.0, height: 0.5}  # ünïcode ✓\n".into(),
         created: "2025-01-02T03:04:05Z".into(),
     }
 }
 
 fn particles(n: usize, seed: u64) -> ParticleSet {
     let mut r = Lcg(seed);
-    let kind: Vec<Kind> = (0..n)
-        .map(|i| [Kind::Free, Kind::Fixed, Kind::Mirror][i % 3])
-        .collect();
+    let kind: Vec<Kind> = (0..n).map(|i| [Kind::Free, Kind::Fixed, Kind::Mirror][i % 3]).collect();
     ParticleSet {
         position: (0..n).map(|_| r.v2()).collect(),
         volume: (0..n).map(|_| r.f().abs()).collect(),
-        groups: (0..n)
-            .map(|i| (i as u32).wrapping_mul(2654435761) & 0b1011)
-            .collect(),
+        groups: (0..n).map(|i| (i as u32).wrapping_mul(2654435761) & 0b1011).collect(),
         group_names: vec!["clamp".into(), "load".into(), "probe".into(), "ëdge".into()],
-        partner: (0..n)
-            .map(|i| {
-                if kind[i] == Kind::Mirror {
-                    (i / 2) as u32
-                } else {
-                    i as u32
-                }
-            })
-            .collect(),
+        partner: (0..n).map(|i| if kind[i] == Kind::Mirror { (i / 2) as u32 } else { i as u32 }).collect(),
         kind,
         reflection: (0..n).map(|_| [r.v2(), r.v2()]).collect(),
         roller: (0..n).map(|_| r.v2()).collect(),
@@ -125,11 +109,7 @@ fn table(n: usize, minv: bool) -> NeighborTable {
         n0: 6.538_407_3,
         lambda0: 2.1e-4,
         scheme: SchemeKind::Variational,
-        minv: if minv {
-            (0..n).map(|_| [r.v2(), r.v2()]).collect()
-        } else {
-            Vec::new()
-        },
+        minv: if minv { (0..n).map(|_| [r.v2(), r.v2()]).collect() } else { Vec::new() },
     }
 }
 
@@ -197,10 +177,7 @@ fn assert_bad_file(e: &Error, path: &Path) {
     let msg = e.to_string();
     let name = path.file_name().unwrap().to_string_lossy().to_string();
     assert!(msg.contains(&name), "message {msg:?} does not name {name}");
-    assert!(
-        matches!(e, Error::Input(_) | Error::Io { .. }),
-        "unexpected error kind: {e:?}"
-    );
+    assert!(matches!(e, Error::Input(_) | Error::Io { .. }), "unexpected error kind: {e:?}");
 }
 
 /// Every reader of the module fails cleanly (no panic) on `path`.
@@ -227,14 +204,7 @@ fn particles_round_trip() {
     assert_eq!(bits(&q.position), bits(&p.position));
     assert_eq!(bits1(&q.volume), bits1(&p.volume));
     assert_eq!(bits(&q.roller), bits(&p.roller));
-    let refl = |s: &ParticleSet| {
-        s.reflection
-            .iter()
-            .flatten()
-            .flatten()
-            .map(|x| x.to_bits())
-            .collect::<Vec<_>>()
-    };
+    let refl = |s: &ParticleSet| s.reflection.iter().flatten().flatten().map(|x| x.to_bits()).collect::<Vec<_>>();
     assert_eq!(refl(&q), refl(&p));
     assert!(h5io::verify_file(&path).unwrap().is_empty());
     // An empty stage is filled in; another stage is refused.
@@ -312,38 +282,18 @@ fn preload_round_trip() {
     assert!(h5io::verify_file(&path).unwrap().is_empty());
 
     // Only the fields asked for are written; the others read back empty.
-    h5io::write_preload(
-        &path,
-        &meta("preload"),
-        &f,
-        &stats(),
-        1.0,
-        &[Field::U, Field::VonMises],
-        &SurfaceStress::default(),
-    )
-    .unwrap();
+    h5io::write_preload(&path, &meta("preload"), &f, &stats(), 1.0, &[Field::U, Field::VonMises], &SurfaceStress::default()).unwrap();
     let (_, g, _, _) = h5io::read_preload(&path).unwrap();
     assert_eq!(bits(&g.u), bits(&f.u));
     assert_eq!(bits1(&g.von_mises), bits1(&f.von_mises));
-    assert!(
-        g.r.is_empty()
-            && g.d.is_empty()
-            && g.strain.is_empty()
-            && g.stress.is_empty()
-            && g.stress_zz.is_empty()
-    );
+    assert!(g.r.is_empty() && g.d.is_empty() && g.strain.is_empty() && g.stress.is_empty() && g.stress_zz.is_empty());
     let text = h5io::inspect(&path).unwrap();
-    assert!(
-        text.contains("/fields/U") && !text.contains("/fields/stress"),
-        "{text}"
-    );
+    assert!(text.contains("/fields/U") && !text.contains("/fields/stress"), "{text}");
 
     // A field of the wrong length is refused before anything is written.
     let mut bad = f.clone();
     bad.r.pop();
-    assert!(
-        h5io::write_preload(&path, &meta("preload"), &bad, &stats(), 1.0, &Field::ALL, &SurfaceStress::default()).is_err()
-    );
+    assert!(h5io::write_preload(&path, &meta("preload"), &bad, &stats(), 1.0, &Field::ALL, &SurfaceStress::default()).is_err());
     assert_eq!(h5io::read_preload(&path).unwrap().3, 1.0);
 }
 
@@ -368,10 +318,7 @@ fn inspect_lists_schema_datasets_units_and_filters() {
         "group_names",
         "\"hex\"",
     ] {
-        assert!(
-            text.contains(needle),
-            "inspect output lacks {needle:?}:\n{text}"
-        );
+        assert!(text.contains(needle), "inspect output lacks {needle:?}:\n{text}");
     }
 }
 
@@ -401,15 +348,8 @@ fn atomic_write_keeps_the_old_file_on_failure() {
     }));
     assert!(r.is_err());
     assert_eq!(fs::read(&path).unwrap(), before);
-    let names: Vec<_> = fs::read_dir(&dir.0)
-        .unwrap()
-        .map(|e| e.unwrap().file_name())
-        .collect();
-    assert_eq!(
-        names,
-        vec![std::ffi::OsString::from("particles.h5")],
-        "left behind: {names:?}"
-    );
+    let names: Vec<_> = fs::read_dir(&dir.0).unwrap().map(|e| e.unwrap().file_name()).collect();
+    assert_eq!(names, vec![std::ffi::OsString::from("particles.h5")], "left behind: {names:?}");
 }
 
 #[test]
@@ -446,27 +386,16 @@ fn other_schema_stage_and_layout_are_refused() {
     let old = dir.join("old.h5");
     h5io::atomic_write(&old, |f| {
         let s: hdf5::types::VarLenUnicode = "mpscreep/0".parse().unwrap();
-        f.new_attr::<hdf5::types::VarLenUnicode>()
-            .shape(())
-            .create("schema")?
-            .write_scalar(&s)?;
+        f.new_attr::<hdf5::types::VarLenUnicode>().shape(()).create("schema")?.write_scalar(&s)?;
         let s: hdf5::types::VarLenUnicode = "generate".parse().unwrap();
-        f.new_attr::<hdf5::types::VarLenUnicode>()
-            .shape(())
-            .create("stage")?
-            .write_scalar(&s)?;
+        f.new_attr::<hdf5::types::VarLenUnicode>().shape(()).create("stage")?.write_scalar(&s)?;
         Ok(())
     })
     .unwrap();
     assert_all_readers_fail(&old);
     match h5io::read_meta(&old) {
         Err(Error::Input(m)) => {
-            assert!(
-                m.contains(
-                    "old.h5: schema mpscreep/0 is not supported; this build reads mpscreep/1"
-                ),
-                "{m}"
-            )
+            assert!(m.contains("old.h5: schema mpscreep/0 is not supported; this build reads mpscreep/1"), "{m}")
         }
         other => panic!("{other:?}"),
     }
@@ -478,18 +407,13 @@ fn other_schema_stage_and_layout_are_refused() {
     let foreign = dir.join("foreign.h5");
     h5io::atomic_write(&foreign, |f| f.create_group("data").map(|_| ())).unwrap();
     assert_all_readers_fail(&foreign);
-    assert!(
-        matches!(h5io::read_meta(&foreign), Err(Error::Input(m)) if m.contains("not an mpscreep file"))
-    );
+    assert!(matches!(h5io::read_meta(&foreign), Err(Error::Input(m)) if m.contains("not an mpscreep file")));
 
     // Another stage.
     let p = dir.join("particles.h5");
     h5io::write_particles(&p, &meta("generate"), &particles(10, 1)).unwrap();
     match h5io::read_neighbors(&p) {
-        Err(Error::Input(m)) => assert!(
-            m.contains("particles.h5") && m.contains("`generate`") && m.contains("`neighbors`"),
-            "{m}"
-        ),
+        Err(Error::Input(m)) => assert!(m.contains("particles.h5") && m.contains("`generate`") && m.contains("`neighbors`"), "{m}"),
         other => panic!("{other:?}"),
     }
     assert!(matches!(h5io::read_preload(&p), Err(Error::Input(_))));
@@ -506,47 +430,29 @@ fn other_schema_stage_and_layout_are_refused() {
             ("scene", "version: 1\n"),
         ] {
             let s: hdf5::types::VarLenUnicode = v.parse().unwrap();
-            f.new_attr::<hdf5::types::VarLenUnicode>()
-                .shape(())
-                .create(k)?
-                .write_scalar(&s)?;
+            f.new_attr::<hdf5::types::VarLenUnicode>().shape(()).create(k)?.write_scalar(&s)?;
         }
         let g = f.create_group("particles")?;
-        g.new_attr::<f64>()
-            .shape(())
-            .create("spacing")?
-            .write_scalar(&0.01)?;
+        g.new_attr::<f64>().shape(()).create("spacing")?.write_scalar(&0.01)?;
         let s: hdf5::types::VarLenUnicode = "square".parse().unwrap();
-        g.new_attr::<hdf5::types::VarLenUnicode>()
-            .shape(())
-            .create("lattice")?
-            .write_scalar(&s)?;
+        g.new_attr::<hdf5::types::VarLenUnicode>().shape(()).create("lattice")?.write_scalar(&s)?;
         Ok(())
     };
     let missing = dir.join("missing-ds.h5");
     h5io::atomic_write(&missing, write_meta).unwrap();
     match h5io::read_particles(&missing) {
-        Err(Error::Input(msg)) => assert!(
-            msg.contains("missing-ds.h5: missing dataset /particles/position"),
-            "{msg}"
-        ),
+        Err(Error::Input(msg)) => assert!(msg.contains("missing-ds.h5: missing dataset /particles/position"), "{msg}"),
         other => panic!("{other:?}"),
     }
     let shape = dir.join("shape.h5");
     h5io::atomic_write(&shape, |f| {
         write_meta(f)?;
-        let ds = f
-            .new_dataset::<f64>()
-            .shape([4, 3])
-            .create("particles/position")?;
+        let ds = f.new_dataset::<f64>().shape([4, 3]).create("particles/position")?;
         ds.write_raw(&[0.0; 12])
     })
     .unwrap();
     match h5io::read_particles(&shape) {
-        Err(Error::Input(msg)) => assert!(
-            msg.contains("/particles/position has shape [4, 3], expected [N, 2]"),
-            "{msg}"
-        ),
+        Err(Error::Input(msg)) => assert!(msg.contains("/particles/position has shape [4, 3], expected [N, 2]"), "{msg}"),
         other => panic!("{other:?}"),
     }
     assert!(!h5io::verify_file(&shape).unwrap().is_empty());
@@ -582,25 +488,14 @@ fn verify_finds_a_flipped_byte() {
 
     // The same in a creep time series.
     let creep = dir.join("creep.h5");
-    let mut w = CreepWriter::create(
-        &creep,
-        &meta("creep"),
-        100,
-        &Field::ALL,
-        &["stress_mean".to_string()],
-    )
-    .unwrap();
-    w.append_output(1.0, &fields(100, 1), &creep_strains(100, 2))
-        .unwrap();
+    let mut w = CreepWriter::create(&creep, &meta("creep"), 100, &Field::ALL, &["stress_mean".to_string()]).unwrap();
+    w.append_output(1.0, &fields(100, 1), &creep_strains(100, 2)).unwrap();
     w.append_history(1.0, &[2.5]).unwrap();
     drop(w);
     assert!(h5io::verify_file(&creep).unwrap().is_empty());
     corrupt_chunk(&creep, "fields/eps_c2");
     let problems = h5io::verify_file(&creep).unwrap();
-    assert!(
-        problems.len() == 1 && problems[0].contains("/fields/eps_c2"),
-        "{problems:?}"
-    );
+    assert!(problems.len() == 1 && problems[0].contains("/fields/eps_c2"), "{problems:?}");
 }
 
 #[test]
@@ -608,11 +503,7 @@ fn creep_writer_appends_reopens_and_truncates() {
     let dir = tmpdir("creep");
     let path = dir.join("creep.h5");
     let n = 37;
-    let names = vec![
-        "stress_mean".to_string(),
-        "strain_mean".to_string(),
-        "eps_c_mean".to_string(),
-    ];
+    let names = vec!["stress_mean".to_string(), "strain_mean".to_string(), "eps_c_mean".to_string()];
     let out = |k: u64| (fields(n, 10 + k), creep_strains(n, 20 + k));
     let hist = |i: usize| vec![i as f64, -(i as f64) * 1e-3, 1e-7 * i as f64];
 
@@ -657,10 +548,7 @@ fn creep_writer_appends_reopens_and_truncates() {
         assert_fields_bits(&f, &fe);
         assert_creep_bits(&c, &ce);
     }
-    assert!(matches!(
-        h5io::read_creep_frame(&path, 3),
-        Err(Error::Input(_))
-    ));
+    assert!(matches!(h5io::read_creep_frame(&path, 3), Err(Error::Input(_))));
     let (hn, htime, values) = h5io::read_history(&path).unwrap();
     assert_eq!(hn, names);
     assert_eq!(htime, ht);
@@ -678,17 +566,9 @@ fn creep_writer_drops_a_partial_row_on_reopen() {
     let dir = tmpdir("partial");
     let path = dir.join("creep.h5");
     let n = 8;
-    let mut w = CreepWriter::create(
-        &path,
-        &meta("creep"),
-        n,
-        &[Field::U, Field::EpsC],
-        &["stress_mean".into()],
-    )
-    .unwrap();
+    let mut w = CreepWriter::create(&path, &meta("creep"), n, &[Field::U, Field::EpsC], &["stress_mean".into()]).unwrap();
     for k in 0..2 {
-        w.append_output(k as f64, &fields(n, k), &creep_strains(n, k))
-            .unwrap();
+        w.append_output(k as f64, &fields(n, k), &creep_strains(n, k)).unwrap();
         w.append_history(k as f64, &[k as f64]).unwrap();
     }
     drop(w);
@@ -696,10 +576,7 @@ fn creep_writer_drops_a_partial_row_on_reopen() {
     {
         let f = hdf5::File::open_rw(&path).unwrap();
         f.dataset("fields/U").unwrap().resize([3, n, 2]).unwrap();
-        f.dataset("history/stress_mean")
-            .unwrap()
-            .resize([3])
-            .unwrap();
+        f.dataset("history/stress_mean").unwrap().resize([3]).unwrap();
     }
     let w = CreepWriter::open_append(&path).unwrap();
     assert_eq!(w.counts(), (2, 2));
@@ -720,15 +597,8 @@ fn creep_writer_drops_a_partial_row_on_reopen() {
 fn creep_writer_rejects_bad_history_names() {
     let dir = tmpdir("names");
     let path = dir.join("creep.h5");
-    for bad in [
-        vec!["a/b".to_string()],
-        vec!["time".to_string()],
-        vec!["x".to_string(), "x".to_string()],
-    ] {
-        assert!(matches!(
-            CreepWriter::create(&path, &meta("creep"), 4, &Field::ALL, &bad),
-            Err(Error::Input(_))
-        ));
+    for bad in [vec!["a/b".to_string()], vec!["time".to_string()], vec!["x".to_string(), "x".to_string()]] {
+        assert!(matches!(CreepWriter::create(&path, &meta("creep"), 4, &Field::ALL, &bad), Err(Error::Input(_))));
     }
     assert!(!path.exists());
 }

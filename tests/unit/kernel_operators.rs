@@ -7,6 +7,7 @@ use crate::common;
 
 use common::model;
 use mpscreep::config::Lattice;
+use mpscreep::stages::neighbors;
 use mpscreep_core::geometry::{Curve, Shape};
 use mpscreep_core::kernel::{cell_area, lattice_constants, lattice_offsets, row_spacing, weight};
 use mpscreep_core::math::Vec2;
@@ -14,7 +15,6 @@ use mpscreep_core::neighbors::NeighborTable;
 use mpscreep_core::neighbors::{moment_inverses, GradientWeight};
 use mpscreep_core::operators::{deficit, displacement_gradients, div_rot, strain};
 use mpscreep_core::particles::Kind;
-use mpscreep::stages::neighbors;
 
 const SQRT3: f64 = 1.732_050_807_568_877_2;
 
@@ -167,10 +167,7 @@ fn brute_force(x: &[Vec2], re: f64) -> Vec<Vec<u32>> {
     let re2 = re * re;
     (0..x.len())
         .map(|i| {
-            (0..x.len())
-                .filter(|&j| j != i && (x[j][0] - x[i][0]).powi(2) + (x[j][1] - x[i][1]).powi(2) < re2)
-                .map(|j| j as u32)
-                .collect()
+            (0..x.len()).filter(|&j| j != i && (x[j][0] - x[i][0]).powi(2) + (x[j][1] - x[i][1]).powi(2) < re2).map(|j| j as u32).collect()
         })
         .collect()
 }
@@ -296,7 +293,12 @@ fn deficit_vanishes_in_the_interior_and_measures_the_missing_rows_at_a_surface()
     let re = 2.1;
     // Missing offsets of a particle k rows below the top (k = 1, 2, 3): those with r_y ≥ k.
     let missing = |k: f64| -> f64 {
-        lattice_offsets(Lattice::Square, re).iter().filter(|p| p[1] >= k - 1e-9).map(|p| weight((p[0] * p[0] + p[1] * p[1]).sqrt(), re) * p[1] / (p[0] * p[0] + p[1] * p[1])).sum::<f64>() / l0
+        lattice_offsets(Lattice::Square, re)
+            .iter()
+            .filter(|p| p[1] >= k - 1e-9)
+            .map(|p| weight((p[0] * p[0] + p[1] * p[1]).sqrt(), re) * p[1] / (p[0] * p[0] + p[1] * p[1]))
+            .sum::<f64>()
+            / l0
     };
     let scale = lattice_constants(Lattice::Square, re, l0).n0 / l0;
     let mut checked = [0usize; 3];

@@ -113,7 +113,8 @@ fn issue7_surface_particles_are_the_outer_row_of_free_and_loaded_edges() {
             }
             for f in &feet[p] {
                 // The foot is on the top edge (y = 0.02) or on the right edge (x = 0.01).
-                let on_edge = ((f.point[1] - 0.02).abs() < 1e-12 && f.normal == [0.0, 1.0]) || ((f.point[0] - 0.01).abs() < 1e-12 && f.normal == [1.0, 0.0]);
+                let on_edge = ((f.point[1] - 0.02).abs() < 1e-12 && f.normal == [0.0, 1.0])
+                    || ((f.point[0] - 0.01).abs() < 1e-12 && f.normal == [1.0, 0.0]);
                 assert!(on_edge, "{lattice}: particle {p}: foot {f:?}");
             }
         }

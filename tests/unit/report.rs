@@ -28,7 +28,14 @@ fn issue6_check_memory_estimate_follows_the_solver() {
     let amg_cg = estimate(&plate("kernel: {scheme: variational}\nsolver: {linear: iterative}\n")).expect("estimate");
     assert_eq!((amg.solver, amg_cg.solver), ("bicgstab+amg", "cg+amg"));
     // the AMG hierarchy needs far less than the direct factors, and is linear in the size
-    assert!(lu.memory_mib > amg.memory_mib && chol.memory_mib > amg_cg.memory_mib, "{} {} {} {}", lu.memory_mib, amg.memory_mib, chol.memory_mib, amg_cg.memory_mib);
+    assert!(
+        lu.memory_mib > amg.memory_mib && chol.memory_mib > amg_cg.memory_mib,
+        "{} {} {} {}",
+        lu.memory_mib,
+        amg.memory_mib,
+        chol.memory_mib,
+        amg_cg.memory_mib
+    );
     let ratio = memory_model("cg+amg", 1_000_000, 1e9, 500_000) / memory_model("cg+amg", 100_000, 1e8, 50_000);
     assert!(ratio > 9.0 && ratio < 10.5, "{ratio}");
     assert_eq!(lu.dofs, chol.dofs);

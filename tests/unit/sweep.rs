@@ -54,10 +54,7 @@ fn a_full_sweep_validates_with_its_defaults() {
     let set: Vec<String> = s.set.iter().map(|o| o.arg()).collect();
     assert_eq!(set, ["particles.spacing=0.01", "time.max_step=2"]);
     assert_eq!(s.axes[0].key, "material.creep.alpha");
-    assert_eq!(
-        s.gather[0].kind,
-        QuantityKind::History { series: "strain_creep_axial_mean".into(), times: vec![1.0, 10.0] }
-    );
+    assert_eq!(s.gather[0].kind, QuantityKind::History { series: "strain_creep_axial_mean".into(), times: vec![1.0, 10.0] });
 }
 
 #[test]
@@ -170,7 +167,10 @@ fn zip_pairs_the_values_and_no_axes_is_one_point() {
         "axes: [{{key: material.temperature, values: [600, 650]}}, {{key: 'boundary[2].traction', values: [[0, -80], [0, -60.5]]}}]\n\
          combine: zip\n{GATHER}"
     ));
-    assert_eq!(values(&s), ["material.temperature=600, boundary[2].traction=[0, -80]", "material.temperature=650, boundary[2].traction=[0, -60.5]"]);
+    assert_eq!(
+        values(&s),
+        ["material.temperature=600, boundary[2].traction=[0, -80]", "material.temperature=650, boundary[2].traction=[0, -60.5]"]
+    );
     let s = ok(&format!("set: {{time.max_step: 2}}\n{GATHER}"));
     assert_eq!(sweep::expand(&s), vec![Vec::<serde_yaml::Value>::new()]);
     assert_eq!(values(&s), ["(base)"]);

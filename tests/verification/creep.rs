@@ -5,16 +5,25 @@
 //! σ = E(ε0 − ε_c) with the same law and hardening rule (C2, C4). The law itself is checked
 //! against the published 304H numbers in `tests/unit/creep_laws.rs`.
 
+use mpscreep::Error;
+use mpscreep_core::march::MemoryObserver;
 use mpscreep_core::material::creep::Hardening;
 use mpscreep_core::material::creep::{try_build, CreepLaw};
-use mpscreep_core::march::MemoryObserver;
-use mpscreep::Error;
 
 use crate::common;
 
 /// The paper's plate (0.05 × 0.10 m) with symmetry supports (left, top) or a clamped top.
 #[allow(clippy::too_many_arguments)]
-pub(crate) fn plate(spacing: f64, supports: &str, temperature: f64, e: f64, traction: f64, schedule: &str, time: &str, hardening: &str) -> String {
+pub(crate) fn plate(
+    spacing: f64,
+    supports: &str,
+    temperature: f64,
+    e: f64,
+    traction: f64,
+    schedule: &str,
+    time: &str,
+    hardening: &str,
+) -> String {
     let supports = match supports {
         "symmetric" => "  - {name: left, edge: left, symmetry: true}\n  - {name: top, edge: top, symmetry: true}",
         _ => "  - {name: top, edge: top, clamp: true}",
@@ -251,7 +260,11 @@ boundary:
         let ec = [1.0e-3, -4.0e-4, 0.0];
         let sc: Vec<[f64; 3]> = (0..m.particles.len()).map(|_| s.sys.elastic.creep_stress(ec)).collect();
         let sol = s.sys.solve_rhs(&s.sys.creep_rhs(&sc), 1.0, None).expect("solve");
-        let units = mpscreep_core::fields::CreepStrains { eps_c1: vec![ec; m.particles.len()], eps_c2: vec![[0.0; 3]; m.particles.len()], eps_c3: vec![[0.0; 3]; m.particles.len()] };
+        let units = mpscreep_core::fields::CreepStrains {
+            eps_c1: vec![ec; m.particles.len()],
+            eps_c2: vec![[0.0; 3]; m.particles.len()],
+            eps_c3: vec![[0.0; 3]; m.particles.len()],
+        };
         let f = s.sys.fields(sol.u, Some(&units));
         let scale = s.sys.elastic.c_eps(ec).iter().fold(0.0f64, |a, v| a.max(v.abs()));
         let worst = (0..m.particles.len())
@@ -276,7 +289,8 @@ fn c4_integrators_converge_at_first_order() {
         let mut errors = Vec::new();
         for dt in [0.5, 0.25, 0.125] {
             let time = format!("{{integrator: {integrator}, fixed_step: true, first_step: {dt}, max_step: {dt}}}");
-            let yaml = plate(0.01, "symmetric", 600.0, e, s0, schedule, &time, "units").replace("  times: [1, 10, 100, 1000]", "  times: [10]");
+            let yaml =
+                plate(0.01, "symmetric", 600.0, e, s0, schedule, &time, "units").replace("  times: [1, 10, 100, 1000]", "  times: [10]");
             let (obs, _) = run(&yaml).expect("march");
             let got = obs.at("stress_axial_mean", t_end).expect("end");
             errors.push((got - want).abs());
@@ -328,7 +342,10 @@ fn issue6_heun_converges_at_second_order() {
     };
     let (eh, sh) = auto("heun");
     let (ee, se) = auto("exponential");
-    println!("C4 automatic: heun {} steps {} solves, error {eh:.3e}; exponential {} steps {} solves, error {ee:.3e} MPa", sh.accepted, sh.solves, se.accepted, se.solves);
+    println!(
+        "C4 automatic: heun {} steps {} solves, error {eh:.3e}; exponential {} steps {} solves, error {ee:.3e} MPa",
+        sh.accepted, sh.solves, se.accepted, se.solves
+    );
     assert_eq!(sh.solves, 2 * sh.accepted + sh.rejected * 2, "heun: two solves per attempted step");
     assert!(sh.accepted < se.accepted && eh < ee, "heun {} steps {eh}; exponential {} steps {ee}", sh.accepted, se.accepted);
     // Heun's real stability interval is Euler's: a fixed step far beyond it is refused.
@@ -370,7 +387,8 @@ fn c5_explicit_instability_is_detected_not_written() {
 #[test]
 fn steps_land_on_output_times_and_segment_ends() {
     let schedule = "  - load: {factor: 1.0}\n  - hold: {duration: 3.3}\n  - unload: {ramp: 0.7}\n  - hold: {duration: 2.0}";
-    let yaml = plate(0.01, "symmetric", 650.0, 144199.0, 88.263, schedule, "{}", "units").replace("  times: [1, 10, 100, 1000]", "  times: [0.5, 3.3, 3.65, 5.0]");
+    let yaml = plate(0.01, "symmetric", 650.0, 144199.0, 88.263, schedule, "{}", "units")
+        .replace("  times: [1, 10, 100, 1000]", "  times: [0.5, 3.3, 3.65, 5.0]");
     let (obs, _) = run(&yaml).expect("march");
     let times: Vec<f64> = obs.outputs.iter().map(|o| o.0).collect();
     assert_eq!(times, vec![0.0, 0.5, 3.3, 3.65, 5.0, 6.0]);
@@ -390,7 +408,9 @@ fn steps_land_on_output_times_and_segment_ends() {
 #[ignore = "release: long verification run (about a minute)"]
 fn paper_cases_to_ten_thousand_hours() {
     let times = [1.0, 10.0, 100.0, 1000.0, 10000.0];
-    for (config, reference) in [("creep_plate_650C_symmetric", "closed form"), ("relaxation_600C", "ODE"), ("creep_plate_650C", "closed form")] {
+    for (config, reference) in
+        [("creep_plate_650C_symmetric", "closed form"), ("relaxation_600C", "ODE"), ("creep_plate_650C", "closed form")]
+    {
         let path = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("configs").join(format!("{config}.yaml"));
         let text = std::fs::read_to_string(&path).expect("config");
         let overrides = vec![

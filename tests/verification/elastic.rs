@@ -8,8 +8,7 @@
 //! K_p U = −V_p L_p(U) with L the discrete μ∇²U + (λ+μ)∇D; equilibrium is K U = f_ext.
 
 use crate::common::{
-    cantilever_yaml, fast_solver, model, norm, plane_constants, tension_yaml, timoshenko_goodier, uniaxial, Model,
-    TensionLayout,
+    cantilever_yaml, fast_solver, model, norm, plane_constants, tension_yaml, timoshenko_goodier, uniaxial, Model, TensionLayout,
 };
 use mpscreep::config::PlaneMode;
 use mpscreep_core::kernel::weight;
@@ -142,10 +141,10 @@ fn e1_translation_along_a_symmetry_plane_costs_no_force() {
     // its own image, so every row (mirrors in the stencil included) must vanish.
     for scheme in SCHEMES {
         for lattice in LATTICES {
-            let m = model(&tension_yaml(TensionLayout::Symmetry, scheme, lattice, "stress", 10, 100.0).replace(
-                "  - {name: left, edge: left, symmetry: true}\n",
-                "",
-            ));
+            let m = model(
+                &tension_yaml(TensionLayout::Symmetry, scheme, lattice, "stress", 10, 100.0)
+                    .replace("  - {name: left, edge: left, symmetry: true}\n", ""),
+            );
             assert!(m.particles.counts().2 > 0);
             let s = m.scheme();
             let c = centroid(&m);
@@ -411,10 +410,14 @@ fn e3_closed_form_is_the_timoshenko_goodier_solution() {
         let sxx = E / (1.0 - NU * NU) * (exx + NU * eyy);
         let syy = E / (1.0 - NU * NU) * (eyy + NU * exx);
         let expected = -p * (l - x) * y / i;
-        assert!((sxx - expected).abs() < 1e-6 * expected.abs() && syy.abs() < 1e-6 * expected.abs(), "({x}, {y}): {sxx} vs {expected}, {syy}");
+        assert!(
+            (sxx - expected).abs() < 1e-6 * expected.abs() && syy.abs() < 1e-6 * expected.abs(),
+            "({x}, {y}): {sxx} vs {expected}, {syy}"
+        );
     }
     let n = 2000;
-    let total: f64 = (0..n).map(|k| timoshenko_goodier([l, -d / 2.0 + (k as f64 + 0.5) * d / n as f64], p, l, d, E, NU).1 * d / n as f64).sum();
+    let total: f64 =
+        (0..n).map(|k| timoshenko_goodier([l, -d / 2.0 + (k as f64 + 0.5) * d / n as f64], p, l, d, E, NU).1 * d / n as f64).sum();
     assert!((total - p).abs() < 1e-6 * LOAD);
     // Tip deflection: the beam value P L³/(3 E I) plus the shear term (4 + 5ν) P D² L/(24 E I).
     let tip = p * l * l * l / (3.0 * E * i) + (4.0 + 5.0 * NU) * p * d * d * l / (24.0 * E * i);
@@ -787,7 +790,10 @@ fn issue2_paper_outer_row_load_is_a_force_density_on_clipped_cells() {
     .unwrap();
     let e_density = m.max_rel_error(&sys.solve(1.0, None).unwrap().u, exact);
     println!("paper hex tension n = 20: error {e_library:.3e} with the library's load, {e_density:.3e} with the density t/h");
-    assert!(e_library <= 2.0 * e_density && e_library < 0.05, "paper's outer-row load on clipped cells: error {e_library:.3e}, {e_density:.3e} with the density t̄/h");
+    assert!(
+        e_library <= 2.0 * e_density && e_library < 0.05,
+        "paper's outer-row load on clipped cells: error {e_library:.3e}, {e_density:.3e} with the density t̄/h"
+    );
 }
 
 /// Issue 2 regression (`stages::preload::preload` → `resultants`, printed in the run log): the

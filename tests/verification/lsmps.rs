@@ -2,11 +2,9 @@
 //! closed forms: the Navier operator and the tractions of a quadratic field, rigid motions,
 //! the uniaxial-stress solution, Timoshenko & Goodier's cantilever, Kirsch's plate.
 
-use crate::common::{
-    cantilever_yaml, fast_solver, model, norm, tension_yaml, timoshenko_goodier, uniaxial, Model, TensionLayout,
-};
-use mpscreep_core::boundary::surface_feet;
+use crate::common::{cantilever_yaml, fast_solver, model, norm, tension_yaml, timoshenko_goodier, uniaxial, Model, TensionLayout};
 use mpscreep::config::PlaneMode;
+use mpscreep_core::boundary::surface_feet;
 use mpscreep_core::math::Vec2;
 
 const E: f64 = 200000.0;
@@ -142,7 +140,8 @@ fn issue7_lsmps_is_exact_for_quadratic_fields_on_conforming_particles() {
     for lattice in LATTICES {
         for layers in [1, 2] {
             for jitter in [0.0, 0.2] {
-                let yaml = block_yaml(lattice, 16, 12, 3.0, jitter, 3.1).replace("seed: 11}", &format!("seed: 11, boundary_layers: {layers}}}"));
+                let yaml =
+                    block_yaml(lattice, 16, 12, 3.0, jitter, 3.1).replace("seed: 11}", &format!("seed: 11, boundary_layers: {layers}}}"));
                 assert!(yaml.contains("boundary_layers"));
                 let m = model(&fast_solver(yaml));
                 let on_boundary = m.particles.normal.iter().filter(|n| norm(**n) > 0.0).count();
@@ -192,7 +191,11 @@ fn issue7_surface_stress_is_exact_for_quadratic_fields_every_scheme() {
             let rec = SurfaceRecovery::new(&m.scene.geometry, &m.scene.boundary, &m.particles, &m.table);
             let x = &m.particles.position;
             let u = m.field(|p| q.u(p));
-            let creep = CreepStrains { eps_c1: x.iter().map(|p| ec(*p)).collect(), eps_c2: vec![[0.0; 3]; x.len()], eps_c3: vec![[0.0; 3]; x.len()] };
+            let creep = CreepStrains {
+                eps_c1: x.iter().map(|p| ec(*p)).collect(),
+                eps_c2: vec![[0.0; 3]; x.len()],
+                eps_c3: vec![[0.0; 3]; x.len()],
+            };
             // Elastic: from the fit alone (no creep strain).
             let got = rec.elastic_stress(&m.elastic(), &u);
             let (lam, mu) = lame();
@@ -200,7 +203,8 @@ fn issue7_surface_stress_is_exact_for_quadratic_fields_every_scheme() {
             for k in (0..got.len()).filter(|&k| !got.linear[k]) {
                 let s = q.stress(got.point[k]);
                 let want = [s[0][0], s[1][1], s[0][1]];
-                worst = worst.max((0..3).map(|c| (got.stress[k][c] - want[c]).abs()).fold(0.0, f64::max) / norm([s[0][0], s[1][1]]).max(1.0));
+                worst =
+                    worst.max((0..3).map(|c| (got.stress[k][c] - want[c]).abs()).fold(0.0, f64::max) / norm([s[0][0], s[1][1]]).max(1.0));
             }
             println!("surface stress {scheme} layers {layers} elastic: {} points, worst {worst:.1e}", got.len());
             assert!(worst <= 1e-9, "{scheme} layers {layers} elastic: {worst:.2e}");
@@ -269,10 +273,15 @@ fn issue7_lsmps_tension_patch_is_exact() {
                 let sol = s.solve();
                 let err = m.max_rel_error(&sol.u, exact);
                 let fields = s.sys.fields(sol.u.clone(), None);
-                let serr = m.body().iter().map(|&p| {
-                    let t = fields.stress[p];
-                    norm([t[0], t[1] - sigma]).max(t[2].abs())
-                }).fold(0.0, f64::max) / sigma;
+                let serr = m
+                    .body()
+                    .iter()
+                    .map(|&p| {
+                        let t = fields.stress[p];
+                        norm([t[0], t[1] - sigma]).max(t[2].abs())
+                    })
+                    .fold(0.0, f64::max)
+                    / sigma;
                 println!("lsmps tension {layout:?} {lattice} {name}: U {err:.1e}, stress {serr:.1e}");
                 assert!(err <= 1e-10 && serr <= 1e-9, "{layout:?} {lattice} {name}: {err:.2e}, {serr:.2e}");
             }
@@ -399,10 +408,15 @@ fn issue7_lsmps_compatible_creep_strain_gives_no_stress() {
         let m = model(&fast_solver(yaml));
         let exact = |x: Vec2| q.u(x);
         let s = m.system(Some(&exact));
-        let ec: Vec<[f64; 3]> = m.field(|_| [0.0; 2]).iter().enumerate().map(|(p, _)| {
-            let g = q.grad(m.particles.position[p]);
-            [g[0][0], g[1][1], 0.5 * (g[0][1] + g[1][0])]
-        }).collect();
+        let ec: Vec<[f64; 3]> = m
+            .field(|_| [0.0; 2])
+            .iter()
+            .enumerate()
+            .map(|(p, _)| {
+                let g = q.grad(m.particles.position[p]);
+                [g[0][0], g[1][1], 0.5 * (g[0][1] + g[1][0])]
+            })
+            .collect();
         let sc: Vec<[f64; 3]> = ec.iter().map(|e| s.sys.elastic.creep_stress(*e)).collect();
         let mut rhs = s.sys.creep_rhs(&sc);
         for (r, l) in rhs.iter_mut().zip(&s.sys.load) {
@@ -441,7 +455,10 @@ fn issue7_lsmps_paper_creep_cases() {
         let got = obs.at("strain_creep_axial_mean", t).expect("output");
         let consistent = obs_c.at("strain_creep_axial_mean", t).expect("output");
         let want = creep.strain(s, t);
-        println!("C1 lsmps t = {t:6} h: {got:.6e}, closed form {want:.6e} ({:+.3} %), consistent {consistent:.6e}", 100.0 * (got / want - 1.0));
+        println!(
+            "C1 lsmps t = {t:6} h: {got:.6e}, closed form {want:.6e} ({:+.3} %), consistent {consistent:.6e}",
+            100.0 * (got / want - 1.0)
+        );
         assert!((got / want - 1.0).abs() < 5e-3, "C1 t = {t}: {got} vs {want}");
     }
     let (e, s0) = (148919.0, 104.0);
@@ -451,11 +468,13 @@ fn issue7_lsmps_paper_creep_cases() {
     for (t, want) in times.iter().zip(&reference) {
         let got = obs.at("stress_axial_mean", *t).expect("output");
         let consistent = obs_c.at("stress_axial_mean", *t).expect("output");
-        println!("C2 lsmps t = {t:6} h: {got:.4} MPa, ODE {want:.4} MPa ({:+.3} %), consistent {consistent:.4}", 100.0 * (got / want - 1.0));
+        println!(
+            "C2 lsmps t = {t:6} h: {got:.4} MPa, ODE {want:.4} MPa ({:+.3} %), consistent {consistent:.4}",
+            100.0 * (got / want - 1.0)
+        );
         assert!((got / want - 1.0).abs() < 5e-3, "C2 t = {t}: {got} vs {want}");
     }
 }
-
 
 /// Kirsch's displacement field of a hole of radius `a` in an infinite plate under remote
 /// tension `s0` along x (plane stress, κ = (3 − ν)/(1 + ν)), and its σ_xx.
@@ -482,7 +501,16 @@ fn issue7_kirsch_stress_concentration_every_scheme() {
     use mpscreep_core::operators::quadratic;
     let (a, s0) = (0.01, 100.0);
     let mut errors = Vec::new();
-    for (scheme, layers) in [("paper", 0), ("consistent", 0), ("variational", 0), ("lsmps", 0), ("consistent", 2), ("variational", 2), ("lsmps", 1), ("lsmps", 2)] {
+    for (scheme, layers) in [
+        ("paper", 0),
+        ("consistent", 0),
+        ("variational", 0),
+        ("lsmps", 0),
+        ("consistent", 2),
+        ("variational", 2),
+        ("lsmps", 1),
+        ("lsmps", 2),
+    ] {
         for n in [10, 20, 40] {
             let l0 = a / n as f64;
             let yaml = format!(

@@ -206,15 +206,20 @@ impl RowAcc {
 /// C = A B (rows of C in parallel, each summed in a fixed order).
 fn spgemm(a: View, b: View) -> Rect {
     assert_eq!(a.ncols, b.nrows);
-    build_rows(a.nrows, b.ncols, || RowAcc::new(b.ncols), |i, cols, vals, acc| {
-        for k in a.row_ptr[i]..a.row_ptr[i + 1] {
-            let (j, v) = (a.col[k] as usize, a.val[k]);
-            for kk in b.row_ptr[j]..b.row_ptr[j + 1] {
-                acc.add(b.col[kk], v * b.val[kk]);
+    build_rows(
+        a.nrows,
+        b.ncols,
+        || RowAcc::new(b.ncols),
+        |i, cols, vals, acc| {
+            for k in a.row_ptr[i]..a.row_ptr[i + 1] {
+                let (j, v) = (a.col[k] as usize, a.val[k]);
+                for kk in b.row_ptr[j]..b.row_ptr[j + 1] {
+                    acc.add(b.col[kk], v * b.val[kk]);
+                }
             }
-        }
-        acc.flush(cols, vals);
-    })
+            acc.flush(cols, vals);
+        },
+    )
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -263,45 +268,55 @@ fn strength(a: &Csr, nodes: &Nodes, theta: f64) -> (Vec<usize>, Vec<u32>) {
         })
         .collect();
     let t2 = theta * theta;
-    let g = build_rows(nn, nn, || RowAcc::new(nn), |i, cols, vals, acc| {
-        for d in nodes.ptr[i]..nodes.ptr[i + 1] {
-            for k in a.row_ptr[d]..a.row_ptr[d + 1] {
-                let j = nodes.of_dof[a.col[k] as usize];
-                if j as usize != i {
-                    acc.add(j, a.val[k] * a.val[k]);
+    let g = build_rows(
+        nn,
+        nn,
+        || RowAcc::new(nn),
+        |i, cols, vals, acc| {
+            for d in nodes.ptr[i]..nodes.ptr[i + 1] {
+                for k in a.row_ptr[d]..a.row_ptr[d + 1] {
+                    let j = nodes.of_dof[a.col[k] as usize];
+                    if j as usize != i {
+                        acc.add(j, a.val[k] * a.val[k]);
+                    }
                 }
             }
-        }
-        // keep the strong ones
-        let (mut c2, mut v2) = (Vec::new(), Vec::new());
-        acc.flush(&mut c2, &mut v2);
-        for (c, v) in c2.into_iter().zip(v2) {
-            if v >= t2 * diag[i] * diag[c as usize] && v > 0.0 {
+            // keep the strong ones
+            let (mut c2, mut v2) = (Vec::new(), Vec::new());
+            acc.flush(&mut c2, &mut v2);
+            for (c, v) in c2.into_iter().zip(v2) {
+                if v >= t2 * diag[i] * diag[c as usize] && v > 0.0 {
+                    cols.push(c);
+                    vals.push(1.0);
+                }
+            }
+        },
+    );
+    // symmetrise: the union of G and Gᵀ
+    let gt = transpose(View::of(&g));
+    let s = build_rows(
+        nn,
+        nn,
+        || (),
+        |i, cols, vals, _| {
+            let (a0, a1) = (g.row_ptr[i], g.row_ptr[i + 1]);
+            let (b0, b1) = (gt.row_ptr[i], gt.row_ptr[i + 1]);
+            let (mut p, mut q) = (a0, b0);
+            while p < a1 || q < b1 {
+                let cp = if p < a1 { g.col[p] } else { u32::MAX };
+                let cq = if q < b1 { gt.col[q] } else { u32::MAX };
+                let c = cp.min(cq);
+                if cp == c {
+                    p += 1;
+                }
+                if cq == c {
+                    q += 1;
+                }
                 cols.push(c);
                 vals.push(1.0);
             }
-        }
-    });
-    // symmetrise: the union of G and Gᵀ
-    let gt = transpose(View::of(&g));
-    let s = build_rows(nn, nn, || (), |i, cols, vals, _| {
-        let (a0, a1) = (g.row_ptr[i], g.row_ptr[i + 1]);
-        let (b0, b1) = (gt.row_ptr[i], gt.row_ptr[i + 1]);
-        let (mut p, mut q) = (a0, b0);
-        while p < a1 || q < b1 {
-            let cp = if p < a1 { g.col[p] } else { u32::MAX };
-            let cq = if q < b1 { gt.col[q] } else { u32::MAX };
-            let c = cp.min(cq);
-            if cp == c {
-                p += 1;
-            }
-            if cq == c {
-                q += 1;
-            }
-            cols.push(c);
-            vals.push(1.0);
-        }
-    });
+        },
+    );
     (s.row_ptr, s.col)
 }
 
@@ -460,30 +475,35 @@ fn tentative(nodes: &Nodes, agg: &[u32], naggs: usize, b: &[f64], nb: usize) -> 
 /// every dropped entry is added to its row's diagonal, which keeps the row sums.
 fn filtered(a: &Csr, nodes: &Nodes, gp: &[usize], gadj: &[u32]) -> Csr {
     let nn = nodes.len();
-    build_rows(a.n, a.n, || vec![u32::MAX; nn], |d, cols, vals, stamp| {
-        let i = nodes.of_dof[d] as usize;
-        stamp[i] = d as u32;
-        for &j in &gadj[gp[i]..gp[i + 1]] {
-            stamp[j as usize] = d as u32;
-        }
-        let mut dropped = 0.0;
-        let mut diag_at = usize::MAX;
-        for k in a.row_ptr[d]..a.row_ptr[d + 1] {
-            let c = a.col[k] as usize;
-            if c == d {
-                diag_at = cols.len();
+    build_rows(
+        a.n,
+        a.n,
+        || vec![u32::MAX; nn],
+        |d, cols, vals, stamp| {
+            let i = nodes.of_dof[d] as usize;
+            stamp[i] = d as u32;
+            for &j in &gadj[gp[i]..gp[i + 1]] {
+                stamp[j as usize] = d as u32;
             }
-            if stamp[nodes.of_dof[c] as usize] == d as u32 {
-                cols.push(c as u32);
-                vals.push(a.val[k]);
-            } else {
-                dropped += a.val[k];
+            let mut dropped = 0.0;
+            let mut diag_at = usize::MAX;
+            for k in a.row_ptr[d]..a.row_ptr[d + 1] {
+                let c = a.col[k] as usize;
+                if c == d {
+                    diag_at = cols.len();
+                }
+                if stamp[nodes.of_dof[c] as usize] == d as u32 {
+                    cols.push(c as u32);
+                    vals.push(a.val[k]);
+                } else {
+                    dropped += a.val[k];
+                }
             }
-        }
-        if diag_at != usize::MAX {
-            vals[diag_at] += dropped;
-        }
-    })
+            if diag_at != usize::MAX {
+                vals[diag_at] += dropped;
+            }
+        },
+    )
     .into_csr()
 }
 
@@ -513,7 +533,13 @@ fn diagonal_inverse(a: &Csr) -> Result<Vec<f64>, SolveFailure> {
     let d = a.diagonal();
     d.iter()
         .enumerate()
-        .map(|(i, &v)| if v != 0.0 && v.is_finite() { Ok(1.0 / v) } else { Err(SolveFailure(format!("AMG: zero or non-finite diagonal at unknown {i}"))) })
+        .map(|(i, &v)| {
+            if v != 0.0 && v.is_finite() {
+                Ok(1.0 / v)
+            } else {
+                Err(SolveFailure(format!("AMG: zero or non-finite diagonal at unknown {i}")))
+            }
+        })
         .collect()
 }
 
@@ -571,7 +597,13 @@ impl Amg {
     /// vectors interleaved by unknown (`b[d * nb + k]`).
     pub fn new(a: &Csr, node_ptr: Vec<usize>, b: Vec<f64>, nb: usize, params: &AmgParams) -> Result<Amg, SolveFailure> {
         if node_ptr.last().copied() != Some(a.n) || b.len() != a.n * nb {
-            return Err(SolveFailure(format!("AMG: {} nodes ending at {:?} and {} near-null values for {} unknowns", node_ptr.len().saturating_sub(1), node_ptr.last(), b.len(), a.n)));
+            return Err(SolveFailure(format!(
+                "AMG: {} nodes ending at {:?} and {} near-null values for {} unknowns",
+                node_ptr.len().saturating_sub(1),
+                node_ptr.last(),
+                b.len(),
+                a.n
+            )));
         }
         let mut levels: Vec<Level> = Vec::new();
         let mut nodes = Nodes::new(node_ptr);
@@ -624,7 +656,8 @@ impl Amg {
             b = bc;
         }
         let coarse_a = current.as_ref().unwrap_or(a);
-        let coarse = Factorization::lu(coarse_a, faer::Par::Seq).map_err(|e| SolveFailure(format!("AMG coarsest level ({} unknowns): {}", coarse_a.n, e.0)))?;
+        let coarse = Factorization::lu(coarse_a, faer::Par::Seq)
+            .map_err(|e| SolveFailure(format!("AMG coarsest level ({} unknowns): {}", coarse_a.n, e.0)))?;
         Ok(Amg { levels, coarse, sweeps: params.sweeps.max(1), n: a.n, sizes, nnzs, transfer_nnz })
     }
 

@@ -161,10 +161,9 @@ impl Serialize for BoundaryCondition {
             Selection::Edge { selector, .. } => match selector {
                 EdgeSelector::Side(side) => m.serialize_entry("edge", side)?,
                 EdgeSelector::Segment(seg) => m.serialize_entry("edge", &Seg { segment: *seg })?,
-                EdgeSelector::Arc { center, radius, from_deg, to_deg } => m.serialize_entry(
-                    "edge",
-                    &ArcOut { arc: ArcBody { center: *center, radius: *radius, from: *from_deg, to: *to_deg } },
-                )?,
+                EdgeSelector::Arc { center, radius, from_deg, to_deg } => {
+                    m.serialize_entry("edge", &ArcOut { arc: ArcBody { center: *center, radius: *radius, from: *from_deg, to: *to_deg } })?
+                }
                 EdgeSelector::Circle { center, radius } => {
                     m.serialize_entry("edge", &CircOut { circle: CircBody { center: *center, radius: *radius } })?
                 }
@@ -222,7 +221,6 @@ struct ParabolicOut {
     parabolic: ParabolicBody,
 }
 
-
 /// The prescribed displacement (m, at load factor 1) of every particle: the value of the first
 /// clamp or displacement condition among its groups, zero for the others.
 pub fn prescribed_displacements(conditions: &[BoundaryCondition], particles: &ParticleSet) -> Vec<Vec2> {
@@ -270,7 +268,13 @@ pub fn loaded_edges(body: Body, particles: &ParticleSet, table: &NeighborTable, 
 
 /// [`loaded_edges`] with the surface feet already found ([`surface_feet`]; read by the
 /// collocated rule only).
-pub fn loaded_edges_with(body: Body, particles: &ParticleSet, table: &NeighborTable, rule: TractionRule, feet: &[Vec<Foot>]) -> Result<Vec<LoadedEdge>> {
+pub fn loaded_edges_with(
+    body: Body,
+    particles: &ParticleSet,
+    table: &NeighborTable,
+    rule: TractionRule,
+    feet: &[Vec<Foot>],
+) -> Result<Vec<LoadedEdge>> {
     let l0 = particles.spacing;
     let thickness = body.thickness;
     let shape = body.shape;
@@ -334,7 +338,10 @@ pub fn loaded_edges_with(body: Body, particles: &ParticleSet, table: &NeighborTa
             edge.normal.push(n);
         }
         if edge.particles.is_empty() {
-            return Err(Error::model(format!("boundary[{k}]"), format!("traction condition `{}`: no particle lies along its edge", bc.name)));
+            return Err(Error::model(
+                format!("boundary[{k}]"),
+                format!("traction condition `{}`: no particle lies along its edge", bc.name),
+            ));
         }
         let length = curve.length();
         match rule {
@@ -349,7 +356,10 @@ pub fn loaded_edges_with(body: Body, particles: &ParticleSet, table: &NeighborTa
                 if !(sum > 0.0) {
                     return Err(Error::model(
                         format!("boundary[{k}]"),
-                        format!("traction condition `{}`: its particles have no neighbour deficit towards the edge (is it a free surface?)", bc.name),
+                        format!(
+                            "traction condition `{}`: its particles have no neighbour deficit towards the edge (is it a free surface?)",
+                            bc.name
+                        ),
                     ));
                 }
             }
@@ -362,12 +372,20 @@ pub fn loaded_edges_with(body: Body, particles: &ParticleSet, table: &NeighborTa
                 for (r, &k) in order.iter().enumerate() {
                     let s = edge.s[k];
                     let lo = if r == 0 {
-                        if closed { 0.5 * (edge.s[order[m - 1]] - length + s) } else { 0.0 }
+                        if closed {
+                            0.5 * (edge.s[order[m - 1]] - length + s)
+                        } else {
+                            0.0
+                        }
                     } else {
                         0.5 * (edge.s[order[r - 1]] + s)
                     };
                     let hi = if r + 1 == m {
-                        if closed { 0.5 * (s + edge.s[order[0]] + length) } else { length }
+                        if closed {
+                            0.5 * (s + edge.s[order[0]] + length)
+                        } else {
+                            length
+                        }
                     } else {
                         0.5 * (s + edge.s[order[r + 1]])
                     };
@@ -500,11 +518,8 @@ pub fn surface_feet(shape: &Shape, conditions: &[BoundaryCondition], particles: 
     let h = 1e-7 * size[0].max(size[1]);
     let tol = 1e-9 * l0;
     let outline = shape.outline_curves();
-    let held: Vec<&Curve> = conditions
-        .iter()
-        .filter(|bc| bc.makes_ghosts() || matches!(bc.kind, BoundaryKind::Symmetry))
-        .filter_map(|bc| bc.curve())
-        .collect();
+    let held: Vec<&Curve> =
+        conditions.iter().filter(|bc| bc.makes_ghosts() || matches!(bc.kind, BoundaryKind::Symmetry)).filter_map(|bc| bc.curve()).collect();
     let x = &particles.position;
     (0..particles.len())
         .into_par_iter()

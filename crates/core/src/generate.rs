@@ -8,13 +8,13 @@
 //! mirrors are made too). The result is deterministic: same scene, same particles, same order.
 
 use crate::boundary::{BoundaryKind, Selection};
-use crate::kernel::Lattice;
-use crate::problem::Problem;
 use crate::error::{Error, Result};
 use crate::geometry::{edge_normal, Curve, Shape};
+use crate::kernel::Lattice;
 use crate::kernel::{cell_area, row_spacing};
 use crate::math::{self, Vec2, IDENTITY};
 use crate::particles::{Kind, ParticleSet};
+use crate::problem::Problem;
 use crate::{conforming, voronoi};
 
 /// A small deterministic generator (SplitMix64), so that jittered particle sets never depend
@@ -56,8 +56,8 @@ fn lattice_point(lattice: Lattice, anchor: Vec2, l0: f64, i: i64, j: i64) -> Vec
 fn cell_fraction(shape: &Shape, p: Vec2, l0: f64, h: f64) -> f64 {
     let corners = [[-0.5, -0.5], [0.5, -0.5], [0.5, 0.5], [-0.5, 0.5]];
     let all_in = corners.iter().all(|c| shape.contains([p[0] + c[0] * l0, p[1] + c[1] * h]));
-    let all_in = all_in
-        && [[0.0, -0.5], [0.5, 0.0], [0.0, 0.5], [-0.5, 0.0]].iter().all(|c| shape.contains([p[0] + c[0] * l0, p[1] + c[1] * h]));
+    let all_in =
+        all_in && [[0.0, -0.5], [0.5, 0.0], [0.0, 0.5], [-0.5, 0.0]].iter().all(|c| shape.contains([p[0] + c[0] * l0, p[1] + c[1] * h]));
     if all_in {
         return 1.0;
     }
@@ -216,9 +216,8 @@ pub fn generate(problem: &Problem) -> Result<ParticleSet> {
             });
             if deep {
                 let q = [p[0] + dx, p[1] + dy];
-                let clear = conforming.as_ref().is_none_or(|(_, grid, ..)| {
-                    grid.nearest(q).is_none_or(|(_, d)| d >= conforming::MIN_DISTANCE * l0)
-                });
+                let clear =
+                    conforming.as_ref().is_none_or(|(_, grid, ..)| grid.nearest(q).is_none_or(|(_, d)| d >= conforming::MIN_DISTANCE * l0));
                 if shape.contains(q) && clear {
                     *p = q;
                 }
@@ -262,7 +261,10 @@ pub fn generate(problem: &Problem) -> Result<ParticleSet> {
                     }
                 }
                 if !any {
-                    return Err(Error::model(format!("boundary[{k}].region"), format!("boundary condition `{}`: its region contains no particle", bc.name)));
+                    return Err(Error::model(
+                        format!("boundary[{k}].region"),
+                        format!("boundary condition `{}`: its region contains no particle", bc.name),
+                    ));
                 }
             }
             (Selection::Edge { curve, .. }, BoundaryKind::Traction(_)) => {
@@ -365,11 +367,7 @@ pub fn generate(problem: &Problem) -> Result<ParticleSet> {
                 continue;
             }
             let m = math::sub(x, math::scale(n, 2.0 * d));
-            let (src, refl) = if kind[p] == Kind::Mirror {
-                (partner[p], math::mat_mul(&s, &reflection[p]))
-            } else {
-                (p as u32, s)
-            };
+            let (src, refl) = if kind[p] == Kind::Mirror { (partner[p], math::mat_mul(&s, &reflection[p])) } else { (p as u32, s) };
             if kind[p] == Kind::Free && -d < depth + tol {
                 groups[p] |= bit;
             }
@@ -384,7 +382,10 @@ pub fn generate(problem: &Problem) -> Result<ParticleSet> {
             made += 1;
         }
         if made == 0 {
-            return Err(Error::model(format!("boundary[{k}].edge"), format!("symmetry condition `{}`: no particle lies within reach of its plane", bc.name)));
+            return Err(Error::model(
+                format!("boundary[{k}].edge"),
+                format!("symmetry condition `{}`: no particle lies within reach of its plane", bc.name),
+            ));
         }
     }
 
@@ -399,7 +400,10 @@ pub fn generate(problem: &Problem) -> Result<ParticleSet> {
             }
         }
         if !any {
-            return Err(Error::model(format!("particles.groups[{g}].region"), format!("particle group `{}`: its region contains no particle", group.name)));
+            return Err(Error::model(
+                format!("particles.groups[{g}].region"),
+                format!("particle group `{}`: its region contains no particle", group.name),
+            ));
         }
     }
 

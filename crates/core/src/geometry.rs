@@ -19,10 +19,7 @@ impl Aabb {
         Aabb { min: [f64::INFINITY; 2], max: [f64::NEG_INFINITY; 2] }
     }
     fn union(self, o: Aabb) -> Aabb {
-        Aabb {
-            min: [self.min[0].min(o.min[0]), self.min[1].min(o.min[1])],
-            max: [self.max[0].max(o.max[0]), self.max[1].max(o.max[1])],
-        }
+        Aabb { min: [self.min[0].min(o.min[0]), self.min[1].min(o.min[1])], max: [self.max[0].max(o.max[0]), self.max[1].max(o.max[1])] }
     }
     /// Width and height.
     pub fn size(&self) -> [f64; 2] {
@@ -57,38 +54,28 @@ impl Shape {
     /// Membership with a tolerance: `eps > 0` grows the shape by about `eps`.
     pub fn contains_eps(&self, p: [f64; 2], eps: f64) -> bool {
         match self {
-            Shape::Rectangle { min, max } => {
-                p[0] >= min[0] - eps && p[0] <= max[0] + eps && p[1] >= min[1] - eps && p[1] <= max[1] + eps
-            }
+            Shape::Rectangle { min, max } => p[0] >= min[0] - eps && p[0] <= max[0] + eps && p[1] >= min[1] - eps && p[1] <= max[1] + eps,
             Shape::Circle { center, radius } => {
                 let d = ((p[0] - center[0]).powi(2) + (p[1] - center[1]).powi(2)).sqrt();
                 d <= radius + eps
             }
-            Shape::Polygon { points } => {
-                point_in_polygon(points, p) || (eps > 0.0 && polygon_distance(points, p) <= eps)
-            }
+            Shape::Polygon { points } => point_in_polygon(points, p) || (eps > 0.0 && polygon_distance(points, p) <= eps),
             Shape::Union(parts) => parts.iter().any(|s| s.contains_eps(p, eps)),
-            Shape::Difference { base, minus } => {
-                base.contains_eps(p, eps) && !minus.iter().any(|s| s.interior_contains(p, eps))
-            }
+            Shape::Difference { base, minus } => base.contains_eps(p, eps) && !minus.iter().any(|s| s.interior_contains(p, eps)),
         }
     }
 
     /// Strict interior membership, shrunk by `eps`.
     fn interior_contains(&self, p: [f64; 2], eps: f64) -> bool {
         match self {
-            Shape::Rectangle { min, max } => {
-                p[0] > min[0] + eps && p[0] < max[0] - eps && p[1] > min[1] + eps && p[1] < max[1] - eps
-            }
+            Shape::Rectangle { min, max } => p[0] > min[0] + eps && p[0] < max[0] - eps && p[1] > min[1] + eps && p[1] < max[1] - eps,
             Shape::Circle { center, radius } => {
                 let d = ((p[0] - center[0]).powi(2) + (p[1] - center[1]).powi(2)).sqrt();
                 d < radius - eps
             }
             Shape::Polygon { points } => point_in_polygon(points, p) && polygon_distance(points, p) > eps,
             Shape::Union(parts) => parts.iter().any(|s| s.interior_contains(p, eps)),
-            Shape::Difference { base, minus } => {
-                base.interior_contains(p, eps) && !minus.iter().any(|s| s.contains_eps(p, eps))
-            }
+            Shape::Difference { base, minus } => base.interior_contains(p, eps) && !minus.iter().any(|s| s.contains_eps(p, eps)),
         }
     }
 
@@ -96,10 +83,9 @@ impl Shape {
     pub fn bbox(&self) -> Aabb {
         match self {
             Shape::Rectangle { min, max } => Aabb { min: *min, max: *max },
-            Shape::Circle { center, radius } => Aabb {
-                min: [center[0] - radius, center[1] - radius],
-                max: [center[0] + radius, center[1] + radius],
-            },
+            Shape::Circle { center, radius } => {
+                Aabb { min: [center[0] - radius, center[1] - radius], max: [center[0] + radius, center[1] + radius] }
+            }
             Shape::Polygon { points } => points.iter().fold(Aabb::empty(), |b, q| b.union(Aabb { min: *q, max: *q })),
             Shape::Union(parts) => parts.iter().fold(Aabb::empty(), |b, s| b.union(s.bbox())),
             Shape::Difference { base, .. } => base.bbox(),
@@ -187,9 +173,7 @@ pub fn point_in_polygon(points: &[[f64; 2]], p: [f64; 2]) -> bool {
 /// Distance from `p` to the polygon's edges.
 pub fn polygon_distance(points: &[[f64; 2]], p: [f64; 2]) -> f64 {
     let n = points.len();
-    (0..n)
-        .map(|i| Curve::Segment { a: points[i], b: points[(i + 1) % n] }.distance(p))
-        .fold(f64::INFINITY, f64::min)
+    (0..n).map(|i| Curve::Segment { a: points[i], b: points[(i + 1) % n] }.distance(p)).fold(f64::INFINITY, f64::min)
 }
 
 /// Signed area (positive for counter-clockwise vertices).
@@ -470,9 +454,7 @@ fn green(c: &Curve, u0: f64, u1: f64) -> f64 {
 fn sub_curve(c: &Curve, u0: f64, u1: f64) -> Curve {
     match *c {
         Curve::Segment { .. } => Curve::Segment { a: c.point_at(u0), b: c.point_at(u1) },
-        Curve::Arc { center, radius, start, .. } => {
-            Curve::Arc { center, radius, start: start + u0 / radius, end: start + u1 / radius }
-        }
+        Curve::Arc { center, radius, start, .. } => Curve::Arc { center, radius, start: start + u0 / radius, end: start + u1 / radius },
     }
 }
 

@@ -58,7 +58,6 @@ impl Integrator {
     }
 }
 
-
 /// Creep state of one particle.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct UnitState {
@@ -118,9 +117,9 @@ pub struct LocalFailure(pub String);
 
 impl CreepModel {
     fn units(&self, seq: f64) -> Result<UnitParams, LocalFailure> {
-        self.law.units(seq).ok_or_else(|| {
-            LocalFailure(format!("the {} law has no unit decomposition (use hardening: time or strain)", self.law.name()))
-        })
+        self.law
+            .units(seq)
+            .ok_or_else(|| LocalFailure(format!("the {} law has no unit decomposition (use hardening: time or strain)", self.law.name())))
     }
 
     /// The creep time at which the rates are evaluated: t (time hardening) or t* (strain).
@@ -137,11 +136,7 @@ impl CreepModel {
         let out = match self.hardening {
             Hardening::Units => {
                 let p = self.units(seq)?;
-                [
-                    scale(axpy(scale(s.e[0], -1.0), p.c1, n), p.r1),
-                    scale(axpy(scale(s.e[1], -1.0), p.c2, n), p.r2),
-                    scale(n, p.edot_m),
-                ]
+                [scale(axpy(scale(s.e[0], -1.0), p.c1, n), p.r1), scale(axpy(scale(s.e[1], -1.0), p.c2, n), p.r2), scale(n, p.edot_m)]
             }
             _ => {
                 if seq <= 0.0 {
@@ -160,7 +155,15 @@ impl CreepModel {
     }
 
     /// Explicit increment (euler or exponential) over [t, t + dt] at the frozen stress σ.
-    pub fn increment(&self, integrator: Integrator, s: &UnitState, sigma: Sym2, szz: f64, t: f64, dt: f64) -> Result<[Sym2; 3], LocalFailure> {
+    pub fn increment(
+        &self,
+        integrator: Integrator,
+        s: &UnitState,
+        sigma: Sym2,
+        szz: f64,
+        t: f64,
+        dt: f64,
+    ) -> Result<[Sym2; 3], LocalFailure> {
         self.increment_with(integrator, s, sigma, szz, t, dt, None)
     }
 
@@ -200,11 +203,7 @@ impl CreepModel {
                 // ε_k + (C_k n − ε_k)(1 − e^{−r_k dt})
                 let f1 = -(-p.r1 * dt).exp_m1();
                 let f2 = -(-p.r2 * dt).exp_m1();
-                [
-                    scale(axpy(scale(s.e[0], -1.0), p.c1, n), f1),
-                    scale(axpy(scale(s.e[1], -1.0), p.c2, n), f2),
-                    scale(n, p.edot_m * dt),
-                ]
+                [scale(axpy(scale(s.e[0], -1.0), p.c1, n), f1), scale(axpy(scale(s.e[1], -1.0), p.c2, n), f2), scale(n, p.edot_m * dt)]
             }
             _ => {
                 if seq <= 0.0 {
@@ -241,11 +240,7 @@ impl CreepModel {
                 // ε_k' = (ε_k + dt r_k C_k n)/(1 + dt r_k)  ⇒  Δ = dt r_k (C_k n − ε_k)/(1 + dt r_k)
                 let g1 = p.r1 * dt / (1.0 + p.r1 * dt);
                 let g2 = p.r2 * dt / (1.0 + p.r2 * dt);
-                Ok([
-                    scale(axpy(scale(s.e[0], -1.0), p.c1, n), g1),
-                    scale(axpy(scale(s.e[1], -1.0), p.c2, n), g2),
-                    scale(n, p.edot_m * dt),
-                ])
+                Ok([scale(axpy(scale(s.e[0], -1.0), p.c1, n), g1), scale(axpy(scale(s.e[1], -1.0), p.c2, n), g2), scale(n, p.edot_m * dt)])
             }
             _ => {
                 if seq <= 0.0 {

@@ -6,7 +6,6 @@
 
 use serde::Serialize;
 
-
 /// The MPS weight w(r) for kernel radius `re`.
 #[inline]
 pub fn weight(r: f64, re: f64) -> f64 {

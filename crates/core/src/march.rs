@@ -24,18 +24,18 @@
 
 use serde::Serialize;
 
-use crate::material::creep::Hardening;
-use crate::integrate::Integrator;
-use crate::problem::Problem;
 use crate::error::{Error, Result};
 use crate::fields::{CreepStrains, Fields};
+use crate::integrate::Integrator;
 use crate::integrate::{sum3, CreepModel, UnitState};
-use crate::material::creep::UnitParams;
 use crate::material::creep::try_build;
+use crate::material::creep::Hardening;
+use crate::material::creep::UnitParams;
 use crate::material::elastic::{equivalent_strain, von_mises};
 use crate::math::{self, Sym2};
 use crate::neighbors::NeighborTable;
 use crate::particles::{Kind, ParticleSet};
+use crate::problem::Problem;
 use crate::schedule::{expand, Phase, PhaseKind, Segment};
 use crate::system::ElasticSystem;
 use rayon::prelude::*;
@@ -86,7 +86,6 @@ pub enum Axis {
     X,
     Y,
 }
-
 
 /// The history series written at every accepted step (in this order).
 pub const HISTORY_NAMES: [&str; 9] = [
@@ -236,7 +235,13 @@ struct Trial {
 
 impl<'a> March<'a> {
     /// Builds the march: the creep law, the factored system and the expanded schedule.
-    pub fn new(problem: &Problem, spec: MarchSpec, particles: &'a ParticleSet, table: &'a NeighborTable, par: faer::Par) -> Result<March<'a>> {
+    pub fn new(
+        problem: &Problem,
+        spec: MarchSpec,
+        particles: &'a ParticleSet,
+        table: &'a NeighborTable,
+        par: faer::Par,
+    ) -> Result<March<'a>> {
         Self::with_factor(problem, spec, particles, table, par, None)
     }
 
@@ -278,7 +283,21 @@ impl<'a> March<'a> {
         let region: Vec<usize> =
             (0..particles.len()).filter(|&p| particles.kind[p] == Kind::Free && bit.is_none_or(|b| particles.groups[p] & b != 0)).collect();
         let own = (0..particles.len()).filter(|&p| particles.kind[p] != Kind::Mirror).collect();
-        Ok(March { checkpoint_every: march.checkpoint_every, particles, sys, model, time, phases, times: march.output_times.to_vec(), f_trac, x1, region, axis, own, end })
+        Ok(March {
+            checkpoint_every: march.checkpoint_every,
+            particles,
+            sys,
+            model,
+            time,
+            phases,
+            times: march.output_times.to_vec(),
+            f_trac,
+            x1,
+            region,
+            axis,
+            own,
+            end,
+        })
     }
 
     /// The creep stress of every particle (mirrors carry their partner's mirrored tensor).
@@ -310,7 +329,14 @@ impl<'a> March<'a> {
     /// Equilibrium at load factor `lambda` with the creep state; in a displacement hold
     /// (`held = Some(δ0)`) the traction factor is solved for and the prescribed displacements
     /// keep the factor `dirichlet`. Returns the unknowns and the traction factor.
-    fn equilibrium(&self, units: &[UnitState], lambda: f64, dirichlet: f64, held: Option<f64>, guess: Option<&[f64]>) -> Result<(Vec<f64>, f64)> {
+    fn equilibrium(
+        &self,
+        units: &[UnitState],
+        lambda: f64,
+        dirichlet: f64,
+        held: Option<f64>,
+        guess: Option<&[f64]>,
+    ) -> Result<(Vec<f64>, f64)> {
         let sc = self.creep_stress(units);
         let g = self.sys.creep_rhs(&sc);
         match held {
@@ -371,7 +397,8 @@ impl<'a> March<'a> {
         let body = || (0..self.particles.len()).filter(|&p| self.particles.kind[p] == Kind::Free);
         let vm = body().map(|p| f.von_mises[p]).fold(0.0, f64::max);
         let ceq = body().map(|p| equivalent_strain(units[p].total())).fold(0.0, f64::max);
-        let surface = self.sys.surface.creep_stress(&self.model.elastic, &f.u, |i| units[i].total(), &f.stress, &f.stress_zz).peak_von_mises();
+        let surface =
+            self.sys.surface.creep_stress(&self.model.elastic, &f.u, |i| units[i].total(), &f.stress, &f.stress_zz).peak_von_mises();
         vec![lambda, ss / v, st / v, (st - sc) / v, sc / v, vm, ceq, dt, surface]
     }
 
@@ -445,7 +472,11 @@ impl<'a> March<'a> {
             .par_iter()
             .with_min_len(1024)
             .enumerate()
-            .map(|(k, &p)| self.model.increment_with(integ, &st.units[p], fields.stress[p], fields.stress_zz[p], t, dt, start.map(|c| &c[k])).map_err(|e| e.0))
+            .map(|(k, &p)| {
+                self.model
+                    .increment_with(integ, &st.units[p], fields.stress[p], fields.stress_zz[p], t, dt, start.map(|c| &c[k]))
+                    .map_err(|e| e.0)
+            })
             .collect();
         let mut units = st.units.clone();
         for (k, &p) in self.own.iter().enumerate() {
@@ -470,7 +501,10 @@ impl<'a> March<'a> {
                 let mut end = None;
                 let d0 = incs[k].as_ref().expect("checked");
                 let d1 = match integ {
-                    Integrator::Euler => self.model.rates(&units[p], f_new.stress[p], f_new.stress_zz[p], t_new).map(|r| r.map(|v| [v[0] * dt, v[1] * dt, v[2] * dt])),
+                    Integrator::Euler => self
+                        .model
+                        .rates(&units[p], f_new.stress[p], f_new.stress_zz[p], t_new)
+                        .map(|r| r.map(|v| [v[0] * dt, v[1] * dt, v[2] * dt])),
                     _ => {
                         let q = self.model.params_at(f_new.stress[p], f_new.stress_zz[p]);
                         let d = self.model.increment_with(integ, &st.units[p], f_new.stress[p], f_new.stress_zz[p], t, dt, Some(&q));
@@ -488,7 +522,8 @@ impl<'a> March<'a> {
                 let inc = equivalent_strain(sum3(d0));
                 let ee = fields.von_mises[p] / self.model.elastic.e;
                 let ratio = inc / ee.max(1e-3 * scale).max(1e-300);
-                let gain = if self.time.fixed_step { self.gain(integ, &st.units[p], fields.stress[p], fields.stress_zz[p], t, dt) } else { 0.0 };
+                let gain =
+                    if self.time.fixed_step { self.gain(integ, &st.units[p], fields.stress[p], fields.stress_zz[p], t, dt) } else { 0.0 };
                 (err, ratio, gain, end)
             })
             .collect();
@@ -502,7 +537,17 @@ impl<'a> March<'a> {
                 end_params.push(q);
             }
         }
-        Ok(Trial { end_params: keep.then_some(end_params), units, x, lambda, dirichlet: dir_new, fields: f_new, err: err / (self.time.tolerance * scale), ratio, gain })
+        Ok(Trial {
+            end_params: keep.then_some(end_params),
+            units,
+            x,
+            lambda,
+            dirichlet: dir_new,
+            fields: f_new,
+            err: err / (self.time.tolerance * scale),
+            ratio,
+            gain,
+        })
     }
 
     /// Heun's method on the exponential updates (the trapezoidal rule along the stress path).
@@ -540,7 +585,8 @@ impl<'a> March<'a> {
                 .with_min_len(1024)
                 .map(|&p| {
                     let q = if keep { self.model.params_at(stress[p], stress_zz[p]) } else { None };
-                    let d = self.model.increment_with(exp, &st.units[p], stress[p], stress_zz[p], t, dt, keep.then_some(&q)).map_err(|e| e.0);
+                    let d =
+                        self.model.increment_with(exp, &st.units[p], stress[p], stress_zz[p], t, dt, keep.then_some(&q)).map_err(|e| e.0);
                     (d, q)
                 })
                 .unzip()
@@ -575,7 +621,17 @@ impl<'a> March<'a> {
         } else {
             0.0
         };
-        Ok(Trial { end_params: keep.then_some(end_params), units, x, lambda, dirichlet: dir_new, fields: f_new, err: err / (self.time.tolerance * scale), ratio, gain })
+        Ok(Trial {
+            end_params: keep.then_some(end_params),
+            units,
+            x,
+            lambda,
+            dirichlet: dir_new,
+            fields: f_new,
+            err: err / (self.time.tolerance * scale),
+            ratio,
+            gain,
+        })
     }
 
     /// The explicit step's amplification of a stress error at one particle:
@@ -619,7 +675,15 @@ impl<'a> March<'a> {
 
     /// Backward Euler: local implicit updates given the end total strain, global equilibrium
     /// iterated at constant stiffness with Anderson acceleration.
-    fn attempt_implicit(&self, st: &MarchState, fields: &Fields, lambda_new: f64, dir_new: f64, held: Option<f64>, t_new: f64) -> Result<Trial> {
+    fn attempt_implicit(
+        &self,
+        st: &MarchState,
+        fields: &Fields,
+        lambda_new: f64,
+        dir_new: f64,
+        held: Option<f64>,
+        t_new: f64,
+    ) -> Result<Trial> {
         let t = st.time;
         let dt = t_new - t;
         let fail = |m: String| Error::Numerics { stage: "creep", message: m, time_h: t, step: st.accepted };
@@ -723,7 +787,17 @@ impl<'a> March<'a> {
             let ee = f_new.von_mises[p] / self.model.elastic.e;
             ratio = ratio.max(equivalent_strain(sum3(&d_be)) / ee.max(1e-3 * scale).max(1e-300));
         }
-        Ok(Trial { end_params: None, units, x, lambda, dirichlet: dir_new, fields: f_new, err: err / (self.time.tolerance * scale), ratio, gain: 0.0 })
+        Ok(Trial {
+            end_params: None,
+            units,
+            x,
+            lambda,
+            dirichlet: dir_new,
+            fields: f_new,
+            err: err / (self.time.tolerance * scale),
+            ratio,
+            gain: 0.0,
+        })
     }
 
     /// Checks a trial for non-finite values and stresses outside the law's range.
@@ -734,7 +808,10 @@ impl<'a> March<'a> {
             if !vm.is_finite() || trial.fields.u[p].iter().any(|v| !v.is_finite()) {
                 return Err(Error::Numerics {
                     stage: "creep",
-                    message: format!("non-finite displacement or stress at particle {p} ({:.6}, {:.6})", self.particles.position[p][0], self.particles.position[p][1]),
+                    message: format!(
+                        "non-finite displacement or stress at particle {p} ({:.6}, {:.6})",
+                        self.particles.position[p][0], self.particles.position[p][1]
+                    ),
                     time_h: t,
                     step,
                 });
@@ -817,7 +894,8 @@ impl<'a> March<'a> {
                 event = event.min(to);
             }
             let dt_wanted = if self.time.fixed_step { self.time.max_step } else { st.step.min(self.time.max_step) };
-            let (t_new, landed) = if st.time + dt_wanted >= event - 1e-9 * dt_wanted { (event, true) } else { (st.time + dt_wanted, false) };
+            let (t_new, landed) =
+                if st.time + dt_wanted >= event - 1e-9 * dt_wanted { (event, true) } else { (st.time + dt_wanted, false) };
             let dt = t_new - st.time;
             let trial = self.attempt(&st, &fields, start_params.as_deref(), &phase, t_new);
             let trial = match trial {

@@ -206,10 +206,12 @@ pub fn build(particles: &ParticleSet, kernel: &KernelSpec) -> Result<NeighborTab
         for &j in &index[offsets[i] as usize..offsets[i + 1] as usize] {
             let d = math::norm(math::sub(x[j as usize], x[i]));
             if d < 1e-6 * l0 {
-                return Err(Error::model("particles", format!(
-                    "particles {i} and {j} coincide at ({:.6}, {:.6}): check overlapping shapes or symmetry planes",
-                    x[i][0], x[i][1]
-                ),
+                return Err(Error::model(
+                    "particles",
+                    format!(
+                        "particles {i} and {j} coincide at ({:.6}, {:.6}): check overlapping shapes or symmetry planes",
+                        x[i][0], x[i][1]
+                    ),
                 ));
             }
         }

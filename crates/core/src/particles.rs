@@ -2,8 +2,8 @@
 
 use serde::Serialize;
 
-use crate::kernel::Lattice;
 use crate::geometry::Shape;
+use crate::kernel::Lattice;
 use crate::math::{Mat2, Vec2};
 
 /// What a particle is.

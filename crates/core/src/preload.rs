@@ -2,15 +2,17 @@
 //! for a scene without a schedule), with R, D, strain, stress and von Mises at every particle,
 //! and the stress recovered on the free and loaded boundary itself.
 
-use crate::boundary::{edge_forces, loaded_edges_with, nominal_resultant, prescribed_displacements, surface_feet, traction_forces, LoadedEdge};
-use crate::problem::Problem;
-use crate::schedule::Segment;
+use crate::boundary::{
+    edge_forces, loaded_edges_with, nominal_resultant, prescribed_displacements, surface_feet, traction_forces, LoadedEdge,
+};
 use crate::error::Result;
 use crate::fields::{Fields, SolverStats};
 use crate::math::{self, Vec2};
 use crate::neighbors::NeighborTable;
 use crate::particles::ParticleSet;
+use crate::problem::Problem;
 use crate::recovery::{SurfaceRecovery, SurfaceStress};
+use crate::schedule::Segment;
 use crate::schemes::{self, SchemeInput};
 use crate::system::{ElasticSystem, Factored};
 
@@ -78,7 +80,13 @@ pub fn preload(problem: &Problem, lambda: f64, particles: &ParticleSet, table: &
 
 /// [`preload`], also returning the factorisation, for a creep march of the same run
 /// ([`crate::march::March::with_factor`]).
-pub fn preload_keeping(problem: &Problem, lambda: f64, particles: &ParticleSet, table: &NeighborTable, par: faer::Par) -> Result<(PreloadOutput, Factored)> {
+pub fn preload_keeping(
+    problem: &Problem,
+    lambda: f64,
+    particles: &ParticleSet,
+    table: &NeighborTable,
+    par: faer::Par,
+) -> Result<(PreloadOutput, Factored)> {
     let (sys, edges, _) = system(problem, particles, table, par)?;
     let t = std::time::Instant::now();
     let sol = sys.solve(lambda, None)?;

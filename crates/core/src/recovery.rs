@@ -18,14 +18,14 @@ use rayon::prelude::*;
 
 use crate::boundary::{surface_feet, BoundaryCondition, Foot};
 use crate::geometry::Shape;
+use crate::material::elastic::von_mises;
 use crate::material::elastic::Elastic;
 use crate::math::{self, Sym2, Vec2};
+use crate::neighbors::GradientWeight;
 use crate::neighbors::NeighborTable;
 use crate::operators::quadratic::{self, gradient_at, DX, DY};
-use crate::neighbors::GradientWeight;
 use crate::operators::{gradient_weights, strain};
 use crate::particles::ParticleSet;
-use crate::material::elastic::von_mises;
 
 /// One recovery point: its particle and foot, and the weights of its neighbours.
 #[derive(Debug, Clone)]
@@ -38,7 +38,6 @@ struct Point {
     b0: Vec<Vec2>,
     linear: bool,
 }
-
 
 /// The recovery operator of a particle set: built once, applied at every output.
 #[derive(Debug, Clone, Default)]
@@ -160,7 +159,14 @@ impl SurfaceRecovery {
     /// difference between two gradient operators into a large stress error. Exact for quadratic
     /// displacements and linear creep strains when the particle stresses are (`lsmps`); at a
     /// boundary-conforming particle (its own foot) it is the particle's stress.
-    pub fn creep_stress(&self, elastic: &Elastic, u: &[Vec2], eps_c: impl Fn(usize) -> Sym2 + Sync + Send, stress: &[Sym2], stress_zz: &[f64]) -> SurfaceStress {
+    pub fn creep_stress(
+        &self,
+        elastic: &Elastic,
+        u: &[Vec2],
+        eps_c: impl Fn(usize) -> Sym2 + Sync + Send,
+        stress: &[Sym2],
+        stress_zz: &[f64],
+    ) -> SurfaceStress {
         self.collect(|pt| {
             let i = pt.particle as usize;
             let (mut dg, mut dec) = (math::ZERO, [0.0; 3]);

@@ -7,7 +7,6 @@
 
 use serde::Serialize;
 
-
 /// What a hold keeps constant.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Hash)]
 #[serde(rename_all = "lowercase")]
@@ -58,7 +57,6 @@ pub fn visit(segments: &[Segment], f: &mut impl FnMut(&Segment)) {
 pub use Segment as LoadSegment;
 /// A load schedule.
 pub type Schedule = Vec<Segment>;
-
 
 /// What a phase does.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -5,7 +5,7 @@
 use serde::Serialize;
 
 use faer::dyn_stack::{MemBuffer, MemStack};
-use faer::sparse::linalg::cholesky::{self, CholeskySymbolicParams, SymmetricOrdering, SymbolicCholesky};
+use faer::sparse::linalg::cholesky::{self, CholeskySymbolicParams, SymbolicCholesky, SymmetricOrdering};
 use faer::sparse::linalg::lu::{self, NumericLu, SymbolicLu};
 use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
 use faer::{Conj, MatMut, Par, Side};
@@ -80,9 +80,7 @@ impl Csr {
     /// The diagonal.
     pub fn diagonal(&self) -> Vec<f64> {
         (0..self.n)
-            .map(|i| {
-                (self.row_ptr[i]..self.row_ptr[i + 1]).find(|&k| self.col[k] as usize == i).map(|k| self.val[k]).unwrap_or(0.0)
-            })
+            .map(|i| (self.row_ptr[i]..self.row_ptr[i + 1]).find(|&k| self.col[k] as usize == i).map(|k| self.val[k]).unwrap_or(0.0))
             .collect()
     }
 }
@@ -337,7 +335,8 @@ const CHUNK: usize = 8192;
 
 /// Σ a_i b_i, summed in fixed chunks combined in order.
 pub fn dot(a: &[f64], b: &[f64]) -> f64 {
-    let parts: Vec<f64> = a.par_chunks(CHUNK).zip(b.par_chunks(CHUNK)).map(|(x, y)| x.iter().zip(y).map(|(p, q)| p * q).sum::<f64>()).collect();
+    let parts: Vec<f64> =
+        a.par_chunks(CHUNK).zip(b.par_chunks(CHUNK)).map(|(x, y)| x.iter().zip(y).map(|(p, q)| p * q).sum::<f64>()).collect();
     parts.iter().sum()
 }
 
@@ -345,10 +344,16 @@ pub fn norm(a: &[f64]) -> f64 {
     dot(a, a).sqrt()
 }
 
-
 /// Right-preconditioned BiCGSTAB (with ILU(0) or the AMG V-cycle): solves A x = b from the
 /// initial guess in `x`.
-pub fn bicgstab<M: Preconditioner + ?Sized>(a: &Csr, m: &M, b: &[f64], x: &mut [f64], tol: f64, max_iter: u64) -> Result<IterativeResult, SolveFailure> {
+pub fn bicgstab<M: Preconditioner + ?Sized>(
+    a: &Csr,
+    m: &M,
+    b: &[f64],
+    x: &mut [f64],
+    tol: f64,
+    max_iter: u64,
+) -> Result<IterativeResult, SolveFailure> {
     let n = a.n;
     let bnorm = dot(b, b).sqrt();
     if bnorm == 0.0 {
@@ -399,7 +404,9 @@ pub fn bicgstab<M: Preconditioner + ?Sized>(a: &Csr, m: &M, b: &[f64], x: &mut [
             if rho_new == 0.0 {
                 if restarts > RESTARTS {
                     let res = true_residual(x, &mut r);
-                    return Err(SolveFailure(format!("BiCGSTAB broke down at iteration {it} (rho = 0 after {RESTARTS} restarts; relative residual {res:.3e})")));
+                    return Err(SolveFailure(format!(
+                        "BiCGSTAB broke down at iteration {it} (rho = 0 after {RESTARTS} restarts; relative residual {res:.3e})"
+                    )));
                 }
                 break; // restart
             }
@@ -434,7 +441,14 @@ pub fn bicgstab<M: Preconditioner + ?Sized>(a: &Csr, m: &M, b: &[f64], x: &mut [
 /// Preconditioned conjugate gradients for a symmetric positive definite A (and a symmetric
 /// positive definite preconditioner): solves A x = b from the initial guess in `x`, until the
 /// relative residual ‖r‖/‖b‖ is below `tol`.
-pub fn cg<M: Preconditioner + ?Sized>(a: &Csr, m: &M, b: &[f64], x: &mut [f64], tol: f64, max_iter: u64) -> Result<IterativeResult, SolveFailure> {
+pub fn cg<M: Preconditioner + ?Sized>(
+    a: &Csr,
+    m: &M,
+    b: &[f64],
+    x: &mut [f64],
+    tol: f64,
+    max_iter: u64,
+) -> Result<IterativeResult, SolveFailure> {
     let n = a.n;
     let bnorm = norm(b);
     if bnorm == 0.0 {

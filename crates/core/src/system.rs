@@ -21,11 +21,11 @@ use crate::error::{Error, Result};
 use crate::fields::{CreepStrains, Fields, SolverStats};
 use crate::material::elastic::{von_mises, Elastic};
 use crate::math::{self, Mat2, Sym2, Vec2};
+use crate::neighbors::GradientWeight;
 use crate::neighbors::NeighborTable;
 use crate::operators::{displacement_gradients, div_rot, strain};
 use crate::particles::{Kind, ParticleSet};
 use crate::schemes::{Reduction, RowAccumulator, Scheme};
-use crate::neighbors::GradientWeight;
 use crate::solve::{bicgstab, cg, relative_residual, Csr, Factorization, Ilu0, LinearMethod, PreconditionerKind, SolverSpec};
 
 /// How every particle's displacement depends on the unknowns.
@@ -290,7 +290,8 @@ pub fn assemble(scheme: &dyn Scheme, dofs: &DofMap) -> (Csr, Vec<f64>) {
         )
         .collect();
     let nnz: usize = owners.iter().zip(&rows).map(|(&q, r)| r.cols.len() * dofs.count[q] as usize).sum();
-    let mut k = Csr { n: dofs.ndof, row_ptr: Vec::with_capacity(dofs.ndof + 1), col: Vec::with_capacity(nnz), val: Vec::with_capacity(nnz) };
+    let mut k =
+        Csr { n: dofs.ndof, row_ptr: Vec::with_capacity(dofs.ndof + 1), col: Vec::with_capacity(nnz), val: Vec::with_capacity(nnz) };
     let mut rhs = Vec::with_capacity(dofs.ndof);
     k.row_ptr.push(0);
     for (&q, r) in owners.iter().zip(&rows) {
@@ -472,7 +473,9 @@ impl<'a> ElasticSystem<'a> {
         let (solver_impl, method) = match reuse {
             Some(f) => (f.solver, wanted),
             None => match solver.linear {
-                LinearMethod::Direct if symmetric => (Solver::Direct(Factorization::cholesky(&k, par).map_err(|e| method_err("cholesky", e))?), "cholesky"),
+                LinearMethod::Direct if symmetric => {
+                    (Solver::Direct(Factorization::cholesky(&k, par).map_err(|e| method_err("cholesky", e))?), "cholesky")
+                }
                 LinearMethod::Direct => (Solver::Direct(Factorization::lu(&k, par).map_err(|e| method_err("lu", e))?), "lu"),
                 LinearMethod::Iterative => {
                     let pre = match solver.preconditioner {
@@ -545,7 +548,9 @@ impl<'a> ElasticSystem<'a> {
                 let r = match (pre, krylov) {
                     (Precond::Ilu0(m), _) => bicgstab(&self.k, m, rhs, &mut x, *tol, *max_iter),
                     (Precond::Amg(amg), Krylov::Cg) => cg(&self.k, &AmgPreconditioner { amg, a: &self.k }, rhs, &mut x, *tol, *max_iter),
-                    (Precond::Amg(amg), Krylov::Bicgstab) => bicgstab(&self.k, &AmgPreconditioner { amg, a: &self.k }, rhs, &mut x, *tol, *max_iter),
+                    (Precond::Amg(amg), Krylov::Bicgstab) => {
+                        bicgstab(&self.k, &AmgPreconditioner { amg, a: &self.k }, rhs, &mut x, *tol, *max_iter)
+                    }
                 };
                 let r = r.map_err(|e| Error::Solver { stage: "linear solve", method: self.stats.method.clone(), message: e.0 })?;
                 (x, r.iterations, r.residual)
@@ -555,10 +560,7 @@ impl<'a> ElasticSystem<'a> {
             return Err(Error::Solver {
                 stage: "linear solve",
                 method: self.stats.method.clone(),
-                message: format!(
-                    "relative residual {residual:.3e} exceeds solver.residual_tolerance {:.1e}",
-                    self.residual_tolerance
-                ),
+                message: format!("relative residual {residual:.3e} exceeds solver.residual_tolerance {:.1e}", self.residual_tolerance),
             });
         }
         let u = self.dofs.expand(&x, lambda);
@@ -579,10 +581,8 @@ impl<'a> ElasticSystem<'a> {
     /// ∇U of every particle (mirror particles from their partners: S ∇U_q Sᵀ).
     pub fn gradients(&self, u: &[Vec2]) -> Vec<Mat2> {
         let p = self.particles;
-        let mut g = self
-            .scheme
-            .gradients(u)
-            .unwrap_or_else(|| displacement_gradients(&p.position, self.table, &self.table.minv, self.gradient, u));
+        let mut g =
+            self.scheme.gradients(u).unwrap_or_else(|| displacement_gradients(&p.position, self.table, &self.table.minv, self.gradient, u));
         for i in 0..p.len() {
             if p.kind[i] == Kind::Mirror {
                 let s = &p.reflection[i];

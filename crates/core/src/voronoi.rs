@@ -50,12 +50,7 @@ pub fn polygon_area(poly: &[Vec2]) -> f64 {
 /// within twice the cell's radius), inside the box of half-width `half` around `x[i]`.
 pub fn cell(x: &[Vec2], i: usize, near: &[u32], half: f64) -> Polygon {
     let c = x[i];
-    let mut poly = vec![
-        [c[0] - half, c[1] - half],
-        [c[0] + half, c[1] - half],
-        [c[0] + half, c[1] + half],
-        [c[0] - half, c[1] + half],
-    ];
+    let mut poly = vec![[c[0] - half, c[1] - half], [c[0] + half, c[1] - half], [c[0] + half, c[1] + half], [c[0] - half, c[1] + half]];
     let mut order: Vec<(f64, usize)> = near.iter().map(|&j| (math::norm(math::sub(x[j as usize], c)), j as usize)).collect();
     order.sort_by(|a, b| a.0.total_cmp(&b.0));
     for (dist, j) in order {

@@ -30,14 +30,14 @@ use ::hdf5::filters::Filter;
 use ::hdf5::types::{IntSize, TypeDescriptor, VarLenAscii, VarLenUnicode};
 use ::hdf5::{Attribute, Dataset, Extent, File, Group, H5Type, Location};
 
-use mpscreep_core::fields::Field;
-use mpscreep_core::kernel::{Lattice, SchemeKind};
 use crate::error::{Error, Result};
+use mpscreep_core::fields::Field;
 use mpscreep_core::fields::{CreepStrains, Fields, SolverStats};
+use mpscreep_core::kernel::{Lattice, SchemeKind};
 use mpscreep_core::math::{Mat2, Sym2, Vec2};
 use mpscreep_core::neighbors::NeighborTable;
-use mpscreep_core::recovery::SurfaceStress;
 use mpscreep_core::particles::{Kind, ParticleSet};
+use mpscreep_core::recovery::SurfaceStress;
 
 /// The schema this build writes and the only one it reads.
 pub const SCHEMA: &str = "mpscreep/1";
@@ -224,10 +224,7 @@ impl Column {
 
 /// The columns asked for by `fields` (`creep`: whether the eps_c columns exist in this file).
 fn columns_for(fields: &[Field], creep: bool) -> Vec<Column> {
-    COLUMNS
-        .into_iter()
-        .filter(|c| fields.contains(&c.field()) && (creep || !c.is_creep()))
-        .collect()
+    COLUMNS.into_iter().filter(|c| fields.contains(&c.field()) && (creep || !c.is_creep())).collect()
 }
 
 /// The `output.fields` list that a set of columns answers (sorted, no duplicates).
@@ -245,9 +242,7 @@ fn to_sym2(v: &[f64]) -> Vec<Sym2> {
     v.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect()
 }
 fn to_mat2(v: &[f64]) -> Vec<Mat2> {
-    v.chunks_exact(4)
-        .map(|c| [[c[0], c[1]], [c[2], c[3]]])
-        .collect()
+    v.chunks_exact(4).map(|c| [[c[0], c[1]], [c[2], c[3]]]).collect()
 }
 
 /// Unit of a history series `/history/<name>`, derived from its name: `MPa` for a name that
@@ -280,21 +275,12 @@ fn vlu(name: &str, value: &str) -> ::hdf5::Result<VarLenUnicode> {
 
 fn put_str(loc: &Location, name: &str, value: &str) -> ::hdf5::Result<()> {
     let v = vlu(name, value)?;
-    loc.new_attr::<VarLenUnicode>()
-        .shape(())
-        .create(name)?
-        .write_scalar(&v)
+    loc.new_attr::<VarLenUnicode>().shape(()).create(name)?.write_scalar(&v)
 }
 
 fn put_strs(loc: &Location, name: &str, values: &[String]) -> ::hdf5::Result<()> {
-    let v = values
-        .iter()
-        .map(|s| vlu(name, s))
-        .collect::<::hdf5::Result<Vec<_>>>()?;
-    let attr = loc
-        .new_attr::<VarLenUnicode>()
-        .shape([v.len()])
-        .create(name)?;
+    let v = values.iter().map(|s| vlu(name, s)).collect::<::hdf5::Result<Vec<_>>>()?;
+    let attr = loc.new_attr::<VarLenUnicode>().shape([v.len()]).create(name)?;
     if !v.is_empty() {
         attr.write_raw(&v)?;
     }
@@ -302,17 +288,11 @@ fn put_strs(loc: &Location, name: &str, values: &[String]) -> ::hdf5::Result<()>
 }
 
 fn put_f64(loc: &Location, name: &str, value: f64) -> ::hdf5::Result<()> {
-    loc.new_attr::<f64>()
-        .shape(())
-        .create(name)?
-        .write_scalar(&value)
+    loc.new_attr::<f64>().shape(()).create(name)?.write_scalar(&value)
 }
 
 fn put_u64(loc: &Location, name: &str, value: u64) -> ::hdf5::Result<()> {
-    loc.new_attr::<u64>()
-        .shape(())
-        .create(name)?
-        .write_scalar(&value)
+    loc.new_attr::<u64>().shape(()).create(name)?.write_scalar(&value)
 }
 
 pub(crate) fn put_meta(file: &File, meta: &FileMeta, stage: &str) -> ::hdf5::Result<()> {
@@ -336,33 +316,17 @@ fn chunk_rows(row_bytes: usize, rows: usize) -> usize {
 
 /// A static dataset `[n, tail…]` filled with `data` (row-major), chunked, shuffled, deflated,
 /// checksummed, with a `unit` attribute. Axis 0 is extendable (so that n = 0 works).
-fn put_ds<T: H5Type>(
-    g: &Group,
-    name: &str,
-    data: &[T],
-    tail: &[usize],
-    unit: &str,
-) -> ::hdf5::Result<Dataset> {
+fn put_ds<T: H5Type>(g: &Group, name: &str, data: &[T], tail: &[usize], unit: &str) -> ::hdf5::Result<Dataset> {
     let per_row: usize = tail.iter().product();
     let n = data.len() / per_row.max(1);
     if n * per_row != data.len() {
-        return Err(h5err(format!(
-            "{name}: {} values do not fill rows of {per_row}",
-            data.len()
-        )));
+        return Err(h5err(format!("{name}: {} values do not fill rows of {per_row}", data.len())));
     }
     let mut shape = vec![Extent::new(n, None)];
     shape.extend(tail.iter().map(|&d| Extent::fixed(d)));
     let mut chunk = vec![chunk_rows(per_row * std::mem::size_of::<T>(), n)];
     chunk.extend_from_slice(tail);
-    let ds = g
-        .new_dataset::<T>()
-        .chunk(chunk)
-        .shape(shape)
-        .shuffle()
-        .deflate(DEFLATE_LEVEL)
-        .fletcher32()
-        .create(name)?;
+    let ds = g.new_dataset::<T>().chunk(chunk).shape(shape).shuffle().deflate(DEFLATE_LEVEL).fletcher32().create(name)?;
     if n > 0 {
         ds.write_raw(data)?;
     }
@@ -385,14 +349,7 @@ fn new_series(g: &Group, name: &str, inner: &[usize], unit: &str) -> ::hdf5::Res
             c
         }
     };
-    let ds = g
-        .new_dataset::<f64>()
-        .chunk(chunk)
-        .shape(shape)
-        .shuffle()
-        .deflate(DEFLATE_LEVEL)
-        .fletcher32()
-        .create(name)?;
+    let ds = g.new_dataset::<f64>().chunk(chunk).shape(shape).shuffle().deflate(DEFLATE_LEVEL).fletcher32().create(name)?;
     put_str(&ds, "unit", unit)?;
     Ok(ds)
 }
@@ -416,10 +373,7 @@ impl Drop for TmpGuard {
 }
 
 fn tmp_path(path: &Path) -> PathBuf {
-    let mut name = path
-        .file_name()
-        .map(|n| n.to_os_string())
-        .unwrap_or_default();
+    let mut name = path.file_name().map(|n| n.to_os_string()).unwrap_or_default();
     name.push(format!(".tmp-{}", std::process::id()));
     path.with_file_name(name)
 }
@@ -435,15 +389,9 @@ fn parent_dir(path: &Path) -> &Path {
 /// flushes and closes it, fsyncs it, renames it over `path` and fsyncs the directory. A failed
 /// or interrupted write never leaves a half file at `path` and never damages an earlier good
 /// file there; the temporary file is removed on failure.
-pub fn atomic_write(
-    path: &Path,
-    write: impl FnOnce(&::hdf5::File) -> ::hdf5::Result<()>,
-) -> Result<()> {
+pub fn atomic_write(path: &Path, write: impl FnOnce(&::hdf5::File) -> ::hdf5::Result<()>) -> Result<()> {
     let tmp = tmp_path(path);
-    let mut guard = TmpGuard {
-        path: tmp.clone(),
-        armed: true,
-    };
+    let mut guard = TmpGuard { path: tmp.clone(), armed: true };
     let fail = |what: &str, e: &dyn std::fmt::Display| Error::io(path, format!("{what}: {e}"));
     {
         // Strong close degree: closing the file closes every object the closure may still
@@ -453,21 +401,14 @@ pub fn atomic_write(
             .create(&tmp)
             .map_err(|e| fail(&format!("cannot create {}", tmp.display()), &e))?;
         write(&file).map_err(|e| fail("cannot write HDF5 file", &e))?;
-        file.flush()
-            .map_err(|e| fail("cannot flush HDF5 file", &e))?;
-        file.close()
-            .map_err(|e| fail("cannot close HDF5 file", &e))?;
+        file.flush().map_err(|e| fail("cannot flush HDF5 file", &e))?;
+        file.close().map_err(|e| fail("cannot close HDF5 file", &e))?;
     }
-    fs::File::open(&tmp)
-        .and_then(|f| f.sync_all())
-        .map_err(|e| fail(&format!("cannot fsync {}", tmp.display()), &e))?;
-    fs::rename(&tmp, path)
-        .map_err(|e| fail(&format!("cannot rename {} over it", tmp.display()), &e))?;
+    fs::File::open(&tmp).and_then(|f| f.sync_all()).map_err(|e| fail(&format!("cannot fsync {}", tmp.display()), &e))?;
+    fs::rename(&tmp, path).map_err(|e| fail(&format!("cannot rename {} over it", tmp.display()), &e))?;
     guard.armed = false;
     // The rename is done; a failed directory fsync only weakens durability after power loss.
-    fs::File::open(parent_dir(path))
-        .and_then(|d| d.sync_all())
-        .map_err(|e| fail("cannot fsync the directory", &e))?;
+    fs::File::open(parent_dir(path)).and_then(|d| d.sync_all()).map_err(|e| fail("cannot fsync the directory", &e))?;
     Ok(())
 }
 
@@ -483,14 +424,10 @@ fn input(path: &Path, msg: impl std::fmt::Display) -> Error {
 fn check_signature(path: &Path) -> Result<()> {
     let mut f = match fs::File::open(path) {
         Ok(f) => f,
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
-            return Err(input(path, "no such file"))
-        }
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Err(input(path, "no such file")),
         Err(e) => return Err(Error::io(path, format!("cannot open: {e}"))),
     };
-    let md = f
-        .metadata()
-        .map_err(|e| Error::io(path, format!("cannot stat: {e}")))?;
+    let md = f.metadata().map_err(|e| Error::io(path, format!("cannot stat: {e}")))?;
     if md.is_dir() {
         return Err(input(path, "is a directory, expected an HDF5 file"));
     }
@@ -498,64 +435,36 @@ fn check_signature(path: &Path) -> Result<()> {
     let mut off = 0u64;
     let mut buf = [0u8; 8];
     while off + 8 <= len {
-        f.seek(SeekFrom::Start(off))
-            .and_then(|_| f.read_exact(&mut buf))
-            .map_err(|e| Error::io(path, format!("cannot read: {e}")))?;
+        f.seek(SeekFrom::Start(off)).and_then(|_| f.read_exact(&mut buf)).map_err(|e| Error::io(path, format!("cannot read: {e}")))?;
         if buf == HDF5_SIGNATURE {
             return Ok(());
         }
         off = if off == 0 { 512 } else { off * 2 };
     }
-    Err(input(
-        path,
-        format!("not an HDF5 file (no HDF5 signature); expected a file of schema {SCHEMA}"),
-    ))
+    Err(input(path, format!("not an HDF5 file (no HDF5 signature); expected a file of schema {SCHEMA}")))
 }
 
 /// Opens an existing HDF5 file (read-only, or read/write for appending).
 fn open_h5(path: &Path, rw: bool) -> Result<File> {
     check_signature(path)?;
-    let r = if rw {
-        File::open_rw(path)
-    } else {
-        File::open(path)
-    };
-    r.map_err(|e| {
-        Error::io(
-            path,
-            format!("not a readable HDF5 file (truncated or corrupt?): {e}"),
-        )
-    })
+    let r = if rw { File::open_rw(path) } else { File::open(path) };
+    r.map_err(|e| Error::io(path, format!("not a readable HDF5 file (truncated or corrupt?): {e}")))
 }
 
 /// A string attribute (variable-length UTF-8 or ASCII); `None` when absent.
 fn attr_str_opt(path: &Path, loc: &Location, obj: &str, name: &str) -> Result<Option<String>> {
-    if !loc
-        .attr_names()
-        .map_err(|e| Error::io(path, format!("cannot list attributes of {obj}: {e}")))?
-        .iter()
-        .any(|a| a == name)
-    {
+    if !loc.attr_names().map_err(|e| Error::io(path, format!("cannot list attributes of {obj}: {e}")))?.iter().any(|a| a == name) {
         return Ok(None);
     }
-    let attr = loc.attr(name).map_err(|e| {
-        Error::io(
-            path,
-            format!("cannot open attribute `{name}` of {obj}: {e}"),
-        )
-    })?;
+    let attr = loc.attr(name).map_err(|e| Error::io(path, format!("cannot open attribute `{name}` of {obj}: {e}")))?;
     match attr_string(&attr) {
         Some(s) => Ok(Some(s)),
-        None => Err(input(
-            path,
-            format!("attribute `{name}` of {obj} is not a string"),
-        )),
+        None => Err(input(path, format!("attribute `{name}` of {obj} is not a string"))),
     }
 }
 
 fn attr_str(path: &Path, loc: &Location, obj: &str, name: &str) -> Result<String> {
-    attr_str_opt(path, loc, obj, name)?
-        .ok_or_else(|| input(path, format!("missing attribute `{name}` on {obj}")))
+    attr_str_opt(path, loc, obj, name)?.ok_or_else(|| input(path, format!("missing attribute `{name}` on {obj}")))
 }
 
 fn attr_string(attr: &Attribute) -> Option<String> {
@@ -563,94 +472,50 @@ fn attr_string(attr: &Attribute) -> Option<String> {
         return None;
     }
     match attr.dtype().and_then(|t| t.to_descriptor()).ok()? {
-        TypeDescriptor::VarLenUnicode => attr
-            .read_scalar::<VarLenUnicode>()
-            .ok()
-            .map(|s| s.as_str().to_owned()),
-        TypeDescriptor::VarLenAscii => attr
-            .read_scalar::<VarLenAscii>()
-            .ok()
-            .map(|s| s.as_str().to_owned()),
+        TypeDescriptor::VarLenUnicode => attr.read_scalar::<VarLenUnicode>().ok().map(|s| s.as_str().to_owned()),
+        TypeDescriptor::VarLenAscii => attr.read_scalar::<VarLenAscii>().ok().map(|s| s.as_str().to_owned()),
         _ => None,
     }
 }
 
 fn attr_strs(path: &Path, loc: &Location, obj: &str, name: &str) -> Result<Vec<String>> {
-    let attr = loc
-        .attr(name)
-        .map_err(|_| input(path, format!("missing attribute `{name}` on {obj}")))?;
-    let bad = || {
-        input(
-            path,
-            format!("attribute `{name}` of {obj} is not a list of strings"),
-        )
-    };
+    let attr = loc.attr(name).map_err(|_| input(path, format!("missing attribute `{name}` on {obj}")))?;
+    let bad = || input(path, format!("attribute `{name}` of {obj} is not a list of strings"));
     if attr.ndim() != 1 {
         return Err(bad());
     }
-    let desc = attr
-        .dtype()
-        .and_then(|t| t.to_descriptor())
-        .map_err(|_| bad())?;
-    let read = |e: ::hdf5::Error| {
-        Error::io(
-            path,
-            format!("cannot read attribute `{name}` of {obj}: {e}"),
-        )
-    };
+    let desc = attr.dtype().and_then(|t| t.to_descriptor()).map_err(|_| bad())?;
+    let read = |e: ::hdf5::Error| Error::io(path, format!("cannot read attribute `{name}` of {obj}: {e}"));
     match desc {
         _ if attr.size() == 0 => Ok(Vec::new()),
-        TypeDescriptor::VarLenUnicode => Ok(attr
-            .read_raw::<VarLenUnicode>()
-            .map_err(read)?
-            .iter()
-            .map(|s| s.as_str().to_owned())
-            .collect()),
-        TypeDescriptor::VarLenAscii => Ok(attr
-            .read_raw::<VarLenAscii>()
-            .map_err(read)?
-            .iter()
-            .map(|s| s.as_str().to_owned())
-            .collect()),
+        TypeDescriptor::VarLenUnicode => {
+            Ok(attr.read_raw::<VarLenUnicode>().map_err(read)?.iter().map(|s| s.as_str().to_owned()).collect())
+        }
+        TypeDescriptor::VarLenAscii => Ok(attr.read_raw::<VarLenAscii>().map_err(read)?.iter().map(|s| s.as_str().to_owned()).collect()),
         _ => Err(bad()),
     }
 }
 
 /// A numeric scalar attribute.
 fn attr_num<T: H5Type>(path: &Path, loc: &Location, obj: &str, name: &str) -> Result<T> {
-    let attr = loc
-        .attr(name)
-        .map_err(|_| input(path, format!("missing attribute `{name}` on {obj}")))?;
+    let attr = loc.attr(name).map_err(|_| input(path, format!("missing attribute `{name}` on {obj}")))?;
     let numeric = matches!(
         attr.dtype().and_then(|t| t.to_descriptor()),
         Ok(TypeDescriptor::Float(_) | TypeDescriptor::Unsigned(_) | TypeDescriptor::Integer(_))
     );
     if !numeric || !attr.is_scalar() {
-        return Err(input(
-            path,
-            format!("attribute `{name}` of {obj} is not a number"),
-        ));
+        return Err(input(path, format!("attribute `{name}` of {obj} is not a number")));
     }
-    attr.read_scalar::<T>()
-        .map_err(|e| input(path, format!("attribute `{name}` of {obj}: {e}")))
+    attr.read_scalar::<T>().map_err(|e| input(path, format!("attribute `{name}` of {obj}: {e}")))
 }
 
 fn meta_of(path: &Path, file: &File) -> Result<FileMeta> {
-    let schema = attr_str_opt(path, file, "/", "schema")?.ok_or_else(|| {
-        input(
-            path,
-            format!("not an mpscreep file (no root attribute `schema`; expected {SCHEMA})"),
-        )
-    })?;
+    let schema = attr_str_opt(path, file, "/", "schema")?
+        .ok_or_else(|| input(path, format!("not an mpscreep file (no root attribute `schema`; expected {SCHEMA})")))?;
     if schema != SCHEMA {
-        return Err(input(
-            path,
-            format!("schema {schema} is not supported; this build reads {SCHEMA}"),
-        ));
+        return Err(input(path, format!("schema {schema} is not supported; this build reads {SCHEMA}")));
     }
-    let opt = |name: &str| -> Result<String> {
-        Ok(attr_str_opt(path, file, "/", name)?.unwrap_or_default())
-    };
+    let opt = |name: &str| -> Result<String> { Ok(attr_str_opt(path, file, "/", name)?.unwrap_or_default()) };
     Ok(FileMeta {
         stage: attr_str(path, file, "/", "stage")?,
         inputs_hash: attr_str(path, file, "/", "inputs_hash")?,
@@ -689,21 +554,10 @@ impl H5In {
         if meta.stage != stage {
             return Err(input(
                 path,
-                format!(
-                    "is a `{}` file ({}), expected a `{stage}` file ({})",
-                    meta.stage,
-                    what_file(&meta.stage),
-                    what_file(stage)
-                ),
+                format!("is a `{}` file ({}), expected a `{stage}` file ({})", meta.stage, what_file(&meta.stage), what_file(stage)),
             ));
         }
-        Ok((
-            H5In {
-                path: path.to_path_buf(),
-                file,
-            },
-            meta,
-        ))
+        Ok((H5In { path: path.to_path_buf(), file }, meta))
     }
 
     fn input(&self, msg: impl std::fmt::Display) -> Error {
@@ -729,18 +583,14 @@ impl H5In {
         if !self.exists(name) {
             return Err(self.input(format!("missing group /{name}")));
         }
-        self.file
-            .group(name)
-            .map_err(|_| self.input(format!("/{name} is not a group")))
+        self.file.group(name).map_err(|_| self.input(format!("/{name} is not a group")))
     }
 
     fn dataset(&self, name: &str) -> Result<Dataset> {
         if !self.exists(name) {
             return Err(self.input(format!("missing dataset /{name}")));
         }
-        self.file
-            .dataset(name)
-            .map_err(|_| self.input(format!("/{name} is not a dataset")))
+        self.file.dataset(name).map_err(|_| self.input(format!("/{name} is not a dataset")))
     }
 
     /// Opens `name`, checks its element type is `T` and its shape is `[n, tail…]`; returns it
@@ -751,18 +601,11 @@ impl H5In {
         match ds.dtype().and_then(|t| t.to_descriptor()) {
             Ok(d) if d == want => {}
             Ok(d) => return Err(self.input(format!("/{name} has type {d}, expected {want}"))),
-            Err(e) => {
-                return Err(self.input(format!(
-                    "/{name} has an unsupported type ({e}), expected {want}"
-                )))
-            }
+            Err(e) => return Err(self.input(format!("/{name} has an unsupported type ({e}), expected {want}"))),
         }
         let shape = ds.shape();
         if shape.len() != 1 + tail.len() || shape[1..] != *tail {
-            return Err(self.input(format!(
-                "/{name} has shape {shape:?}, expected {}",
-                shape_str("N", tail)
-            )));
+            return Err(self.input(format!("/{name} has shape {shape:?}, expected {}", shape_str("N", tail))));
         }
         let n = shape[0];
         Ok((ds, n))
@@ -779,10 +622,7 @@ impl H5In {
     }
 
     fn read_err(&self, name: &str, e: ::hdf5::Error) -> Error {
-        Error::io(
-            &self.path,
-            format!("cannot read /{name} (corrupt data or checksum mismatch): {e}"),
-        )
+        Error::io(&self.path, format!("cannot read /{name} (corrupt data or checksum mismatch): {e}"))
     }
 
     /// Checks that the datasets `(name, rows)` all have the same number of rows.
@@ -790,11 +630,7 @@ impl H5In {
         if let Some((first, n)) = what.first() {
             for (name, m) in &what[1..] {
                 if m != n {
-                    return Err(self.input(format!(
-                        "/{} has {m} rows, /{} has {n}",
-                        name.as_ref(),
-                        first.as_ref()
-                    )));
+                    return Err(self.input(format!("/{} has {m} rows, /{} has {n}", name.as_ref(), first.as_ref())));
                 }
             }
         }
@@ -815,14 +651,7 @@ fn check_stage(path: &Path, meta: &FileMeta, stage: &str) -> Result<()> {
     if meta.stage.is_empty() || meta.stage == stage {
         Ok(())
     } else {
-        Err(Error::io(
-            path,
-            format!(
-                "cannot write a `{}` file as {} (stage `{stage}`)",
-                meta.stage,
-                what_file(stage)
-            ),
-        ))
+        Err(Error::io(path, format!("cannot write a `{}` file as {} (stage `{stage}`)", meta.stage, what_file(stage))))
     }
 }
 
@@ -851,19 +680,10 @@ pub fn write_particles(path: &Path, meta: &FileMeta, p: &ParticleSet) -> Result<
         ("normal", p.normal.len()),
     ];
     if let Some((name, m)) = lens.iter().find(|(_, m)| *m != n) {
-        return Err(Error::io(
-            path,
-            format!("cannot write particles: {name} has {m} entries for {n} particles"),
-        ));
+        return Err(Error::io(path, format!("cannot write particles: {name} has {m} entries for {n} particles")));
     }
     if p.group_names.len() > 32 {
-        return Err(Error::io(
-            path,
-            format!(
-                "cannot write particles: {} groups, at most 32 fit the u32 bitmask",
-                p.group_names.len()
-            ),
-        ));
+        return Err(Error::io(path, format!("cannot write particles: {} groups, at most 32 fit the u32 bitmask", p.group_names.len())));
     }
     let kind: Vec<u8> = p.kind.iter().map(|k| *k as u8).collect();
     atomic_write(path, |f| {
@@ -877,13 +697,7 @@ pub fn write_particles(path: &Path, meta: &FileMeta, p: &ParticleSet) -> Result<
         put_strs(&groups, "group_names", &p.group_names)?;
         put_ds(&g, "kind", &kind, &[], "1")?;
         put_ds(&g, "partner", &p.partner, &[], "1")?;
-        put_ds(
-            &g,
-            "reflection",
-            p.reflection.as_flattened().as_flattened(),
-            &[2, 2],
-            "1",
-        )?;
+        put_ds(&g, "reflection", p.reflection.as_flattened().as_flattened(), &[2, 2], "1")?;
         put_ds(&g, "roller", p.roller.as_flattened(), &[2], "1")?;
         put_ds(&g, "normal", p.normal.as_flattened(), &[2], "1")?;
         Ok(())
@@ -898,11 +712,7 @@ pub fn read_particles(path: &Path) -> Result<(FileMeta, ParticleSet)> {
     let lattice = match attr_str(path, &g, "/particles", "lattice")?.as_str() {
         "square" => Lattice::Square,
         "hex" => Lattice::Hex,
-        other => {
-            return Err(r.input(format!(
-                "/particles attribute `lattice` is {other:?}, expected \"square\" or \"hex\""
-            )))
-        }
+        other => return Err(r.input(format!("/particles attribute `lattice` is {other:?}, expected \"square\" or \"hex\""))),
     };
     let (n, position) = r.read::<f64>("particles/position", &[2])?;
     let (nv, volume) = r.read::<f64>("particles/volume", &[])?;
@@ -914,11 +724,8 @@ pub fn read_particles(path: &Path) -> Result<(FileMeta, ParticleSet)> {
     let (nr, reflection) = r.read::<f64>("particles/reflection", &[2, 2])?;
     let (nro, roller) = r.read::<f64>("particles/roller", &[2])?;
     // `normal` came with boundary-conforming particles; files written before it have none.
-    let (nno, normal) = if r.file.link_exists("particles/normal") {
-        r.read::<f64>("particles/normal", &[2])?
-    } else {
-        (n, vec![0.0; 2 * n])
-    };
+    let (nno, normal) =
+        if r.file.link_exists("particles/normal") { r.read::<f64>("particles/normal", &[2])? } else { (n, vec![0.0; 2 * n]) };
     r.rows_match(&[
         ("particles/normal", nno),
         ("particles/position", n),
@@ -932,15 +739,10 @@ pub fn read_particles(path: &Path) -> Result<(FileMeta, ParticleSet)> {
     let kind = kind
         .iter()
         .enumerate()
-        .map(|(i, &k)| {
-            Kind::from_u8(k)
-                .ok_or_else(|| r.input(format!("/particles/kind[{i}] = {k}, expected 0, 1 or 2")))
-        })
+        .map(|(i, &k)| Kind::from_u8(k).ok_or_else(|| r.input(format!("/particles/kind[{i}] = {k}, expected 0, 1 or 2"))))
         .collect::<Result<Vec<_>>>()?;
     if let Some((i, j)) = partner.iter().enumerate().find(|(_, &j)| j as usize >= n) {
-        return Err(r.input(format!(
-            "/particles/partner[{i}] = {j} is not a particle index (N = {n})"
-        )));
+        return Err(r.input(format!("/particles/partner[{i}] = {j} is not a particle index (N = {n})")));
     }
     let p = ParticleSet {
         position: to_vec2(&position),
@@ -968,11 +770,7 @@ pub fn write_neighbors(path: &Path, meta: &FileMeta, t: &NeighborTable) -> Resul
     if t.offsets.last().copied() != Some(t.index.len() as u64) {
         return Err(Error::io(
             path,
-            format!(
-                "cannot write neighbours: offsets end at {:?}, index has {} entries",
-                t.offsets.last(),
-                t.index.len()
-            ),
+            format!("cannot write neighbours: offsets end at {:?}, index has {} entries", t.offsets.last(), t.index.len()),
         ));
     }
     atomic_write(path, |f| {
@@ -985,13 +783,7 @@ pub fn write_neighbors(path: &Path, meta: &FileMeta, t: &NeighborTable) -> Resul
         put_ds(&g, "offsets", &t.offsets, &[], "1")?;
         put_ds(&g, "index", &t.index, &[], "1")?;
         if !t.minv.is_empty() {
-            put_ds(
-                &g,
-                "minv",
-                t.minv.as_flattened().as_flattened(),
-                &[2, 2],
-                "1",
-            )?;
+            put_ds(&g, "minv", t.minv.as_flattened().as_flattened(), &[2, 2], "1")?;
         }
         Ok(())
     })
@@ -1005,35 +797,18 @@ pub fn read_neighbors(path: &Path) -> Result<(FileMeta, NeighborTable)> {
     let n0: f64 = attr_num(path, &g, "/neighbors", "n0")?;
     let lambda0: f64 = attr_num(path, &g, "/neighbors", "lambda0")?;
     let scheme_name = attr_str(path, &g, "/neighbors", "scheme")?;
-    let scheme = SchemeKind::from_name(&scheme_name)
-        .ok_or_else(|| r.input(format!("/neighbors attribute `scheme` is {scheme_name:?}, expected paper, consistent, variational or lsmps")))?;
+    let scheme = SchemeKind::from_name(&scheme_name).ok_or_else(|| {
+        r.input(format!("/neighbors attribute `scheme` is {scheme_name:?}, expected paper, consistent, variational or lsmps"))
+    })?;
     let (_, offsets) = r.read::<u64>("neighbors/offsets", &[])?;
     let (nnz, index) = r.read::<u32>("neighbors/index", &[])?;
-    if offsets.first() != Some(&0)
-        || offsets.last() != Some(&(nnz as u64))
-        || offsets.windows(2).any(|w| w[0] > w[1])
-    {
+    if offsets.first() != Some(&0) || offsets.last() != Some(&(nnz as u64)) || offsets.windows(2).any(|w| w[0] > w[1]) {
         return Err(r.input(format!(
             "/neighbors/offsets is not a CSR offset array of /neighbors/index ({nnz} entries): it must start at 0, never decrease and end at {nnz}"
         )));
     }
-    let minv = if r.exists("neighbors/minv") {
-        to_mat2(&r.read::<f64>("neighbors/minv", &[2, 2])?.1)
-    } else {
-        Vec::new()
-    };
-    Ok((
-        meta,
-        NeighborTable {
-            offsets,
-            index,
-            re,
-            n0,
-            lambda0,
-            scheme,
-            minv,
-        },
-    ))
+    let minv = if r.exists("neighbors/minv") { to_mat2(&r.read::<f64>("neighbors/minv", &[2, 2])?.1) } else { Vec::new() };
+    Ok((meta, NeighborTable { offsets, index, re, n0, lambda0, scheme, minv }))
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -1041,26 +816,14 @@ pub fn read_neighbors(path: &Path) -> Result<(FileMeta, NeighborTable)> {
 // ---------------------------------------------------------------------------------------------
 
 /// Checks that every column has `n` rows; returns n (0 without columns).
-fn column_rows(
-    path: &Path,
-    cols: &[Column],
-    f: &Fields,
-    c: &CreepStrains,
-    n: Option<usize>,
-) -> Result<usize> {
+fn column_rows(path: &Path, cols: &[Column], f: &Fields, c: &CreepStrains, n: Option<usize>) -> Result<usize> {
     let mut n = n;
     for col in cols {
         let rows = col.get(f, c).rows();
         match n {
             None => n = Some(rows),
             Some(m) if m != rows => {
-                return Err(Error::io(
-                    path,
-                    format!(
-                        "cannot write /fields/{}: {rows} rows, expected {m}",
-                        col.name()
-                    ),
-                ));
+                return Err(Error::io(path, format!("cannot write /fields/{}: {rows} rows, expected {m}", col.name())));
             }
             _ => {}
         }
@@ -1088,13 +851,7 @@ pub fn write_preload(
         put_f64(file, "load_factor", load_factor)?;
         let g = file.create_group("fields")?;
         for col in &cols {
-            put_ds(
-                &g,
-                col.name(),
-                col.get(f, &none).flat(),
-                col.tail(),
-                col.unit(),
-            )?;
+            put_ds(&g, col.name(), col.get(f, &none).flat(), col.tail(), col.unit())?;
         }
         let s = file.create_group("solver")?;
         put_str(&s, "method", &stats.method)?;
@@ -1241,18 +998,7 @@ fn creep_layout(r: &H5In) -> Result<CreepLayout> {
         history.push(ds);
         m_rows.push(mh);
     }
-    Ok(CreepLayout {
-        n,
-        columns,
-        time,
-        k,
-        k_rows,
-        history_names,
-        history,
-        history_time,
-        m,
-        m_rows,
-    })
+    Ok(CreepLayout { n, columns, time, k, k_rows, history_names, history, history_time, m, m_rows })
 }
 
 /// Time-series writer of `creep.h5` (appendable; reopened on resume). Each append writes the
@@ -1276,27 +1022,13 @@ impl CreepWriter {
     /// Creates `creep.h5` (stage `creep`; atomically, replacing an older file) with empty,
     /// extendable series for `fields` (eps_c ↔ eps_c1, eps_c2, eps_c3; stress ↔ stress and
     /// stress_zz) and one history series per name, then opens it for appending.
-    pub fn create(
-        path: &Path,
-        meta: &FileMeta,
-        n_particles: usize,
-        fields: &[Field],
-        history_names: &[String],
-    ) -> Result<Self> {
+    pub fn create(path: &Path, meta: &FileMeta, n_particles: usize, fields: &[Field], history_names: &[String]) -> Result<Self> {
         check_stage(path, meta, STAGE_CREEP)?;
         if n_particles == 0 {
-            return Err(Error::io(
-                path,
-                "cannot create a creep time series of 0 particles",
-            ));
+            return Err(Error::io(path, "cannot create a creep time series of 0 particles"));
         }
         for (i, h) in history_names.iter().enumerate() {
-            if h.is_empty()
-                || h.contains('/')
-                || h == "."
-                || h == "time"
-                || history_names[..i].contains(h)
-            {
+            if h.is_empty() || h.contains('/') || h == "." || h == "time" || history_names[..i].contains(h) {
                 return Err(Error::Input(format!(
                     "{}: history series name {h:?} is empty, contains `/`, is `time` or repeats another",
                     path.display()
@@ -1375,16 +1107,13 @@ impl CreepWriter {
             ds.resize(shape)
         };
         for (col, ds) in &self.columns {
-            resize(ds, k_outputs)
-                .map_err(|e| self.err(&format!("cannot truncate /fields/{}", col.name()), e))?;
+            resize(ds, k_outputs).map_err(|e| self.err(&format!("cannot truncate /fields/{}", col.name()), e))?;
         }
         resize(&self.time, k_outputs).map_err(|e| self.err("cannot truncate /time", e))?;
         for (name, ds) in self.history_names.iter().zip(&self.history) {
-            resize(ds, m_history)
-                .map_err(|e| self.err(&format!("cannot truncate /history/{name}"), e))?;
+            resize(ds, m_history).map_err(|e| self.err(&format!("cannot truncate /history/{name}"), e))?;
         }
-        resize(&self.history_time, m_history)
-            .map_err(|e| self.err("cannot truncate /history/time", e))?;
+        resize(&self.history_time, m_history).map_err(|e| self.err("cannot truncate /history/time", e))?;
         self.k = k_outputs;
         self.m = m_history;
         self.flush()
@@ -1415,20 +1144,14 @@ impl CreepWriter {
         if values.len() != self.history_names.len() {
             return Err(Error::io(
                 &self.path,
-                format!(
-                    "cannot append a history row of {} values: the file has {} series",
-                    values.len(),
-                    self.history_names.len()
-                ),
+                format!("cannot append a history row of {} values: the file has {} series", values.len(), self.history_names.len()),
             ));
         }
         let m = self.m;
         for ((name, ds), v) in self.history_names.iter().zip(&self.history).zip(values) {
-            append_1d(ds, m, *v)
-                .map_err(|e| self.err(&format!("cannot append to /history/{name}"), e))?;
+            append_1d(ds, m, *v).map_err(|e| self.err(&format!("cannot append to /history/{name}"), e))?;
         }
-        append_1d(&self.history_time, m, time_h)
-            .map_err(|e| self.err("cannot append to /history/time", e))?;
+        append_1d(&self.history_time, m, time_h).map_err(|e| self.err("cannot append to /history/time", e))?;
         self.m += 1;
         Ok(())
     }
@@ -1479,25 +1202,17 @@ pub fn read_creep_frame(path: &Path, k: usize) -> Result<(f64, Fields, CreepStra
     let (r, _) = H5In::open(path, STAGE_CREEP, false)?;
     let l = creep_layout(&r)?;
     if k >= l.k {
-        return Err(r.input(format!(
-            "output {k} does not exist: the file holds {} outputs",
-            l.k
-        )));
+        return Err(r.input(format!("output {k} does not exist: the file holds {} outputs", l.k)));
     }
-    let t = l
-        .time
-        .read_slice_1d::<f64, _>(k..k + 1)
-        .map_err(|e| r.read_err("time", e))?;
+    let t = l.time.read_slice_1d::<f64, _>(k..k + 1).map_err(|e| r.read_err("time", e))?;
     let time = t.iter().copied().next().unwrap_or(f64::NAN);
     let mut f = Fields::default();
     let mut c = CreepStrains::default();
     for (col, ds) in &l.columns {
         let v: Vec<f64> = if col.tail().is_empty() {
-            ds.read_slice_1d::<f64, _>((k, ..))
-                .map(|a| a.iter().copied().collect())
+            ds.read_slice_1d::<f64, _>((k, ..)).map(|a| a.iter().copied().collect())
         } else {
-            ds.read_slice_2d::<f64, _>((k, .., ..))
-                .map(|a| a.iter().copied().collect())
+            ds.read_slice_2d::<f64, _>((k, .., ..)).map(|a| a.iter().copied().collect())
         }
         .map_err(|e| r.read_err(&format!("fields/{}", col.name()), e))?;
         col.set(&mut f, &mut c, v);
@@ -1568,11 +1283,7 @@ fn attr_value_str(attr: &Attribute) -> String {
     };
     if let Some(s) = attr_string(attr) {
         let lines = s.lines().count();
-        return if lines > 1 || s.len() > 100 {
-            format!("({lines} lines, {} bytes of text)", s.len())
-        } else {
-            format!("{s:?}")
-        };
+        return if lines > 1 || s.len() > 100 { format!("({lines} lines, {} bytes of text)", s.len()) } else { format!("{s:?}") };
     }
     let scalar = attr.is_scalar();
     let list = |v: Vec<String>| {
@@ -1583,21 +1294,15 @@ fn attr_value_str(attr: &Attribute) -> String {
         }
     };
     let shown = match desc {
-        TypeDescriptor::Float(_) => attr
-            .read_raw::<f64>()
-            .map(|v| list(v.iter().map(|x| x.to_string()).collect())),
-        TypeDescriptor::Unsigned(_) => attr
-            .read_raw::<u64>()
-            .map(|v| list(v.iter().map(|x| x.to_string()).collect())),
-        TypeDescriptor::Integer(_) => attr
-            .read_raw::<i64>()
-            .map(|v| list(v.iter().map(|x| x.to_string()).collect())),
-        TypeDescriptor::VarLenUnicode if attr.size() > 0 => attr
-            .read_raw::<VarLenUnicode>()
-            .map(|v| list(v.iter().map(|x| format!("{:?}", x.as_str())).collect())),
-        TypeDescriptor::VarLenAscii if attr.size() > 0 => attr
-            .read_raw::<VarLenAscii>()
-            .map(|v| list(v.iter().map(|x| format!("{:?}", x.as_str())).collect())),
+        TypeDescriptor::Float(_) => attr.read_raw::<f64>().map(|v| list(v.iter().map(|x| x.to_string()).collect())),
+        TypeDescriptor::Unsigned(_) => attr.read_raw::<u64>().map(|v| list(v.iter().map(|x| x.to_string()).collect())),
+        TypeDescriptor::Integer(_) => attr.read_raw::<i64>().map(|v| list(v.iter().map(|x| x.to_string()).collect())),
+        TypeDescriptor::VarLenUnicode if attr.size() > 0 => {
+            attr.read_raw::<VarLenUnicode>().map(|v| list(v.iter().map(|x| format!("{:?}", x.as_str())).collect()))
+        }
+        TypeDescriptor::VarLenAscii if attr.size() > 0 => {
+            attr.read_raw::<VarLenAscii>().map(|v| list(v.iter().map(|x| format!("{:?}", x.as_str())).collect()))
+        }
         _ if attr.size() == 0 => Ok("[]".into()),
         d => Ok(format!("({d} {:?})", attr.shape())),
     };
@@ -1615,27 +1320,9 @@ pub fn inspect(path: &Path) -> Result<String> {
     let _ = writeln!(s, "{}", path.display());
     meta_of(path, &file)?;
     let root_names = file.attr_names().map_err(fail)?;
-    let order = [
-        "schema",
-        "stage",
-        "inputs_hash",
-        "code_version",
-        "git_commit",
-        "host",
-        "created",
-        "scene",
-    ];
-    let mut names: Vec<&str> = order
-        .iter()
-        .copied()
-        .filter(|n| root_names.iter().any(|r| r == n))
-        .collect();
-    names.extend(
-        root_names
-            .iter()
-            .map(|n| n.as_str())
-            .filter(|n| !order.contains(n)),
-    );
+    let order = ["schema", "stage", "inputs_hash", "code_version", "git_commit", "host", "created", "scene"];
+    let mut names: Vec<&str> = order.iter().copied().filter(|n| root_names.iter().any(|r| r == n)).collect();
+    names.extend(root_names.iter().map(|n| n.as_str()).filter(|n| !order.contains(n)));
     let width = names.iter().map(|n| n.len()).max().unwrap_or(0);
     for name in names {
         let value = match file.attr(name) {
@@ -1655,38 +1342,17 @@ pub fn inspect(path: &Path) -> Result<String> {
                 Err(e) => format!("{a} = (unreadable: {e})"),
             })
             .collect();
-        let _ = writeln!(
-            s,
-            "group {}{}{}",
-            g.name(),
-            if shown.is_empty() { "" } else { ": " },
-            shown.join(", ")
-        );
+        let _ = writeln!(s, "group {}{}{}", g.name(), if shown.is_empty() { "" } else { ": " }, shown.join(", "));
     }
     let mut datasets = Vec::new();
     all_datasets(&file, &mut datasets).map_err(fail)?;
     let rows: Vec<[String; 6]> = datasets
         .iter()
         .map(|ds| {
-            let dtype = ds
-                .dtype()
-                .and_then(|t| t.to_descriptor())
-                .map(|d| d.to_string())
-                .unwrap_or_else(|_| "?".into());
-            let unit = attr_str_opt(path, ds, "", "unit")
-                .ok()
-                .flatten()
-                .unwrap_or_else(|| "(no unit)".into());
-            let chunks = ds
-                .chunk()
-                .map(|c| format!("chunks {c:?}"))
-                .unwrap_or_else(|| "contiguous".into());
-            let filters = ds
-                .filters()
-                .iter()
-                .map(filter_str)
-                .collect::<Vec<_>>()
-                .join("+");
+            let dtype = ds.dtype().and_then(|t| t.to_descriptor()).map(|d| d.to_string()).unwrap_or_else(|_| "?".into());
+            let unit = attr_str_opt(path, ds, "", "unit").ok().flatten().unwrap_or_else(|| "(no unit)".into());
+            let chunks = ds.chunk().map(|c| format!("chunks {c:?}")).unwrap_or_else(|| "contiguous".into());
+            let filters = ds.filters().iter().map(filter_str).collect::<Vec<_>>().join("+");
             let extra: Vec<String> = ds
                 .attr_names()
                 .unwrap_or_default()
@@ -1697,25 +1363,12 @@ pub fn inspect(path: &Path) -> Result<String> {
                     Err(_) => format!("{a} = ?"),
                 })
                 .collect();
-            let filters = if extra.is_empty() {
-                filters
-            } else {
-                format!("{filters}  {}", extra.join(", "))
-            };
-            [
-                ds.name(),
-                dtype,
-                format!("{:?}", ds.shape()),
-                format!("unit {unit}"),
-                chunks,
-                filters,
-            ]
+            let filters = if extra.is_empty() { filters } else { format!("{filters}  {}", extra.join(", ")) };
+            [ds.name(), dtype, format!("{:?}", ds.shape()), format!("unit {unit}"), chunks, filters]
         })
         .collect();
     let _ = writeln!(s, "datasets:");
-    let w: Vec<usize> = (0..5)
-        .map(|i| rows.iter().map(|r| r[i].chars().count()).max().unwrap_or(0))
-        .collect();
+    let w: Vec<usize> = (0..5).map(|i| rows.iter().map(|r| r[i].chars().count()).max().unwrap_or(0)).collect();
     for r in &rows {
         let _ = writeln!(
             s,
@@ -1808,15 +1461,11 @@ pub fn verify_file(path: &Path) -> Result<Vec<String>> {
             Err(e) => problems.push(e.to_string()),
         }
         if !ds.filters().contains(&Filter::Fletcher32) {
-            problems.push(format!(
-                "{name}: no Fletcher32 checksum filter (corruption cannot be detected)"
-            ));
+            problems.push(format!("{name}: no Fletcher32 checksum filter (corruption cannot be detected)"));
         }
         if let Err(e) = read_through(ds) {
             data_ok = false;
-            problems.push(format!(
-                "{name}: data unreadable (checksum mismatch or corrupt chunk): {e}"
-            ));
+            problems.push(format!("{name}: data unreadable (checksum mismatch or corrupt chunk): {e}"));
         }
     }
     drop(datasets);
@@ -1827,9 +1476,7 @@ pub fn verify_file(path: &Path) -> Result<Vec<String>> {
             STAGE_GENERATE => read_particles(path).map(|_| ()),
             STAGE_NEIGHBORS => read_neighbors(path).map(|_| ()),
             STAGE_PRELOAD => read_preload(path).map(|_| ()),
-            STAGE_CREEP => {
-                H5In::open(path, STAGE_CREEP, false).and_then(|(r, _)| creep_layout(&r).map(|_| ()))
-            }
+            STAGE_CREEP => H5In::open(path, STAGE_CREEP, false).and_then(|(r, _)| creep_layout(&r).map(|_| ())),
             other => Err(input(path, format!("unknown stage `{other}`"))),
         };
         if let Err(e) = layout {
@@ -1838,7 +1485,6 @@ pub fn verify_file(path: &Path) -> Result<Vec<String>> {
     }
     Ok(problems)
 }
-
 
 // ---------------------------------------------------------------------------------------------
 // Output frames and restart checkpoints of a running creep march
@@ -1953,7 +1599,13 @@ fn unflat_rows(rows: &[f64], width: usize) -> HistoryRows {
 }
 
 /// Writes a chunk of the march's history, rows `first_row ..` (`restart/history-A-B.h5`).
-pub fn write_history_chunk(path: &Path, meta: &FileMeta, history_names: &[String], first_row: usize, history: &[(f64, Vec<f64>)]) -> Result<()> {
+pub fn write_history_chunk(
+    path: &Path,
+    meta: &FileMeta,
+    history_names: &[String],
+    first_row: usize,
+    history: &[(f64, Vec<f64>)],
+) -> Result<()> {
     check_stage(path, meta, STAGE_HISTORY)?;
     let width = history_names.len();
     if let Some((t, v)) = history.iter().find(|(_, v)| v.len() != width) {

@@ -50,7 +50,13 @@ const VTK_VERTEX: u8 = 1;
 pub type Step = (f64, Fields, CreepStrains);
 
 /// Writes `results.vtkhdf` (atomically) with `steps` steps; `step(k)` gives step k.
-pub fn write_results(path: &Path, meta: &FileMeta, particles: &ParticleSet, steps: usize, step: &mut dyn FnMut(usize) -> Result<Step>) -> Result<()> {
+pub fn write_results(
+    path: &Path,
+    meta: &FileMeta,
+    particles: &ParticleSet,
+    steps: usize,
+    step: &mut dyn FnMut(usize) -> Result<Step>,
+) -> Result<()> {
     let body: Vec<usize> = (0..particles.len()).filter(|&p| particles.kind[p] == Kind::Free).collect();
     let nb = body.len();
     if nb == 0 || steps == 0 {
@@ -181,7 +187,8 @@ fn put_ascii<const N: usize>(g: &Group, name: &str, value: &str) -> ::hdf5::Resu
     if value.len() != N {
         return Err(::hdf5::Error::Internal(format!("attribute {name}: {value:?} is not {N} bytes long")));
     }
-    let v: ::hdf5::types::FixedAscii<N> = ::hdf5::types::FixedAscii::from_ascii(value).map_err(|e| ::hdf5::Error::Internal(e.to_string()))?;
+    let v: ::hdf5::types::FixedAscii<N> =
+        ::hdf5::types::FixedAscii::from_ascii(value).map_err(|e| ::hdf5::Error::Internal(e.to_string()))?;
     g.new_attr::<::hdf5::types::FixedAscii<N>>().shape(()).create(name)?.write_scalar(&v)
 }
 

@@ -35,14 +35,14 @@ use rayon::prelude::*;
 use super::{RowAccumulator, Scheme, SchemeInput};
 use crate::boundary::TractionRule;
 use crate::boundary::{traction_row_scale, Foot};
-use crate::kernel::SchemeKind;
 use crate::error::{Error, Result};
+use crate::kernel::SchemeKind;
 use crate::material::elastic::Elastic;
 use crate::math::{self, Mat2, Sym2, Vec2};
-use crate::neighbors::NeighborTable;
-use crate::operators::quadratic::{self, gradient_at, Weights, DX, DXX, DXY, DY, DYY};
 use crate::neighbors::GradientWeight;
+use crate::neighbors::NeighborTable;
 use crate::operators::gradient_weights;
+use crate::operators::quadratic::{self, gradient_at, Weights, DX, DXX, DXY, DY, DYY};
 use crate::particles::{Kind, ParticleSet};
 
 /// The traction $\sigma(\nabla\mathbf{U})\,\mathbf{n}$ per unit $\mathbf{U}_j$ for a gradient

@@ -24,13 +24,13 @@ pub mod paper;
 pub mod variational;
 
 use crate::boundary::{surface_feet, Foot, TractionRule};
-use crate::kernel::SchemeKind;
-use crate::problem::Problem;
 use crate::error::Result;
+use crate::kernel::SchemeKind;
 use crate::material::elastic::Elastic;
 use crate::math::{Mat2, Sym2, Vec2};
 use crate::neighbors::NeighborTable;
 use crate::particles::ParticleSet;
+use crate::problem::Problem;
 
 /// How the rows of a scheme are reduced to the unknowns.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

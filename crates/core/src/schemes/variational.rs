@@ -17,8 +17,8 @@
 
 use super::{RowAccumulator, Scheme, SchemeInput};
 use crate::boundary::TractionRule;
-use crate::kernel::SchemeKind;
 use crate::kernel::weight;
+use crate::kernel::SchemeKind;
 use crate::material::elastic::Elastic;
 use crate::math::{self, Mat2, Sym2, Vec2};
 use crate::neighbors::NeighborTable;

@@ -28,8 +28,8 @@
 //! $q = (1 - w) q_a(\sigma) + w q_b(\sigma)$, $w = (T - T_a)/(T_b - T_a)$; the stress limit is
 //! the smaller top stress of the tables used. $\alpha$ multiplies $r_1, r_2, \dot\varepsilon_m$.
 
-use super::{clean_stress, first_stress_where, too_big, CreepLaw, UnitParams, KELVIN, STRESS_CEILING};
 use super::spec::{SinhSpec, StressTable, TableSpec};
+use super::{clean_stress, first_stress_where, too_big, CreepLaw, UnitParams, KELVIN, STRESS_CEILING};
 
 /// $\ln\sinh(b s)$ for $b > 0$, $s > 0$, without overflow (large $bs$) or underflow (small $bs$).
 pub(crate) fn ln_sinh(b: f64, s: f64) -> f64 {
@@ -288,11 +288,8 @@ impl SinhLaw {
             let v = (ln_c2_0 + k.n_e * ln_sinh(be, s) - k.n_r * ln_sinh(br, s)).exp();
             // d ln C2/dσ = ne be coth(be σ) − nr br coth(br σ)
             //            = (ne − nr)/σ + ne be (coth − 1/x)(be σ) − nr br (coth − 1/x)(br σ)
-            let dv = if v == 0.0 {
-                0.0
-            } else {
-                v * dn / s + v * (k.n_e * be * coth_minus_inv(be * s) - k.n_r * br * coth_minus_inv(br * s))
-            };
+            let dv =
+                if v == 0.0 { 0.0 } else { v * dn / s + v * (k.n_e * be * coth_minus_inv(be * s) - k.n_r * br * coth_minus_inv(br * s)) };
             (v, dv)
         };
         let (c1, dc1) = if s >= k.sigma_crit && k.g + k.h * s > 0.0 { (k.g + k.h * s, k.h) } else { (0.0, 0.0) };
@@ -374,10 +371,7 @@ impl Table {
                 }
             }
         }
-        Ok(Table {
-            stress: t.stress.clone(),
-            q: [t.c1.clone(), t.r1.clone(), t.c2.clone(), t.r2.clone(), t.edot_m.clone()],
-        })
+        Ok(Table { stress: t.stress.clone(), q: [t.c1.clone(), t.r1.clone(), t.c2.clone(), t.r2.clone(), t.edot_m.clone()] })
     }
 
     fn top(&self) -> f64 {
@@ -463,11 +457,7 @@ impl TableLaw {
         }
         let temps = &spec.temperatures;
         if temps.is_empty() || temps.len() != spec.tables.len() {
-            return Err(format!(
-                "expected one table per temperature, got {} temperatures and {} tables",
-                temps.len(),
-                spec.tables.len()
-            ));
+            return Err(format!("expected one table per temperature, got {} temperatures and {} tables", temps.len(), spec.tables.len()));
         }
         for w in temps.windows(2) {
             if w[1].is_nan() || w[0].is_nan() || w[1] <= w[0] {
@@ -476,9 +466,7 @@ impl TableLaw {
         }
         let (lo, hi) = (temps[0], temps[temps.len() - 1]);
         if !(temperature_c >= lo && temperature_c <= hi) {
-            return Err(format!(
-                "temperature {temperature_c} °C is outside the table temperatures [{lo}, {hi}] °C (no extrapolation)"
-            ));
+            return Err(format!("temperature {temperature_c} °C is outside the table temperatures [{lo}, {hi}] °C (no extrapolation)"));
         }
         let mut parts = Vec::new();
         if let Some(i) = temps.iter().position(|t| *t == temperature_c) {

@@ -42,11 +42,11 @@ pub mod ornl_304h;
 use std::sync::Arc;
 
 pub mod spec;
-pub use spec::{CreepSpec, Hardening, LawSpec};
 pub use blackburn::{SinhCoefficients, SinhLaw, TableLaw};
 pub use norton::Norton;
 pub use norton_bailey::NortonBailey;
 pub use ornl_304h::{blackburn_modulus_mpa, OrnlBand};
+pub use spec::{CreepSpec, Hardening, LawSpec};
 
 use spec::BlackburnSpec;
 
@@ -170,8 +170,7 @@ impl UnitParams {
         for _ in 0..400 {
             let d = df(t);
             let newton = t - g / d;
-            let use_newton =
-                d > 0.0 && d.is_finite() && newton > lo && newton < hi && (2.0 * g).abs() <= (dx_old * d).abs();
+            let use_newton = d > 0.0 && d.is_finite() && newton > lo && newton < hi && (2.0 * g).abs() <= (dx_old * d).abs();
             let next = if use_newton {
                 newton
             } else if lo > 0.0 && hi / lo > 4.0 {
@@ -215,11 +214,7 @@ impl UnitParams {
 
     /// True if every field is finite.
     pub fn is_finite(&self) -> bool {
-        self.c1.is_finite()
-            && self.r1.is_finite()
-            && self.c2.is_finite()
-            && self.r2.is_finite()
-            && self.edot_m.is_finite()
+        self.c1.is_finite() && self.r1.is_finite() && self.c2.is_finite() && self.r2.is_finite() && self.edot_m.is_finite()
     }
 }
 

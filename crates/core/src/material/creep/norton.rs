@@ -5,8 +5,8 @@
 //! $\dot\varepsilon_m = \dot\varepsilon$; at constant stress $\varepsilon(t) = \dot\varepsilon t$,
 //! so the three hardening rules coincide.
 
-use super::{clean_stress, CreepLaw, UnitParams, KELVIN, R_GAS, STRESS_CEILING, VALUE_CAP};
 use super::spec::NortonSpec;
+use super::{clean_stress, CreepLaw, UnitParams, KELVIN, R_GAS, STRESS_CEILING, VALUE_CAP};
 
 /// The Norton law at one temperature.
 #[derive(Debug, Clone, PartialEq)]

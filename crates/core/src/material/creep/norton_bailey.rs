@@ -7,8 +7,8 @@
 //! a march should take its first increment as $\varepsilon(\sigma, \Delta t) - \varepsilon(\sigma, 0)$
 //! (the strain is finite and continuous).
 
-use super::{clean_stress, CreepLaw, UnitParams, STRESS_CEILING, VALUE_CAP};
 use super::spec::NortonBaileySpec;
+use super::{clean_stress, CreepLaw, UnitParams, STRESS_CEILING, VALUE_CAP};
 
 /// The Norton–Bailey law.
 #[derive(Debug, Clone, PartialEq)]
@@ -23,14 +23,7 @@ pub struct NortonBailey {
 impl NortonBailey {
     /// The law with $A > 0$, $n > 0$, $m \in (0, 1]$ and the rate factor $\alpha > 0$.
     pub fn new(a: f64, n: f64, m: f64, alpha: f64) -> Result<NortonBailey, String> {
-        let ok = a > 0.0
-            && a.is_finite()
-            && n > 0.0
-            && n.is_finite()
-            && m > 0.0
-            && m <= 1.0
-            && alpha > 0.0
-            && alpha.is_finite();
+        let ok = a > 0.0 && a.is_finite() && n > 0.0 && n.is_finite() && m > 0.0 && m <= 1.0 && alpha > 0.0 && alpha.is_finite();
         if !ok {
             return Err(format!(
                 "norton-bailey: expected A > 0, n > 0, 0 < m ≤ 1, alpha > 0, got A = {a}, n = {n}, m = {m}, alpha = {alpha}"

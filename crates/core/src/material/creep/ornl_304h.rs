@@ -82,9 +82,7 @@ pub fn source_coefficients(band: OrnlBand, temperature_c: f64) -> SinhSource {
     let (g, h, d, beta_r, c) = match band {
         OrnlBand::F799To850 => (0.0, 0.0, 2.266e15, beta_r_low, c_low),
         OrnlBand::F850To1000 => (2.24449 - 3.08547e-3 * t, -3.74081e-4 + 5.14244e-7 * t, 2.266e15, beta_r_low, c_low),
-        OrnlBand::F1000To1100 => {
-            (-0.257143, 4.28571e-5, 3.19663e16 * (-3.66218e-3 * t).exp(), beta_r_low, 56.2405 - 5.91691e-2 * t)
-        }
+        OrnlBand::F1000To1100 => (-0.257143, 4.28571e-5, 3.19663e16 * (-3.66218e-3 * t).exp(), beta_r_low, 56.2405 - 5.91691e-2 * t),
         OrnlBand::F1100To1500 => (-0.257143, 4.28571e-5, 2.518e14, -2.252e-4 + 5.407e-7 * t, 5.0),
     };
     SinhSource {
@@ -115,8 +113,7 @@ pub fn law(temperature_c: f64, alpha: f64) -> Result<SinhLaw, String> {
         )
     })?;
     let src = source_coefficients(b, temperature_c);
-    let k = SinhCoefficients::from_source(&src, PSI_MPA, 0.01)
-        .map_err(|e| format!("ornl-304h at {temperature_c} °C: {e}"))?;
+    let k = SinhCoefficients::from_source(&src, PSI_MPA, 0.01).map_err(|e| format!("ornl-304h at {temperature_c} °C: {e}"))?;
     SinhLaw::new("ornl-304h", k, alpha)
 }
 

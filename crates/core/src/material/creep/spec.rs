@@ -229,4 +229,3 @@ pub struct NortonBaileySpec {
     /// $m$ (dimensionless), in (0, 1].
     pub m: f64,
 }
-
