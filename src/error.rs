@@ -17,6 +17,26 @@ pub struct SceneError {
     pub message: String,
 }
 
+/// An error of a sweep file or of one of its points.
+#[derive(Debug, Clone, thiserror::Error)]
+pub enum SweepError {
+    /// A bad key of the sweep file (the file, the key path and what was expected):
+    /// `alpha_band.yaml: axes[0].values: expected a non-empty list of values`.
+    #[error(transparent)]
+    Key(#[from] SceneError),
+    /// A point whose scene does not validate, or whose scene cannot give a gathered quantity:
+    /// `alpha_band.yaml: point material.creep.alpha=-1: <--set>: ...`.
+    #[error("{}: point {point}: {source}", file.display())]
+    Point {
+        /// The sweep file.
+        file: PathBuf,
+        /// The point's axis values, `key=value, key=value` (`(base)` without axes).
+        point: String,
+        /// The scene's error.
+        source: SceneError,
+    },
+}
+
 /// Every error the library returns.
 #[derive(Debug, thiserror::Error)]
 pub enum Error {
@@ -26,7 +46,7 @@ pub enum Error {
 
     /// Bad sweep file, or a point of a sweep whose scene does not validate (exit code 2).
     #[error(transparent)]
-    Sweep(#[from] crate::sweep::SweepError),
+    Sweep(#[from] SweepError),
 
     /// Bad usage or unusable input that is not a scene key (exit code 2): a missing file, a
     /// run directory of another schema, an HDF5 file that is not ours.

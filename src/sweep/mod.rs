@@ -25,31 +25,12 @@ use serde::{Deserialize, Serialize};
 
 use crate::config::{load_scene, show_number, Ctx, Field, Scene};
 use crate::error::SceneError;
+pub use crate::error::SweepError;
 use crate::pipeline::{stage_hashes, Stage};
 use mpscreep_core::march::HISTORY_NAMES;
 
 /// The sweep file version this build reads.
 pub const SWEEP_VERSION: u32 = 1;
-
-/// An error of a sweep file or of one of its points.
-#[derive(Debug, Clone, thiserror::Error)]
-pub enum SweepError {
-    /// A bad key of the sweep file (the file, the key path and what was expected):
-    /// `alpha_band.yaml: axes[0].values: expected a non-empty list of values`.
-    #[error(transparent)]
-    Key(#[from] SceneError),
-    /// A point whose scene does not validate, or whose scene cannot give a gathered quantity:
-    /// `alpha_band.yaml: point material.creep.alpha=-1: <--set>: ...`.
-    #[error("{}: point {point}: {source}", file.display())]
-    Point {
-        /// The sweep file.
-        file: PathBuf,
-        /// The point's axis values, `key=value, key=value` (`(base)` without axes).
-        point: String,
-        /// The scene's error.
-        source: SceneError,
-    },
-}
 
 // ---------------------------------------------------------------------------------------
 // Raw layer
