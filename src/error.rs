@@ -37,7 +37,8 @@ pub enum SweepError {
     },
 }
 
-/// Every error the library returns.
+/// Every error the application returns: bad scene and sweep files, bad usage, and the
+/// errors of the numerical core and of the file layer as they are.
 #[derive(Debug, thiserror::Error)]
 pub enum Error {
     /// Bad scene file or command-line override (exit code 2).
@@ -49,81 +50,55 @@ pub enum Error {
     Sweep(#[from] SweepError),
 
     /// Bad usage or unusable input that is not a scene key (exit code 2): a missing file, a
-    /// run directory of another schema, an HDF5 file that is not ours.
+    /// run directory of another schema.
     #[error("{0}")]
     Input(String),
 
-    /// The physical model is not well posed (exit code 2): no support, a particle without
-    /// neighbours. Carries the scene key it concerns (`boundary`, `particles.groups[1]`) and
-    /// what is wrong; the driver prefixes the scene file.
-    #[error("{key}: {message}")]
-    Model { key: String, message: String },
+    /// An error of the numerical core: a model that is not well posed (exit code 2; the
+    /// driver names the scene file, [`Error::in_scene`]), a failed solve or march (1), an
+    /// interruption (130).
+    #[error(transparent)]
+    Core(#[from] mpscreep_core::Error),
 
-    /// A linear solve failed or its residual is too large (exit code 1).
-    #[error("{stage}: linear solver ({method}) failed: {message}")]
-    Solver { stage: &'static str, method: String, message: String },
-
-    /// The numerics broke down during a march (exit code 1): NaN/Inf, a collapsing step.
-    #[error("{stage}: {message} (at t = {time_h} h, step {step})")]
-    Numerics { stage: &'static str, message: String, time_h: f64, step: u64 },
-
-    /// The run was interrupted by a signal before it could checkpoint (exit code 130).
-    #[error("interrupted: {0}")]
-    Interrupted(String),
-
-    /// A checkpoint or result file could not be read or written (exit code 1).
-    #[error("{}: {message}", path.display())]
-    Io { path: PathBuf, message: String },
+    /// An error of the file layer: a file that is not ours (exit code 2), or one that could
+    /// not be read or written (1).
+    #[error(transparent)]
+    File(#[from] mpscreep_io::Error),
 }
 
 impl Error {
-    /// Exit code of the command line: 2 for bad input or usage, 1 for a failed run.
+    /// Exit code of the command line: 2 for bad input or usage, 1 for a failed run, 130 for
+    /// an interruption.
     pub fn exit_code(&self) -> i32 {
+        use mpscreep_core::Error as C;
         match self {
-            Error::Scene(_) | Error::Sweep(_) | Error::Input(_) | Error::Model { .. } => 2,
-            Error::Solver { .. } | Error::Numerics { .. } | Error::Io { .. } => 1,
-            Error::Interrupted(_) => 130,
+            Error::Scene(_) | Error::Sweep(_) | Error::Input(_) => 2,
+            Error::Core(C::Input(_) | C::Model { .. }) => 2,
+            Error::Core(C::Solver { .. } | C::Numerics { .. }) => 1,
+            Error::Core(C::Interrupted(_)) => 130,
+            Error::File(mpscreep_io::Error::Input(_)) => 2,
+            Error::File(mpscreep_io::Error::Io { .. }) => 1,
         }
-    }
-
-    /// A model error at a scene key.
-    pub fn model(key: impl Into<String>, message: impl Into<String>) -> Self {
-        Error::Model { key: key.into(), message: message.into() }
     }
 
     /// Names the scene file in a model error (turning it into a scene error at its key).
     pub fn in_scene(self, file: &std::path::Path) -> Self {
         match self {
-            Error::Model { key, message } => Error::Scene(SceneError { file: file.to_path_buf(), key, message }),
+            Error::Core(mpscreep_core::Error::Model { key, message }) => {
+                Error::Scene(SceneError { file: file.to_path_buf(), key, message })
+            }
             e => e,
         }
     }
 
     /// Shorthand for an I/O error on a path.
     pub fn io(path: impl Into<PathBuf>, message: impl std::fmt::Display) -> Self {
-        Error::Io { path: path.into(), message: message.to_string() }
+        Error::File(mpscreep_io::Error::io(path, message))
     }
-}
 
-impl From<mpscreep_core::Error> for Error {
-    fn from(e: mpscreep_core::Error) -> Self {
-        use mpscreep_core::Error as C;
-        match e {
-            C::Input(m) => Error::Input(m),
-            C::Model { key, message } => Error::Model { key, message },
-            C::Solver { stage, method, message } => Error::Solver { stage, method, message },
-            C::Numerics { stage, message, time_h, step } => Error::Numerics { stage, message, time_h, step },
-            C::Interrupted(m) => Error::Interrupted(m),
-        }
-    }
-}
-
-impl From<mpscreep_io::Error> for Error {
-    fn from(e: mpscreep_io::Error) -> Self {
-        match e {
-            mpscreep_io::Error::Input(m) => Error::Input(m),
-            mpscreep_io::Error::Io { path, message } => Error::Io { path, message },
-        }
+    /// The run was stopped (a signal, `--stop-at`) before it could checkpoint.
+    pub fn interrupted(message: impl Into<String>) -> Self {
+        Error::Core(mpscreep_core::Error::Interrupted(message.into()))
     }
 }
 

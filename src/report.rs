@@ -22,7 +22,8 @@ pub fn check(scene: &Scene) -> Result<String> {
 pub fn warnings(scene: &Scene) -> Vec<String> {
     let mut w = Vec::new();
     let j = scene.particles.jitter;
-    if j > 0.0 && matches!(scene.kernel.scheme, SchemeKind::Paper | SchemeKind::Consistent) {
+    let info = mpscreep_core::schemes::info(scene.kernel.scheme);
+    if j > 0.0 && info.lattice_only {
         w.push(format!(
             "particles.jitter = {j} with kernel.scheme `{}`: the collocation schemes are consistent on lattices only; on irregular \
              particles their interior rows leave a residual proportional to the neighbour deficit, and the tension patch is off \
@@ -31,7 +32,7 @@ pub fn warnings(scene: &Scene) -> Vec<String> {
         ));
     }
     let layers = scene.particles.boundary_layers;
-    if layers > 0 && matches!(scene.kernel.scheme, SchemeKind::Paper | SchemeKind::Consistent) {
+    if layers > 0 && info.lattice_only {
         w.push(format!(
             "particles.boundary_layers = {layers} with kernel.scheme `{}`: the collocation schemes are consistent on lattices \
              only, and the conforming layers are not a lattice (at the Kirsch hole `consistent` gives 2.76 instead of 3 at \
@@ -126,16 +127,13 @@ fn estimate_with(scene: &Scene) -> Result<(Estimate, mpscreep_core::particles::P
     };
     // One-ring stencil (`lsmps`): the particles within r_e.
     let ring1 = (ring2 as f64 / 4.0) as usize;
-    let stencil = match scene.kernel.scheme {
-        SchemeKind::Lsmps => ring1,
-        _ => ring2,
-    };
+    let stencil = if mpscreep_core::schemes::info(scene.kernel.scheme).one_ring { ring1 } else { ring2 };
     let nnz = dofs * 2 * stencil;
     let matrix_bytes = nnz as f64 * 12.0;
     let solver = mpscreep_core::system::solver_method(
         scene.solver.linear,
         scene.solver.preconditioner,
-        mpscreep_core::schemes::reduction(scene.kernel.scheme) == mpscreep_core::schemes::Reduction::Galerkin,
+        mpscreep_core::schemes::info(scene.kernel.scheme).reduction == mpscreep_core::schemes::Reduction::Galerkin,
     );
     let memory_mib = memory_model(solver, dofs, matrix_bytes, p.len());
     let e = Estimate { particles: p.len(), free, fixed, mirror, rollers, dofs, nnz, matrix_bytes, solver, memory_mib };
@@ -192,7 +190,7 @@ fn check_inner(scene: &Scene) -> Result<String> {
         // The alternative for a model whose factor is large: AMG (its preload is also far
         // faster at 10⁵ particles; a creep step costs an iterative solve instead of a
         // back-substitution).
-        let galerkin = mpscreep_core::schemes::reduction(scene.kernel.scheme) == mpscreep_core::schemes::Reduction::Galerkin;
+        let galerkin = mpscreep_core::schemes::info(scene.kernel.scheme).reduction == mpscreep_core::schemes::Reduction::Galerkin;
         let alt =
             mpscreep_core::system::solver_method(crate::config::LinearMethod::Iterative, crate::config::PreconditionerKind::Amg, galerkin);
         let alt_mib = memory_model(alt, dofs, k_bytes, p.len());

@@ -57,6 +57,8 @@ pub struct TimeRaw {
     pub min_step: Option<f64>,
     pub max_steps: Option<u64>,
     pub fixed_step: Option<bool>,
+    pub max_iterations: Option<u64>,
+    pub iteration_tolerance: Option<f64>,
 }
 
 fn segment(ctx: &Ctx, raw: &SegmentRaw, depth: usize) -> Result<Segment, SceneError> {
@@ -175,5 +177,25 @@ pub fn validate(
         return Err(tc.err_at("max_steps", "expected an integer ≥ 1"));
     }
     let fixed_step = t.fixed_step.unwrap_or(false);
-    Ok((segments, Some(TimeSpec { integrator, tolerance, creep_ratio, first_step, max_step, min_step, max_steps, fixed_step })))
+    let max_iterations = t.max_iterations.unwrap_or(TimeSpec::DEFAULT_MAX_ITERATIONS);
+    if max_iterations == 0 {
+        return Err(tc.err_at("max_iterations", "expected an integer ≥ 1"));
+    }
+    let iteration_tolerance =
+        tc.number("iteration_tolerance", t.iteration_tolerance, Some(TimeSpec::DEFAULT_ITERATION_TOLERANCE), 0.0, 1e-3, true, false, "")?;
+    Ok((
+        segments,
+        Some(TimeSpec {
+            integrator,
+            tolerance,
+            creep_ratio,
+            first_step,
+            max_step,
+            min_step,
+            max_steps,
+            fixed_step,
+            max_iterations,
+            iteration_tolerance,
+        }),
+    ))
 }

@@ -340,7 +340,7 @@ fn run_in_pool(scene: &Scene, dir: &Path, opts: &Options, log: &mut (dyn FnMut(&
         let k = stage as usize;
         let file = path(stage);
         if opts.stop.flag.as_ref().is_some_and(|f| f.load(std::sync::atomic::Ordering::Relaxed)) {
-            return Err(Error::Interrupted(format!("stopped before the {} stage", stage.name())));
+            return Err(Error::interrupted(format!("stopped before the {} stage", stage.name())));
         }
         let reason = match rerun_reason(&file, &hashes[k], opts.force, ran) {
             Err(reason) => reason,

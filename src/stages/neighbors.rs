@@ -8,5 +8,5 @@ use crate::error::Result;
 
 /// Builds the neighbour table for the scheme of `kernel`.
 pub fn build(particles: &ParticleSet, kernel: &KernelSpec) -> Result<NeighborTable> {
-    Ok(mpscreep_core::neighbors::build(particles, kernel)?)
+    Ok(mpscreep_core::neighbors::build(particles, kernel, mpscreep_core::schemes::info(kernel.scheme).gradient_weight)?)
 }

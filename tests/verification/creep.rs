@@ -353,7 +353,7 @@ fn issue6_heun_converges_at_second_order() {
     let yaml = plate(0.01, "symmetric", 600.0, e, s0, RELAX, time, "units");
     let err = run(&yaml).expect_err("an unstable fixed heun step must fail");
     println!("C4 heun fixed 40 h: {err}");
-    assert!(matches!(err, Error::Numerics { .. }) && err.to_string().contains("unstable"), "{err}");
+    assert!(matches!(err, Error::Core(mpscreep_core::Error::Numerics { .. })) && err.to_string().contains("unstable"), "{err}");
 }
 
 /// C5: a fixed forward-Euler step far above the explicit limit is detected and reported;
@@ -369,7 +369,7 @@ fn c5_explicit_instability_is_detected_not_written() {
     let err = Error::from(march.run(march.initial_state().expect("state"), &mut obs).expect_err("unstable step must fail"));
     let text = err.to_string();
     println!("C5: {text}");
-    assert!(matches!(err, Error::Numerics { .. }) && text.contains("unstable"), "{text}");
+    assert!(matches!(err, Error::Core(mpscreep_core::Error::Numerics { .. })) && text.contains("unstable"), "{text}");
     assert_eq!(err.exit_code(), 1);
     assert_eq!(obs.outputs.len(), 1, "only the preload frame was produced before the failure");
     // The same case with automatic steps completes and matches the reference.

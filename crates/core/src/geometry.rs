@@ -127,26 +127,6 @@ impl Shape {
             }
         }
     }
-
-    /// Area, estimated by a midpoint rule on an `n × n` grid over the bounding box (used for
-    /// reports; exact for rectangles).
-    pub fn area_estimate(&self, n: usize) -> f64 {
-        if let Shape::Rectangle { min, max } = self {
-            return (max[0] - min[0]) * (max[1] - min[1]);
-        }
-        let b = self.bbox();
-        let [w, h] = b.size();
-        let (dx, dy) = (w / n as f64, h / n as f64);
-        let mut count = 0usize;
-        for i in 0..n {
-            for j in 0..n {
-                if self.contains([b.min[0] + (i as f64 + 0.5) * dx, b.min[1] + (j as f64 + 0.5) * dy]) {
-                    count += 1;
-                }
-            }
-        }
-        count as f64 * dx * dy
-    }
 }
 
 /// Even-odd point in polygon test (boundary points count as inside).

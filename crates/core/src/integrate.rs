@@ -322,47 +322,6 @@ impl CreepModel {
         }
         Err(LocalFailure(format!("the implicit creep update did not converge in 60 iterations (residual {:.3e} MPa)", norm(&r))))
     }
-
-    /// A bound on the largest decay rate (1/h) of the local creep dynamics at this state,
-    /// linearised: $\rho = r_{max} + 3\mu\,\lvert\partial \dot\varepsilon_{eq}/\partial\sigma_{eq}\rvert$ (euler) or without
-    /// $r_{max}$ (exponential, whose units are exact at frozen stress). An explicit step is stable
-    /// when $\rho\,\Delta t \le 2$.
-    pub fn explicit_rate_bound(&self, integrator: Integrator, s: &UnitState, sigma: Sym2, szz: f64, t: f64) -> f64 {
-        if integrator == Integrator::Implicit {
-            return 0.0;
-        }
-        let (n, seq) = flow_direction(sigma, szz);
-        let g = 3.0 * self.elastic.mu;
-        let rate_eq = |q: f64| -> f64 {
-            let sig = scale(sigma, if seq > 0.0 { q / seq } else { 0.0 });
-            let szz_q = szz * if seq > 0.0 { q / seq } else { 0.0 };
-            match self.rates(s, sig, szz_q, t) {
-                Ok(r) => {
-                    // projection on the flow direction: rate_eq = (2/3) n : ε̇
-                    let tot = sum3(&r);
-                    let nzz = -(n[0] + n[1]);
-                    let tzz = -(tot[0] + tot[1]);
-                    (2.0 / 3.0) * (n[0] * tot[0] + n[1] * tot[1] + nzz * tzz + 2.0 * n[2] * tot[2])
-                }
-                Err(_) => 0.0,
-            }
-        };
-        if seq <= 0.0 {
-            return 0.0;
-        }
-        let h = 1e-6 * seq;
-        let d = (rate_eq(seq + h) - rate_eq(seq - h)) / (2.0 * h);
-        let rmax = match (integrator, self.hardening, self.law.units(seq)) {
-            (Integrator::Euler, Hardening::Units, Some(p)) => p.r1.max(p.r2),
-            _ => 0.0,
-        };
-        let rho = rmax + g * d.abs();
-        if rho.is_finite() {
-            rho
-        } else {
-            f64::INFINITY
-        }
-    }
 }
 
 fn check_finite(d: &[Sym2; 3], what: &str) -> Result<(), LocalFailure> {

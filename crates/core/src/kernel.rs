@@ -113,20 +113,10 @@ impl SchemeKind {
     }
 }
 
-/// The default r_e / l0 of a scheme: 2.1, and 3.1 for `lsmps`, whose quadratic fits need
-/// more neighbours than the five they fit (at 2.1 a jittered set gives erratic errors:
-/// docs/verification.md, "LSMPS").
-pub fn default_radius(scheme: SchemeKind) -> f64 {
-    match scheme {
-        SchemeKind::Lsmps => 3.1,
-        _ => 2.1,
-    }
-}
-
 /// Validated `kernel` section.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct KernelSpec {
-    /// r_e / l0, in (1, 6]; default [`default_radius`] (2.1, 3.1 for `lsmps`).
+    /// r_e / l0, in (1, 6]; default the scheme's (`schemes::SchemeInfo::default_radius`: 2.1, 3.1 for `lsmps`).
     pub radius: f64,
     pub scheme: SchemeKind,
     /// Pair stabilisation factor α of the `variational` scheme, in [0, 100]; default 1.

@@ -194,8 +194,9 @@ pub fn find_neighbors(x: &[Vec2], re: f64) -> (Vec<u64>, Vec<u32>) {
     (offsets, index)
 }
 
-/// Builds the neighbour table for the scheme of `kernel`.
-pub fn build(particles: &ParticleSet, kernel: &KernelSpec) -> Result<NeighborTable> {
+/// Builds the neighbour table for the scheme of `kernel`, with the moment matrices of its
+/// gradient weight `gw` (`schemes::info(kernel.scheme).gradient_weight`).
+pub fn build(particles: &ParticleSet, kernel: &KernelSpec, gw: GradientWeight) -> Result<NeighborTable> {
     let l0 = particles.spacing;
     let re = kernel.radius * l0;
     let x = &particles.position;
@@ -217,7 +218,7 @@ pub fn build(particles: &ParticleSet, kernel: &KernelSpec) -> Result<NeighborTab
         }
     }
     let mut table = NeighborTable { offsets, index, re, n0: c.n0, lambda0: c.lambda0, scheme: kernel.scheme, minv: Vec::new() };
-    let inv = moment_inverses(x, &table, gradient_weight(kernel.scheme));
+    let inv = moment_inverses(x, &table, gw);
     let mut minv = Vec::with_capacity(inv.len());
     for (i, m) in inv.into_iter().enumerate() {
         match m {
@@ -229,13 +230,4 @@ pub fn build(particles: &ParticleSet, kernel: &KernelSpec) -> Result<NeighborTab
     }
     table.minv = minv;
     Ok(table)
-}
-
-/// The gradient weight a scheme's stress recovery uses.
-pub fn gradient_weight(scheme: SchemeKind) -> GradientWeight {
-    match scheme {
-        SchemeKind::Variational => GradientWeight::W,
-        // `lsmps` recovers stress with its own quadratic fit; M_i⁻¹ serves ghosts whose fit is degenerate.
-        SchemeKind::Paper | SchemeKind::Consistent | SchemeKind::Lsmps => GradientWeight::WOverR2,
-    }
 }

@@ -190,17 +190,6 @@ impl Factorization {
         }
     }
 
-    /// Non-zeros of the factors.
-    pub fn factor_nnz(&self) -> usize {
-        match &self.factor {
-            Factor::Lu { numeric, .. } => {
-                let _ = numeric;
-                0
-            }
-            Factor::Llt { values, .. } => values.len(),
-        }
-    }
-
     /// Solves A x = b in place (b becomes x).
     pub fn solve_in_place(&self, b: &mut [f64]) {
         let n = self.n;

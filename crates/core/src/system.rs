@@ -501,7 +501,7 @@ impl<'a> ElasticSystem<'a> {
             iterations: 0,
             residual: 0.0,
         };
-        let gradient = crate::neighbors::gradient_weight(scheme.kind());
+        let gradient = crate::schemes::info(scheme.kind()).gradient_weight;
         Ok(ElasticSystem {
             particles,
             table,

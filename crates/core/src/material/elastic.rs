@@ -42,15 +42,6 @@ impl Elastic {
         Self::new(m.plane, m.e, m.nu)
     }
 
-    /// The uniaxial-stress modulus and Poisson ratio of the plane problem: (E, ν) in plane
-    /// stress, (E/(1−ν²), ν/(1−ν)) in plane strain.
-    pub fn effective(&self) -> (f64, f64) {
-        match self.plane {
-            PlaneMode::Stress => (self.e, self.nu),
-            PlaneMode::Strain => (self.e / (1.0 - self.nu * self.nu), self.nu / (1.0 - self.nu)),
-        }
-    }
-
     /// σ = C : ε (no eigenstrain), in-plane.
     #[inline]
     pub fn c_eps(&self, eps: Sym2) -> Sym2 {

@@ -13,9 +13,22 @@
 //! The tension patch is exact to round-off; K is slightly non-symmetric (sparse LU).
 
 use super::collocation::{Collocation, LaplacianForm, RotDivForm};
-use super::SchemeInput;
+use super::{Reduction, SchemeInfo, SchemeInput};
 use crate::boundary::TractionRule;
 use crate::kernel::SchemeKind;
+use crate::neighbors::GradientWeight;
+
+/// `consistent`: consistent on lattices only, a stencil of two rings.
+pub const INFO: SchemeInfo = SchemeInfo {
+    kind: SchemeKind::Consistent,
+    default_radius: 2.1,
+    reduction: Reduction::Collocation,
+    gradient_weight: GradientWeight::WOverR2,
+    traction_rows: false,
+    lattice_only: true,
+    one_ring: false,
+    build: |input| Ok(Box::new(new(input))),
+};
 
 pub fn new(input: SchemeInput<'_>) -> Collocation<'_> {
     Collocation::new(input, SchemeKind::Consistent, LaplacianForm::R2, RotDivForm::Corrected, TractionRule::Deficit)

@@ -32,7 +32,7 @@
 
 use rayon::prelude::*;
 
-use super::{RowAccumulator, Scheme, SchemeInput};
+use super::{Reduction, RowAccumulator, Scheme, SchemeInfo, SchemeInput};
 use crate::boundary::TractionRule;
 use crate::boundary::{traction_row_scale, Foot};
 use crate::error::{Error, Result};
@@ -66,6 +66,22 @@ fn navier_block(el: &Elastic, q: &Weights) -> Mat2 {
     let (l2m, lpm, mu) = (el.lambda + 2.0 * el.mu, el.lambda + el.mu, el.mu);
     [[l2m * q[DXX] + mu * q[DYY], lpm * q[DXY]], [lpm * q[DXY], mu * q[DXX] + l2m * q[DYY]]]
 }
+
+/// `lsmps`: strong-form collocation of quadratic least-squares derivatives with traction rows
+/// at the foot points of the free and loaded surface; its quadratic fits need more
+/// neighbours than the five they fit (radius 3.1: at 2.1 a jittered set gives erratic
+/// errors, docs/verification.md, "LSMPS"). It recovers stress with its own fit; the corrected
+/// gradient ($w/r^2$) serves ghosts whose fit is degenerate.
+pub const INFO: SchemeInfo = SchemeInfo {
+    kind: SchemeKind::Lsmps,
+    default_radius: 3.1,
+    reduction: Reduction::Collocation,
+    gradient_weight: GradientWeight::WOverR2,
+    traction_rows: true,
+    lattice_only: false,
+    one_ring: true,
+    build: |input| Ok(Box::new(Lsmps::new(input)?)),
+};
 
 pub struct Lsmps<'a> {
     particles: &'a ParticleSet,

@@ -28,7 +28,7 @@ use crate::error::Result;
 use crate::kernel::SchemeKind;
 use crate::material::elastic::Elastic;
 use crate::math::{Mat2, Sym2, Vec2};
-use crate::neighbors::NeighborTable;
+use crate::neighbors::{GradientWeight, NeighborTable};
 use crate::particles::ParticleSet;
 use crate::problem::Problem;
 
@@ -41,12 +41,38 @@ pub enum Reduction {
     Galerkin,
 }
 
-/// The reduction of a scheme: `variational` is the energy (Galerkin) form, the others collocate.
-pub fn reduction(kind: SchemeKind) -> Reduction {
-    match kind {
-        SchemeKind::Variational => Reduction::Galerkin,
-        SchemeKind::Paper | SchemeKind::Consistent | SchemeKind::Lsmps => Reduction::Collocation,
-    }
+/// Everything scheme-specific that is known before the scheme is built, declared by each
+/// scheme's file (`INFO`) and read by the neighbour table (the gradient weight), the assembly
+/// (the reduction), the scheme's input (whether it reads the surface feet), config (the
+/// default radius) and `check` (the stencil, the accuracy limits it warns about).
+#[derive(Debug, Clone, Copy)]
+pub struct SchemeInfo {
+    pub kind: SchemeKind,
+    /// Default $r_e / l_0$.
+    pub default_radius: f64,
+    pub reduction: Reduction,
+    /// The pair weight of the corrected gradient (moment matrices, stress recovery).
+    pub gradient_weight: GradientWeight,
+    /// Whether its rows on the free and loaded surface are traction rows at foot points
+    /// ([`surface_feet`]).
+    pub traction_rows: bool,
+    /// Whether it is consistent on lattices only: on jittered or boundary-conforming
+    /// particles its interior rows leave a residual (`check` warns).
+    pub lattice_only: bool,
+    /// Whether its rows couple only the particles within $r_e$ (else within $2 r_e$: the
+    /// matrix of `check`'s size estimate).
+    pub one_ring: bool,
+    /// Builds the scheme on its input.
+    pub build: for<'a> fn(SchemeInput<'a>) -> Result<Box<dyn Scheme + 'a>>,
+}
+
+/// Every scheme, in the order of [`SchemeKind::ALL`]: the one place a new scheme is
+/// registered.
+pub const SCHEMES: [&SchemeInfo; 4] = [&paper::INFO, &consistent::INFO, &variational::INFO, &lsmps::INFO];
+
+/// The static description of a scheme.
+pub fn info(kind: SchemeKind) -> &'static SchemeInfo {
+    SCHEMES.iter().find(|s| s.kind == kind).expect("every SchemeKind is registered in SCHEMES")
 }
 
 /// What every scheme is built from.
@@ -64,16 +90,17 @@ pub struct SchemeInput<'a> {
 impl<'a> SchemeInput<'a> {
     /// The input of a scene's scheme (the surface feet only where the scheme reads them).
     pub fn new(problem: &Problem, particles: &'a ParticleSet, table: &'a NeighborTable) -> Self {
-        let surface = match problem.kernel.scheme {
-            SchemeKind::Lsmps => surface_feet(problem.geometry, problem.boundary, particles, table),
-            _ => Vec::new(),
+        let surface = if info(problem.kernel.scheme).traction_rows {
+            surface_feet(problem.geometry, problem.boundary, particles, table)
+        } else {
+            Vec::new()
         };
         Self::with_surface(problem, particles, table, surface)
     }
 
     /// [`SchemeInput::new`] with the surface feet already found (kept only for `lsmps`).
     pub fn with_surface(problem: &Problem, particles: &'a ParticleSet, table: &'a NeighborTable, surface: Vec<Vec<Foot>>) -> Self {
-        let surface = if problem.kernel.scheme == SchemeKind::Lsmps { surface } else { Vec::new() };
+        let surface = if info(problem.kernel.scheme).traction_rows { surface } else { Vec::new() };
         SchemeInput {
             particles,
             table,
@@ -128,7 +155,7 @@ impl RowAccumulator {
 pub trait Scheme: Send + Sync {
     fn kind(&self) -> SchemeKind;
     fn reduction(&self) -> Reduction {
-        reduction(self.kind())
+        info(self.kind()).reduction
     }
     fn traction_rule(&self) -> TractionRule;
     /// The blocks $K_{pl}$ of row particle `p` into `out` (any column order, no duplicates).
@@ -145,10 +172,5 @@ pub trait Scheme: Send + Sync {
 
 /// Builds a scheme; `lsmps` refuses particles whose quadratic fit is degenerate.
 pub fn build(kind: SchemeKind, input: SchemeInput<'_>) -> Result<Box<dyn Scheme + '_>> {
-    Ok(match kind {
-        SchemeKind::Paper => Box::new(paper::new(input)),
-        SchemeKind::Consistent => Box::new(consistent::new(input)),
-        SchemeKind::Variational => Box::new(variational::Variational::new(input)),
-        SchemeKind::Lsmps => Box::new(lsmps::Lsmps::new(input)?),
-    })
+    (info(kind).build)(input)
 }

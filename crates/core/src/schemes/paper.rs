@@ -11,9 +11,22 @@
 //! so the cantilever is far too stiff; the tension patch is first-order accurate.
 
 use super::collocation::{Collocation, LaplacianForm, RotDivForm};
-use super::SchemeInput;
+use super::{Reduction, SchemeInfo, SchemeInput};
 use crate::boundary::TractionRule;
 use crate::kernel::SchemeKind;
+use crate::neighbors::GradientWeight;
+
+/// The paper's scheme: consistent on lattices only, a stencil of two rings.
+pub const INFO: SchemeInfo = SchemeInfo {
+    kind: SchemeKind::Paper,
+    default_radius: 2.1,
+    reduction: Reduction::Collocation,
+    gradient_weight: GradientWeight::WOverR2,
+    traction_rows: false,
+    lattice_only: true,
+    one_ring: false,
+    build: |input| Ok(Box::new(new(input))),
+};
 
 pub fn new(input: SchemeInput<'_>) -> Collocation<'_> {
     Collocation::new(input, SchemeKind::Paper, LaplacianForm::Lambda0, RotDivForm::N0, TractionRule::OuterRowDensity)

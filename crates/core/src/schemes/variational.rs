@@ -15,14 +15,27 @@
 //! vanishes for linear fields, so the tension patch and C3 hold; it removes the
 //! zero-energy modes of the corrected gradient.
 
-use super::{RowAccumulator, Scheme, SchemeInput};
+use super::{Reduction, RowAccumulator, Scheme, SchemeInfo, SchemeInput};
 use crate::boundary::TractionRule;
 use crate::kernel::weight;
 use crate::kernel::SchemeKind;
 use crate::material::elastic::Elastic;
 use crate::math::{self, Mat2, Sym2, Vec2};
-use crate::neighbors::NeighborTable;
+use crate::neighbors::{GradientWeight, NeighborTable};
 use crate::particles::{Kind, ParticleSet};
+
+/// `variational`: the energy (Galerkin) form, robust on irregular particles; its rows couple
+/// neighbours of neighbours.
+pub const INFO: SchemeInfo = SchemeInfo {
+    kind: SchemeKind::Variational,
+    default_radius: 2.1,
+    reduction: Reduction::Galerkin,
+    gradient_weight: GradientWeight::W,
+    traction_rows: false,
+    lattice_only: false,
+    one_ring: false,
+    build: |input| Ok(Box::new(Variational::new(input))),
+};
 
 pub struct Variational<'a> {
     particles: &'a ParticleSet,

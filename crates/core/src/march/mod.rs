@@ -1,4 +1,4 @@
-//! Stage 4, `creep`: the creep march by the initial-strain method (physics.md §6).
+//! The creep march by the initial-strain method (physics.md §6).
 //!
 //! The stiffness of the preload is factored once; every step solves
 //! $K\mathbf{x} = \lambda(t)\,\mathbf{f} + \mathbf{g}(\sigma_c)$ by one back-substitution, with
@@ -8,28 +8,35 @@
 //! $\delta = \mathbf{f}\cdot\mathbf{x}$: $\mathbf{x} = \lambda\,\mathbf{x}_1 + \mathbf{x}_c$ with $\mathbf{x}_1 = K^{-1}\mathbf{f}$, so
 //! $\lambda = (\delta_0 - \mathbf{f}\cdot\mathbf{x}_c)/(\mathbf{f}\cdot\mathbf{x}_1)$: one more back-substitution at the start.
 //!
-//! **Step control.** A step is accepted when its error estimate is within `time.tolerance`
-//! (relative to the largest elastic strain σ_eq/E) and its largest equivalent creep increment
-//! is at most `time.creep_ratio` times the particle's equivalent elastic strain. The estimate
-//! compares the step's increment with the one the end-of-step stress (and state) would give:
-//! Heun against Euler for `euler`, the frozen-stress update at the end stress for
+//! **Integrators and step control** are apart, as MOOSE keeps its `TimeIntegrator` and
+//! `TimeStepper`: each integrator (one file: [`explicit`] for `euler` and `exponential`,
+//! [`heun`], [`implicit`]) attempts a step and reports its error estimate and creep ratio;
+//! the step controller ([`controller`]) accepts or rejects it and sizes the next one. The
+//! estimate compares the step's increment with the one the end-of-step stress (and state)
+//! would give: Heun against Euler for `euler`, the frozen-stress update at the end stress for
 //! `exponential`, forward against backward Euler for `implicit`; `heun` (second order, two
-//! solves per step) compares the corrector at the predicted and at the corrected end stress. Steps land exactly on
-//! output times, segment ends and checkpoint times. NaN/Inf, a stress above the law's
+//! solves per step) compares the corrector at the predicted and at the corrected end stress.
+//! Steps land exactly on output times, segment ends and checkpoint times. NaN/Inf, a stress above the law's
 //! range, an unstable fixed explicit step or a collapsing step stop the run with a diagnosis;
 //! nothing is written from a rejected or failed step.
 //!
 //! The stage is a pure function of its inputs; outputs go to an [`Observer`] that the
 //! pipeline implements (files, progress bars).
 
+mod controller;
+mod explicit;
+mod heun;
+mod implicit;
+
+use controller::{Controller, Verdict};
+
 use serde::Serialize;
 
 use crate::error::{Error, Result};
 use crate::fields::{CreepStrains, Fields};
 use crate::integrate::Integrator;
-use crate::integrate::{sum3, CreepModel, UnitState};
+use crate::integrate::{CreepModel, UnitState};
 use crate::material::creep::try_build;
-use crate::material::creep::Hardening;
 use crate::material::creep::UnitParams;
 use crate::material::elastic::{equivalent_strain, von_mises};
 use crate::math::{self, Sym2};
@@ -58,6 +65,30 @@ pub struct TimeSpec {
     pub max_steps: u64,
     /// Fixed steps of `max_step` hours with no error control (convergence studies); default false.
     pub fixed_step: bool,
+    /// Largest number of equilibrium iterations of an `implicit` step, ≥ 1; default 200.
+    #[serde(skip_serializing_if = "is_default_iterations")]
+    pub max_iterations: u64,
+    /// Relative tolerance of an `implicit` step's equilibrium iteration
+    /// ($\lVert x_{k+1} - x_k\rVert \le \mathrm{tol}\,\lVert x_{k+1}\rVert$), in (0, 1e-3]; default 1e-12.
+    #[serde(skip_serializing_if = "is_default_iteration_tolerance")]
+    pub iteration_tolerance: f64,
+}
+
+/// The defaults of the iteration keys are left out of the resolved scene (so that scenes
+/// written before the keys existed keep their input hashes).
+fn is_default_iterations(n: &u64) -> bool {
+    *n == TimeSpec::DEFAULT_MAX_ITERATIONS
+}
+
+fn is_default_iteration_tolerance(t: &f64) -> bool {
+    *t == TimeSpec::DEFAULT_ITERATION_TOLERANCE
+}
+
+impl TimeSpec {
+    /// Default of `time.max_iterations`.
+    pub const DEFAULT_MAX_ITERATIONS: u64 = 200;
+    /// Default of `time.iteration_tolerance`.
+    pub const DEFAULT_ITERATION_TOLERANCE: f64 = 1e-12;
 }
 
 /// When the creep march writes a restart checkpoint.
@@ -453,8 +484,6 @@ impl<'a> March<'a> {
     /// last accepted step computed them (they are the same numbers; computing them is the
     /// costly part of an exponential increment).
     fn attempt(&self, st: &MarchState, fields: &Fields, start: Option<&[Option<UnitParams>]>, phase: &Phase, t_new: f64) -> Result<Trial> {
-        let t = st.time;
-        let dt = t_new - t;
         let integ = self.time.integrator;
         let held = match phase.kind {
             PhaseKind::HoldDisplacement => Some(st.held),
@@ -462,342 +491,16 @@ impl<'a> March<'a> {
         };
         let lambda_new = phase.factor_at(t_new).unwrap_or(st.load_factor);
         let dir_new = if held.is_some() { st.dirichlet_factor } else { lambda_new };
-        let fail = |m: String| Error::Numerics { stage: "creep", message: m, time_h: t, step: st.accepted };
         if integ == Integrator::Implicit {
             return self.attempt_implicit(st, fields, lambda_new, dir_new, held, t_new);
         }
-        // Explicit increments at the frozen start stress.
-        let incs: Vec<std::result::Result<[Sym2; 3], String>> = self
-            .own
-            .par_iter()
-            .with_min_len(1024)
-            .enumerate()
-            .map(|(k, &p)| {
-                self.model
-                    .increment_with(integ, &st.units[p], fields.stress[p], fields.stress_zz[p], t, dt, start.map(|c| &c[k]))
-                    .map_err(|e| e.0)
-            })
-            .collect();
-        let mut units = st.units.clone();
-        for (k, &p) in self.own.iter().enumerate() {
-            let d = incs[k].as_ref().map_err(|m| fail(format!("particle {p}: {m}")))?;
-            units[p] = st.units[p].plus(d);
-        }
-        self.mirror_units(&mut units);
-        let (x, lambda) = self.equilibrium(&units, lambda_new, dir_new, held, Some(&st.x))?;
-        let f_new = self.fields(&x, dir_new, &units);
-        if integ == Integrator::Heun {
-            return self.heun(st, fields, &incs, x, f_new, lambda_new, dir_new, held, t_new);
-        }
-        // Error estimate, creep ratio and (fixed steps) explicit gain.
-        let scale = self.strain_scale(fields);
-        let keep = integ == Integrator::Exponential && self.model.hardening == Hardening::Units;
-        let per: Vec<(f64, f64, f64, Option<UnitParams>)> = self
-            .own
-            .par_iter()
-            .enumerate()
-            .with_min_len(1024)
-            .map(|(k, &p)| {
-                let mut end = None;
-                let d0 = incs[k].as_ref().expect("checked");
-                let d1 = match integ {
-                    Integrator::Euler => self
-                        .model
-                        .rates(&units[p], f_new.stress[p], f_new.stress_zz[p], t_new)
-                        .map(|r| r.map(|v| [v[0] * dt, v[1] * dt, v[2] * dt])),
-                    _ => {
-                        let q = self.model.params_at(f_new.stress[p], f_new.stress_zz[p]);
-                        let d = self.model.increment_with(integ, &st.units[p], f_new.stress[p], f_new.stress_zz[p], t, dt, Some(&q));
-                        end = q;
-                        d
-                    }
-                };
-                let err = match d1 {
-                    Ok(d1) => {
-                        let (a, b) = (sum3(d0), sum3(&d1));
-                        0.5 * equivalent_strain([b[0] - a[0], b[1] - a[1], b[2] - a[2]])
-                    }
-                    Err(_) => f64::INFINITY,
-                };
-                let inc = equivalent_strain(sum3(d0));
-                let ee = fields.von_mises[p] / self.model.elastic.e;
-                let ratio = inc / ee.max(1e-3 * scale).max(1e-300);
-                let gain =
-                    if self.time.fixed_step { self.gain(integ, &st.units[p], fields.stress[p], fields.stress_zz[p], t, dt) } else { 0.0 };
-                (err, ratio, gain, end)
-            })
-            .collect();
-        let (mut err, mut ratio, mut gain) = (0.0f64, 0.0f64, 0.0f64);
-        let mut end_params = Vec::with_capacity(if keep { per.len() } else { 0 });
-        for (e, r, g, q) in per {
-            err = err.max(e);
-            ratio = ratio.max(r);
-            gain = gain.max(g);
-            if keep {
-                end_params.push(q);
-            }
-        }
-        Ok(Trial {
-            end_params: keep.then_some(end_params),
-            units,
-            x,
-            lambda,
-            dirichlet: dir_new,
-            fields: f_new,
-            err: err / (self.time.tolerance * scale),
-            ratio,
-            gain,
-        })
-    }
-
-    /// Heun's method on the exponential updates (the trapezoidal rule along the stress path).
-    /// With $D(\sigma)$ the exact increment of the units over the step at the frozen stress σ
-    /// (the `exponential` update), $\sigma_n$ the start stress and $\sigma_p$ the stress after
-    /// the predictor $D(\sigma_n)$, the step is
-    /// $\Delta\varepsilon_c = \tfrac12\big(D(\sigma_n) + D(\sigma_p)\big)$: second order in Δt, at the
-    /// cost of a second solve (for the corrected state). The local error is estimated by one
-    /// more corrector pass, $\tfrac12\lVert D(\sigma_c) - D(\sigma_p)\rVert_{eq}$ with $\sigma_c$ the
-    /// corrected end stress, $\mathcal O(\Delta t^3)$: [`Integrator::error_order`] gives the step
-    /// control that order. The real stability interval is Euler's ($\rho\,\Delta t \le 2$).
-    #[allow(clippy::too_many_arguments)]
-    fn heun(
-        &self,
-        st: &MarchState,
-        fields: &Fields,
-        predictor: &[std::result::Result<[Sym2; 3], String>],
-        x_pred: Vec<f64>,
-        f_pred: Fields,
-        lambda_new: f64,
-        dir_new: f64,
-        held: Option<f64>,
-        t_new: f64,
-    ) -> Result<Trial> {
-        let t = st.time;
-        let dt = t_new - t;
-        let fail = |m: String| Error::Numerics { stage: "creep", message: m, time_h: t, step: st.accepted };
-        let exp = Integrator::Exponential;
-        // D(σ) at every own particle, with the law's unit parameters at σ (kept for the next
-        // step's predictor when σ is the corrected end stress).
-        let keep = self.model.hardening == Hardening::Units;
-        let at = |stress: &[Sym2], stress_zz: &[f64]| -> (Vec<Increment>, Vec<Option<UnitParams>>) {
-            self.own
-                .par_iter()
-                .with_min_len(1024)
-                .map(|&p| {
-                    let q = if keep { self.model.params_at(stress[p], stress_zz[p]) } else { None };
-                    let d =
-                        self.model.increment_with(exp, &st.units[p], stress[p], stress_zz[p], t, dt, keep.then_some(&q)).map_err(|e| e.0);
-                    (d, q)
-                })
-                .unzip()
-        };
-        let (at_pred, _) = at(&f_pred.stress, &f_pred.stress_zz);
-        let mut units = st.units.clone();
-        let mut mean = Vec::with_capacity(self.own.len());
-        for (k, &p) in self.own.iter().enumerate() {
-            let d0 = predictor[k].as_ref().expect("checked by the predictor");
-            let d1 = at_pred[k].as_ref().map_err(|m| fail(format!("particle {p}: {m}")))?;
-            let d: [Sym2; 3] = std::array::from_fn(|u| std::array::from_fn(|c| 0.5 * (d0[u][c] + d1[u][c])));
-            units[p] = st.units[p].plus(&d);
-            mean.push(d);
-        }
-        self.mirror_units(&mut units);
-        let (x, lambda) = self.equilibrium(&units, lambda_new, dir_new, held, Some(&x_pred))?;
-        let f_new = self.fields(&x, dir_new, &units);
-        let (at_corr, end_params) = at(&f_new.stress, &f_new.stress_zz);
-        let scale = self.strain_scale(fields);
-        let (mut err, mut ratio) = (0.0f64, 0.0f64);
-        for (k, &p) in self.own.iter().enumerate() {
-            let e = match (&at_corr[k], &at_pred[k]) {
-                (Ok(a), Ok(b)) => 0.5 * equivalent_strain(math::sub3(sum3(a), sum3(b))),
-                _ => f64::INFINITY,
-            };
-            err = err.max(e);
-            let ee = fields.von_mises[p] / self.model.elastic.e;
-            ratio = ratio.max(equivalent_strain(sum3(&mean[k])) / ee.max(1e-3 * scale).max(1e-300));
-        }
-        let gain = if self.time.fixed_step {
-            self.own.iter().map(|&p| self.gain(exp, &st.units[p], fields.stress[p], fields.stress_zz[p], t, dt)).fold(0.0, f64::max)
-        } else {
-            0.0
-        };
-        Ok(Trial {
-            end_params: keep.then_some(end_params),
-            units,
-            x,
-            lambda,
-            dirichlet: dir_new,
-            fields: f_new,
-            err: err / (self.time.tolerance * scale),
-            ratio,
-            gain,
-        })
-    }
-
-    /// The explicit step's amplification of a stress error at one particle:
-    /// $r_{max}\Delta t$ (euler) + $3\mu\,\partial\Delta\varepsilon_{eq}/\partial\sigma_{eq}$; the step is stable below 2.
-    fn gain(&self, integ: Integrator, s: &UnitState, sigma: Sym2, szz: f64, t: f64, dt: f64) -> f64 {
-        let (n, seq) = crate::material::elastic::flow_direction(sigma, szz);
-        if seq <= 0.0 {
-            return 0.0;
-        }
-        let proj = |q: f64| -> f64 {
-            let f = q / seq;
-            match self.model.increment(integ, s, [sigma[0] * f, sigma[1] * f, sigma[2] * f], szz * f, t, dt) {
-                Ok(d) => {
-                    let e = sum3(&d);
-                    let nzz = -(n[0] + n[1]);
-                    let ezz = -(e[0] + e[1]);
-                    (2.0 / 3.0) * (n[0] * e[0] + n[1] * e[1] + nzz * ezz + 2.0 * n[2] * e[2])
-                }
-                Err(_) => f64::NAN,
-            }
-        };
-        let h = 1e-5 * seq;
-        let d = (proj(seq + h) - proj(seq - h)) / (2.0 * h);
-        let internal = match (integ, self.model.hardening, self.model.law.units(seq)) {
-            (Integrator::Euler, Hardening::Units, Some(p)) => p.r1.max(p.r2) * dt,
-            _ => 0.0,
-        };
-        let g = internal + 3.0 * self.model.elastic.mu * d.abs();
-        if g.is_finite() {
-            g
-        } else {
-            f64::INFINITY
-        }
+        self.explicit(st, fields, start, t_new, held, lambda_new, dir_new)
     }
 
     /// The strain scale of the error tolerance: the largest elastic strain σ_eq/E of the body.
     fn strain_scale(&self, f: &Fields) -> f64 {
         let vm = (0..self.particles.len()).filter(|&p| self.particles.kind[p] == Kind::Free).map(|p| f.von_mises[p]).fold(0.0, f64::max);
         (vm / self.model.elastic.e).max(1e-12)
-    }
-
-    /// Backward Euler: local implicit updates given the end total strain, global equilibrium
-    /// iterated at constant stiffness with Anderson acceleration.
-    fn attempt_implicit(
-        &self,
-        st: &MarchState,
-        fields: &Fields,
-        lambda_new: f64,
-        dir_new: f64,
-        held: Option<f64>,
-        t_new: f64,
-    ) -> Result<Trial> {
-        let t = st.time;
-        let dt = t_new - t;
-        let fail = |m: String| Error::Numerics { stage: "creep", message: m, time_h: t, step: st.accepted };
-        let mut x = st.x.clone();
-        let mut lambda = lambda_new;
-        let mut history_x: Vec<Vec<f64>> = Vec::new();
-        let mut history_f: Vec<Vec<f64>> = Vec::new();
-        let norm = |v: &[f64]| v.iter().map(|a| a * a).sum::<f64>().sqrt();
-        let mut units = st.units.clone();
-        let mut converged = false;
-        for _iter in 0..200 {
-            // Local updates at the strains of x.
-            let u = self.sys.dofs.expand(&x, dir_new);
-            let g = self.sys.gradients(&u);
-            let upd: Vec<std::result::Result<[Sym2; 3], String>> = self
-                .own
-                .par_iter()
-                .with_min_len(512)
-                .map(|&p| self.model.implicit_local(&st.units[p], math::sym(&g[p]), t_new, dt).map(|r| r.0).map_err(|e| e.0))
-                .collect();
-            for (k, &p) in self.own.iter().enumerate() {
-                let d = upd[k].as_ref().map_err(|m| fail(format!("particle {p}: {m}")))?;
-                units[p] = st.units[p].plus(d);
-            }
-            self.mirror_units(&mut units);
-            let (gx, lam) = self.equilibrium(&units, lambda_new, dir_new, held, Some(&x))?;
-            lambda = lam;
-            let f: Vec<f64> = gx.iter().zip(&x).map(|(a, b)| a - b).collect();
-            let fnorm = norm(&f);
-            if fnorm <= 1e-12 * norm(&gx).max(1e-300) {
-                x = gx;
-                converged = true;
-                break;
-            }
-            // Anderson acceleration (depth 5) on the fixed point x ↦ g(x).
-            history_x.push(x.clone());
-            history_f.push(f.clone());
-            if history_x.len() > 6 {
-                history_x.remove(0);
-                history_f.remove(0);
-            }
-            let m = history_x.len() - 1;
-            let mut next = gx.clone();
-            if m > 0 {
-                let df: Vec<Vec<f64>> = (0..m).map(|k| history_f[k + 1].iter().zip(&history_f[k]).map(|(a, b)| a - b).collect()).collect();
-                let dg: Vec<Vec<f64>> = (0..m)
-                    .map(|k| {
-                        let gk1: Vec<f64> = history_x[k + 1].iter().zip(&history_f[k + 1]).map(|(a, b)| a + b).collect();
-                        let gk: Vec<f64> = history_x[k].iter().zip(&history_f[k]).map(|(a, b)| a + b).collect();
-                        gk1.iter().zip(&gk).map(|(a, b)| a - b).collect()
-                    })
-                    .collect();
-                // normal equations (DFᵀDF + εI) γ = DFᵀ f
-                let mut a = vec![vec![0.0; m]; m];
-                let mut b = vec![0.0; m];
-                for i in 0..m {
-                    for j in 0..m {
-                        a[i][j] = df[i].iter().zip(&df[j]).map(|(p, q)| p * q).sum();
-                    }
-                    b[i] = df[i].iter().zip(&f).map(|(p, q)| p * q).sum();
-                }
-                let tr: f64 = (0..m).map(|i| a[i][i]).sum::<f64>().max(1e-300);
-                for (i, row) in a.iter_mut().enumerate() {
-                    row[i] += 1e-12 * tr;
-                }
-                if let Some(gamma) = solve_dense(a, b) {
-                    for (k, gk) in gamma.iter().enumerate() {
-                        for (n, d) in next.iter_mut().zip(&dg[k]) {
-                            *n -= gk * d;
-                        }
-                    }
-                }
-            }
-            x = next;
-        }
-        if !converged {
-            return Err(fail(format!("the implicit step of {dt:.4e} h did not reach equilibrium in 200 iterations")));
-        }
-        let f_new = self.fields(&x, dir_new, &units);
-        let scale = self.strain_scale(fields);
-        let (mut err, mut ratio) = (0.0f64, 0.0f64);
-        for &p in &self.own {
-            let d_be = [
-                math::sub3(units[p].e[0], st.units[p].e[0]),
-                math::sub3(units[p].e[1], st.units[p].e[1]),
-                math::sub3(units[p].e[2], st.units[p].e[2]),
-            ];
-            // The stiff unit dynamics (backward Euler against the exact update at the end
-            // stress) plus the stress variation over the step (exact updates at the end and
-            // at the start stress).
-            let end = self.model.increment(Integrator::Exponential, &st.units[p], f_new.stress[p], f_new.stress_zz[p], t, dt);
-            let start = self.model.increment(Integrator::Exponential, &st.units[p], fields.stress[p], fields.stress_zz[p], t, dt);
-            let e = match (end, start) {
-                (Ok(a), Ok(b)) => {
-                    let (be, ea, eb) = (sum3(&d_be), sum3(&a), sum3(&b));
-                    equivalent_strain(math::sub3(be, ea)) + 0.5 * equivalent_strain(math::sub3(ea, eb))
-                }
-                _ => f64::INFINITY,
-            };
-            err = err.max(e);
-            let ee = f_new.von_mises[p] / self.model.elastic.e;
-            ratio = ratio.max(equivalent_strain(sum3(&d_be)) / ee.max(1e-3 * scale).max(1e-300));
-        }
-        Ok(Trial {
-            end_params: None,
-            units,
-            x,
-            lambda,
-            dirichlet: dir_new,
-            fields: f_new,
-            err: err / (self.time.tolerance * scale),
-            ratio,
-            gain: 0.0,
-        })
     }
 
     /// Checks a trial for non-finite values and stresses outside the law's range.
@@ -893,7 +596,8 @@ impl<'a> March<'a> {
             if let Some(&to) = self.times.get(st.next_output) {
                 event = event.min(to);
             }
-            let dt_wanted = if self.time.fixed_step { self.time.max_step } else { st.step.min(self.time.max_step) };
+            let control = Controller { time: &self.time };
+            let dt_wanted = control.wanted(&st);
             let (t_new, landed) =
                 if st.time + dt_wanted >= event - 1e-9 * dt_wanted { (event, true) } else { (st.time + dt_wanted, false) };
             let dt = t_new - st.time;
@@ -903,7 +607,7 @@ impl<'a> March<'a> {
                 Err(e) if !self.time.fixed_step && matches!(e, Error::Numerics { .. }) => {
                     st.rejected += 1;
                     st.after_rejection = true;
-                    st.step = dt * 0.25;
+                    st.step = control.after_failure(dt);
                     if st.step < self.time.min_step {
                         return Err(e.into());
                     }
@@ -926,36 +630,21 @@ impl<'a> March<'a> {
                 }
                 self.check(&trial, t_new, st.accepted)?;
             } else {
-                let ok = trial.err <= 1.0 && trial.ratio <= self.time.creep_ratio && self.check(&trial, t_new, st.accepted).is_ok();
-
-                // PI control (Gustafsson): the error exponent 0.7/k and the memory exponent 0.4/k
-                // with k the order of the local error estimate (2 for the first-order methods,
-                // 3 for heun); plain I control after a rejection.
-                let k = self.time.integrator.error_order();
-                let factor_err = if trial.err > 0.0 {
-                    if ok && !st.after_rejection {
-                        0.9 * trial.err.powf(-0.35 * 2.0 / k) * st.last_error.max(1e-4).powf(0.2 * 2.0 / k)
-                    } else if k == 2.0 {
-                        0.9 / trial.err.sqrt()
-                    } else {
-                        0.9 * trial.err.powf(-1.0 / k)
+                // The state checks only matter for a step the estimates would accept.
+                let valid = trial.err <= 1.0 && trial.ratio <= self.time.creep_ratio && self.check(&trial, t_new, st.accepted).is_ok();
+                match control.judge(&st, trial.err, trial.ratio, valid, dt, landed) {
+                    Verdict::Accept { next, error } => {
+                        st.after_rejection = false;
+                        st.last_error = error;
+                        st.step = next;
                     }
-                } else {
-                    4.0
-                };
-                let factor_ratio = if trial.ratio > 0.0 { 0.9 * self.time.creep_ratio / trial.ratio } else { 4.0 };
-                let factor = factor_err.min(factor_ratio);
-                if !ok {
-                    st.rejected += 1;
-                    st.after_rejection = true;
-                    if !(trial.err.is_finite() && trial.ratio.is_finite()) {
-                        st.step = dt * 0.1;
-                    } else {
-                        st.step = dt * factor.clamp(0.1, 0.5);
-                    }
-                    if st.step < self.time.min_step {
-                        self.check(&trial, t_new, st.accepted)?;
-                        return Err(O::Error::from(Error::Numerics {
+                    Verdict::Reject { next } => {
+                        st.rejected += 1;
+                        st.after_rejection = true;
+                        st.step = next;
+                        if st.step < self.time.min_step {
+                            self.check(&trial, t_new, st.accepted)?;
+                            return Err(O::Error::from(Error::Numerics {
                             stage: "creep",
                             message: format!(
                                 "the step collapsed below time.min_step = {:.1e} h (error estimate {:.3e} of the tolerance, creep ratio {:.3e})",
@@ -964,15 +653,10 @@ impl<'a> March<'a> {
                             time_h: st.time,
                             step: st.accepted,
                         }));
+                        }
+                        continue;
                     }
-                    continue;
                 }
-                // A step shortened to land on an event does not shrink the next proposal; a step
-                // right after a rejection does not grow (Hairer & Wanner's safeguard).
-                let grown = dt * factor.clamp(0.2, if st.after_rejection { 1.0 } else { 2.0 });
-                st.after_rejection = false;
-                st.last_error = trial.err.max(1e-4);
-                st.step = if landed { st.step.max(grown).min(self.time.max_step) } else { grown.min(self.time.max_step) };
             }
             // Accept.
             let t_prev = st.time;
@@ -1026,34 +710,6 @@ impl<'a> March<'a> {
             stopped,
         })
     }
-}
-
-fn solve_dense(mut a: Vec<Vec<f64>>, mut b: Vec<f64>) -> Option<Vec<f64>> {
-    let n = b.len();
-    for c in 0..n {
-        let p = (c..n).max_by(|&i, &j| a[i][c].abs().total_cmp(&a[j][c].abs()))?;
-        if !(a[p][c].abs() > 0.0) {
-            return None;
-        }
-        a.swap(c, p);
-        b.swap(c, p);
-        for r in c + 1..n {
-            let f = a[r][c] / a[c][c];
-            for k in c..n {
-                a[r][k] -= f * a[c][k];
-            }
-            b[r] -= f * b[c];
-        }
-    }
-    let mut x = vec![0.0; n];
-    for c in (0..n).rev() {
-        let mut s = b[c];
-        for k in c + 1..n {
-            s -= a[c][k] * x[k];
-        }
-        x[c] = s / a[c][c];
-    }
-    x.iter().all(|v| v.is_finite()).then_some(x)
 }
 
 /// Von Mises of a stress with σ_zz (re-exported for the pipeline's summaries).
