@@ -165,7 +165,8 @@ def creep_study(case, levels, M, Lcheck, out, cache, say):
     with open(fn, "w") as fh:
         fh.write(header(case, law, levels, M, Lcheck, fin))
         fh.write("# columns: t (h); sigma_yy at (a,0), sigma_xx at (0,a) (MPa); mean u_y on y = H (m); err_* = estimated\n"
-                 "# absolute error of the value on that row = Richardson error of the finest mesh (levels 1-3) + 8/7 |M - 2M| on level 2.\n")
+                 f"# absolute error of the value on that row = Richardson error of the finest mesh (levels {levels[-3]}-{levels[-1]}) "
+                 f"+ 8/7 |M - 2M| on level {Lcheck}.\n")
         fh.write("t_h,syy_a0,sxx_0a,uy_mean,err_syy_a0,err_sxx_0a,err_uy_mean\n")
         for i, t in enumerate(OUT_T):
             fh.write(f"{t:.6e},{qs[Lf]['syy_a0'][i]:.8f},{qs[Lf]['sxx_0a'][i]:.8f},{qs[Lf]['uy_mean'][i]:.10e},"
