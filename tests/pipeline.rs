@@ -445,6 +445,34 @@ fn issue4_failed_model_run_keeps_earlier_results() {
 // P3: skipping
 // ---------------------------------------------------------------------------------------------
 
+/// Issue 15 regression: `run P/scene.yaml --out P` replaced the user's own scene file with the
+/// resolved scene (comments gone). It is refused (exit 2) and the file is left as it was;
+/// running a run directory's own `scene.yaml` (written by mpscreep) again still works.
+#[test]
+fn issue15_run_refuses_to_overwrite_the_users_scene_file() {
+    let tmp = TempDir::new("own-scene");
+    let dir = tmp.join("project");
+    std::fs::create_dir_all(&dir).unwrap();
+    let user = dir.join("scene.yaml");
+    let text = format!(
+        "# my notes on this analysis\n{}",
+        std::fs::read_to_string(manifest().join("tests/bad_input/base_elastic_valid.yaml")).unwrap()
+    );
+    std::fs::write(&user, &text).unwrap();
+    let o = mpscreep(&["run", user.to_str().unwrap(), "--out", dir.to_str().unwrap(), "--threads", "1"], &manifest());
+    assert_eq!(o.code, Some(2), "{}", o.describe());
+    assert!(o.stderr.contains("would replace the scene file"), "{}", o.describe());
+    assert_eq!(std::fs::read_to_string(&user).unwrap(), text, "the user's scene file changed");
+    assert!(!dir.join("particles.h5").exists(), "nothing is written");
+    // A run directory's own scene.yaml runs again in place.
+    let run = tmp.join("run");
+    let o = mpscreep(&["run", "tests/bad_input/base_elastic_valid.yaml", "--out", run.to_str().unwrap(), "--threads", "1"], &manifest());
+    assert_eq!(o.code, Some(0), "{}", o.describe());
+    let own = run.join("scene.yaml");
+    let o = mpscreep(&["run", own.to_str().unwrap(), "--out", run.to_str().unwrap(), "--threads", "1"], &manifest());
+    assert_eq!(o.code, Some(0), "{}", o.describe());
+}
+
 #[test]
 fn unchanged_rerun_skips_every_stage() {
     let tmp = TempDir::new("skip-same");

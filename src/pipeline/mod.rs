@@ -305,6 +305,7 @@ fn other_build(meta: &h5::FileMeta) -> String {
 /// Runs the pipeline of a scene into its output directory. `log` receives one line per stage.
 pub fn run(scene: &Scene, opts: &Options, log: &mut (dyn FnMut(&str) + Send)) -> Result<Vec<StageReport>> {
     let dir = scene.output.dir.clone();
+    refuse_overwriting_the_scene(scene, &dir)?;
     std::fs::create_dir_all(&dir).map_err(|e| Error::io(&dir, format!("cannot create the run directory: {e}")))?;
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(opts.threads.max(1))
@@ -611,11 +612,35 @@ fn diff_values(path: &str, a: &serde_yaml::Value, b: &serde_yaml::Value, out: &m
     }
 }
 
+/// The first line of every `scene.yaml` that mpscreep writes.
+const SCENE_HEADER: &str = "# The resolved scene of this run (all defaults filled in), written by mpscreep.";
+
+/// Refuses a run directory whose `scene.yaml` is the user's own scene file (`run P/scene.yaml
+/// --out P`): the run would replace it with the resolved scene, comments and layout lost. A
+/// `scene.yaml` that mpscreep wrote (a run directory's own) may be run again.
+fn refuse_overwriting_the_scene(scene: &Scene, dir: &Path) -> Result<()> {
+    let target = dir.join("scene.yaml");
+    let same = match (std::fs::canonicalize(&target), std::fs::canonicalize(&scene.source)) {
+        (Ok(a), Ok(b)) => a == b,
+        _ => false,
+    };
+    let ours = std::fs::read_to_string(&target).map(|t| t.starts_with(SCENE_HEADER)).unwrap_or(false);
+    if same && !ours {
+        return Err(Error::Input(format!(
+            "the run directory {} would replace the scene file {} with the resolved scene (its comments and layout lost): \
+             give another --out (or output.dir), or move the scene file out of the run directory",
+            dir.display(),
+            scene.source.display()
+        )));
+    }
+    Ok(())
+}
+
 /// Writes the resolved scene (`scene.yaml`) into the run directory, atomically.
 pub fn write_scene_file(dir: &Path, yaml: &str) -> Result<()> {
     let target = dir.join("scene.yaml");
     let tmp = dir.join(format!(".scene.yaml.tmp-{}", std::process::id()));
-    let text = format!("# The resolved scene of this run (all defaults filled in), written by mpscreep.\n{yaml}");
+    let text = format!("{SCENE_HEADER}\n{yaml}");
     std::fs::write(&tmp, text).map_err(|e| Error::io(&tmp, e))?;
     std::fs::rename(&tmp, &target).map_err(|e| Error::io(&target, e))?;
     Ok(())

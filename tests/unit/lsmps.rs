@@ -85,7 +85,7 @@ fn issue7_degenerate_fit_is_a_model_error_naming_the_particle() {
     };
     let text = err.to_string();
     println!("{text}");
-    assert!(format!("{err:?}").starts_with("Model"), "{err:?}");
+    assert!(matches!(err, mpscreep::Error::Core(mpscreep_core::Error::Model { .. })), "{err:?}");
     assert!(text.contains("kernel.radius") && text.contains("quadratic moment matrix") && text.contains("particle 0 at ("), "{text}");
     assert_eq!(err.exit_code(), 2);
 }

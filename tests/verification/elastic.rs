@@ -681,12 +681,11 @@ fn e4_deficit_resultant_falls_short_by_a_fixed_amount_per_free_corner() {
 
 // ------------------------------------------------------------------ bad scenes ------------
 
-/// The message of the `Error::Model` that building the system of `yaml` must return (matched
-/// through its Debug form so that the test does not depend on the variant's field layout).
+/// The message of the core's `Error::Model` that building the system of `yaml` must return.
 fn system_error(yaml: &str) -> String {
     let m = model(yaml);
     let msg = match mpscreep::stages::preload::system(&m.scene, &m.particles, &m.table, faer::Par::Seq) {
-        Err(e) if format!("{e:?}").starts_with("Model") => e.to_string(),
+        Err(e @ mpscreep::Error::Core(mpscreep_core::Error::Model { .. })) => e.to_string(),
         Err(e) => panic!("expected a model error, got {e:?}"),
         Ok(_) => panic!("an unsupported body was accepted"),
     };
