@@ -78,10 +78,9 @@ pub fn validate(
         None => fields.extend(Field::ALL),
         Some(list) => {
             for (i, f) in list.iter().enumerate() {
-                let field = Field::ALL.into_iter().find(|g| g.name() == f).ok_or_else(|| {
-                    ctx.key("fields")
-                        .index(i)
-                        .err(format!("unknown field {f:?}; expected one of U, R, D, strain, stress, von_mises, eps_c"))
+                let field = Field::from_name(f).ok_or_else(|| {
+                    let names: Vec<&str> = Field::ALL.iter().map(|g| g.name()).collect();
+                    ctx.key("fields").index(i).err(format!("unknown field {f:?}; expected one of {}", names.join(", ")))
                 })?;
                 if !fields.contains(&field) {
                     fields.push(field);

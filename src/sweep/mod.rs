@@ -23,10 +23,11 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
-use crate::config::{load_scene, show_number, Ctx, Field, Scene};
+use crate::config::{load_scene, show_number, Ctx, Scene};
 use crate::error::SceneError;
 pub use crate::error::SweepError;
 use crate::pipeline::{stage_hashes, Stage};
+use mpscreep_core::fields::{column, COLUMNS};
 use mpscreep_core::march::HISTORY_NAMES;
 
 /// The sweep file version this build reads.
@@ -174,20 +175,6 @@ pub struct Resources {
     pub mem_mb: Option<u64>,
     pub runtime: Option<u64>,
 }
-
-/// Fields `field_max` reads and their components: (name, scene field, components, default).
-const FIELDS: [(&str, Field, &[&str], Option<&str>); 10] = [
-    ("von_mises", Field::VonMises, &[], None),
-    ("R", Field::R, &[], None),
-    ("D", Field::D, &[], None),
-    ("stress_zz", Field::Stress, &[], None),
-    ("U", Field::U, &["x", "y", "norm"], Some("norm")),
-    ("strain", Field::Strain, &["xx", "yy", "xy"], None),
-    ("stress", Field::Stress, &["xx", "yy", "xy"], None),
-    ("eps_c1", Field::EpsC, &["xx", "yy", "xy"], None),
-    ("eps_c2", Field::EpsC, &["xx", "yy", "xy"], None),
-    ("eps_c3", Field::EpsC, &["xx", "yy", "xy"], None),
-];
 
 /// Reads and validates a sweep file.
 pub fn load(path: &Path) -> Result<Sweep, SweepError> {
@@ -399,10 +386,12 @@ fn validate_gather(ctx: &Ctx, gather: Option<&[QuantityRaw]>) -> Result<Vec<Quan
             QuantityKind::Max { series: history_series(&c.key("max"), s)? }
         } else {
             let f = q.field_max.as_deref().expect("one of four");
-            let Some((_, _, comps, default)) = FIELDS.iter().find(|(n, ..)| *n == f) else {
-                let names: Vec<&str> = FIELDS.iter().map(|(n, ..)| *n).collect();
+            // The columns of `/fields` (the core's output table) and their components.
+            let Some(col) = column(f) else {
+                let names: Vec<&str> = COLUMNS.iter().map(|c| c.name).collect();
                 return Err(c.key("field_max").err(format!("unknown field {f:?}; expected one of {}", names.join(", "))));
             };
+            let (comps, default) = (col.components, col.default_component);
             let component = match (&q.component, comps.is_empty()) {
                 (None, true) => None,
                 (Some(_), true) => return Err(c.key("component").err(format!("{f} is a scalar field and has no components"))),
@@ -571,8 +560,8 @@ pub fn check_gather(gather: &[Quantity], scene: &Scene) -> Result<(), SceneError
             ));
         }
         if let QuantityKind::FieldMax { field, .. } = &q.kind {
-            let (_, f, ..) = FIELDS.iter().find(|(n, ..)| n == field).expect("validated");
-            if !scene.output.wants(*f) {
+            let f = column(field).expect("validated").field;
+            if !scene.output.wants(f) {
                 return Err(err("output.fields", format!("gather `{}` reads the field {field}, which is not in output.fields", q.name)));
             }
         }

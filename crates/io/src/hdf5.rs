@@ -31,10 +31,9 @@ use ::hdf5::types::{IntSize, TypeDescriptor, VarLenAscii, VarLenUnicode};
 use ::hdf5::{Attribute, Dataset, Extent, File, Group, H5Type, Location};
 
 use crate::error::{Error, Result};
-use mpscreep_core::fields::Field;
-use mpscreep_core::fields::{CreepStrains, Fields, SolverStats};
+use mpscreep_core::fields::{columns_for, fields_of, Column, ColumnData, CreepStrains, Field, Fields, SolverStats, COLUMNS};
 use mpscreep_core::kernel::{Lattice, SchemeKind};
-use mpscreep_core::math::{Mat2, Sym2, Vec2};
+use mpscreep_core::math::{Mat2, Vec2};
 use mpscreep_core::neighbors::NeighborTable;
 use mpscreep_core::particles::{Kind, ParticleSet};
 use mpscreep_core::recovery::SurfaceStress;
@@ -90,156 +89,11 @@ pub struct FileMeta {
 }
 
 // ---------------------------------------------------------------------------------------------
-// The per-particle result columns of preload.h5 and creep.h5
+// The per-particle result columns of preload.h5 and creep.h5: [`COLUMNS`] of the core
 // ---------------------------------------------------------------------------------------------
-
-/// One dataset of `/fields`: its name, components, unit and where it lives in memory.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum Column {
-    U,
-    R,
-    D,
-    Strain,
-    Stress,
-    StressZz,
-    VonMises,
-    EpsC1,
-    EpsC2,
-    EpsC3,
-}
-
-/// Every column, in the order the files list them.
-const COLUMNS: [Column; 10] = [
-    Column::U,
-    Column::R,
-    Column::D,
-    Column::Strain,
-    Column::Stress,
-    Column::StressZz,
-    Column::VonMises,
-    Column::EpsC1,
-    Column::EpsC2,
-    Column::EpsC3,
-];
-
-/// A column's data in memory.
-enum ColRef<'a> {
-    S(&'a [f64]),
-    V2(&'a [Vec2]),
-    V3(&'a [Sym2]),
-}
-
-impl ColRef<'_> {
-    fn rows(&self) -> usize {
-        match self {
-            ColRef::S(v) => v.len(),
-            ColRef::V2(v) => v.len(),
-            ColRef::V3(v) => v.len(),
-        }
-    }
-    fn flat(&self) -> &[f64] {
-        match self {
-            ColRef::S(v) => v,
-            ColRef::V2(v) => v.as_flattened(),
-            ColRef::V3(v) => v.as_flattened(),
-        }
-    }
-}
-
-impl Column {
-    fn name(self) -> &'static str {
-        match self {
-            Column::U => "U",
-            Column::R => "R",
-            Column::D => "D",
-            Column::Strain => "strain",
-            Column::Stress => "stress",
-            Column::StressZz => "stress_zz",
-            Column::VonMises => "von_mises",
-            Column::EpsC1 => "eps_c1",
-            Column::EpsC2 => "eps_c2",
-            Column::EpsC3 => "eps_c3",
-        }
-    }
-    /// Trailing dimensions after the particle axis.
-    fn tail(self) -> &'static [usize] {
-        match self {
-            Column::U => &[2],
-            Column::Strain | Column::Stress | Column::EpsC1 | Column::EpsC2 | Column::EpsC3 => &[3],
-            Column::R | Column::D | Column::StressZz | Column::VonMises => &[],
-        }
-    }
-    fn unit(self) -> &'static str {
-        match self {
-            Column::U => "m",
-            Column::Stress | Column::StressZz | Column::VonMises => "MPa",
-            _ => "1",
-        }
-    }
-    /// The `output.fields` entry that asks for this column.
-    fn field(self) -> Field {
-        match self {
-            Column::U => Field::U,
-            Column::R => Field::R,
-            Column::D => Field::D,
-            Column::Strain => Field::Strain,
-            Column::Stress | Column::StressZz => Field::Stress,
-            Column::VonMises => Field::VonMises,
-            Column::EpsC1 | Column::EpsC2 | Column::EpsC3 => Field::EpsC,
-        }
-    }
-    fn is_creep(self) -> bool {
-        matches!(self, Column::EpsC1 | Column::EpsC2 | Column::EpsC3)
-    }
-    fn get<'a>(self, f: &'a Fields, c: &'a CreepStrains) -> ColRef<'a> {
-        match self {
-            Column::U => ColRef::V2(&f.u),
-            Column::R => ColRef::S(&f.r),
-            Column::D => ColRef::S(&f.d),
-            Column::Strain => ColRef::V3(&f.strain),
-            Column::Stress => ColRef::V3(&f.stress),
-            Column::StressZz => ColRef::S(&f.stress_zz),
-            Column::VonMises => ColRef::S(&f.von_mises),
-            Column::EpsC1 => ColRef::V3(&c.eps_c1),
-            Column::EpsC2 => ColRef::V3(&c.eps_c2),
-            Column::EpsC3 => ColRef::V3(&c.eps_c3),
-        }
-    }
-    /// Stores a flat row-major buffer of `rows × tail` values.
-    fn set(self, f: &mut Fields, c: &mut CreepStrains, v: Vec<f64>) {
-        match self {
-            Column::U => f.u = to_vec2(&v),
-            Column::R => f.r = v,
-            Column::D => f.d = v,
-            Column::Strain => f.strain = to_sym2(&v),
-            Column::Stress => f.stress = to_sym2(&v),
-            Column::StressZz => f.stress_zz = v,
-            Column::VonMises => f.von_mises = v,
-            Column::EpsC1 => c.eps_c1 = to_sym2(&v),
-            Column::EpsC2 => c.eps_c2 = to_sym2(&v),
-            Column::EpsC3 => c.eps_c3 = to_sym2(&v),
-        }
-    }
-}
-
-/// The columns asked for by `fields` (`creep`: whether the eps_c columns exist in this file).
-fn columns_for(fields: &[Field], creep: bool) -> Vec<Column> {
-    COLUMNS.into_iter().filter(|c| fields.contains(&c.field()) && (creep || !c.is_creep())).collect()
-}
-
-/// The `output.fields` list that a set of columns answers (sorted, no duplicates).
-fn fields_of(columns: &[Column]) -> Vec<Field> {
-    let mut f: Vec<Field> = columns.iter().map(|c| c.field()).collect();
-    f.sort();
-    f.dedup();
-    f
-}
 
 fn to_vec2(v: &[f64]) -> Vec<Vec2> {
     v.chunks_exact(2).map(|c| [c[0], c[1]]).collect()
-}
-fn to_sym2(v: &[f64]) -> Vec<Sym2> {
-    v.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect()
 }
 fn to_mat2(v: &[f64]) -> Vec<Mat2> {
     v.chunks_exact(4).map(|c| [[c[0], c[1]], [c[2], c[3]]]).collect()
@@ -816,14 +670,14 @@ pub fn read_neighbors(path: &Path) -> Result<(FileMeta, NeighborTable)> {
 // ---------------------------------------------------------------------------------------------
 
 /// Checks that every column has `n` rows; returns n (0 without columns).
-fn column_rows(path: &Path, cols: &[Column], f: &Fields, c: &CreepStrains, n: Option<usize>) -> Result<usize> {
+fn column_rows(path: &Path, cols: &[&Column], f: &Fields, c: &CreepStrains, n: Option<usize>) -> Result<usize> {
     let mut n = n;
     for col in cols {
         let rows = col.get(f, c).rows();
         match n {
             None => n = Some(rows),
             Some(m) if m != rows => {
-                return Err(Error::io(path, format!("cannot write /fields/{}: {rows} rows, expected {m}", col.name())));
+                return Err(Error::io(path, format!("cannot write /fields/{}: {rows} rows, expected {m}", col.name)));
             }
             _ => {}
         }
@@ -851,7 +705,7 @@ pub fn write_preload(
         put_f64(file, "load_factor", load_factor)?;
         let g = file.create_group("fields")?;
         for col in &cols {
-            put_ds(&g, col.name(), col.get(f, &none).flat(), col.tail(), col.unit())?;
+            put_ds(&g, col.name, col.get(f, &none).flat(), col.tail(), col.unit)?;
         }
         let s = file.create_group("solver")?;
         put_str(&s, "method", &stats.method)?;
@@ -919,8 +773,8 @@ pub fn read_preload(path: &Path) -> Result<(FileMeta, Fields, SolverStats, f64)>
     let mut f = Fields::default();
     let mut unused = CreepStrains::default();
     let mut rows = Vec::new();
-    for col in COLUMNS.into_iter().filter(|c| !c.is_creep()) {
-        let name = format!("fields/{}", col.name());
+    for col in COLUMNS.iter().filter(|c| !c.creep) {
+        let name = format!("fields/{}", col.name);
         if r.exists(&name) {
             let (n, v) = r.read::<f64>(&name, col.tail())?;
             col.set(&mut f, &mut unused, v);
@@ -950,7 +804,7 @@ pub fn read_preload(path: &Path) -> Result<(FileMeta, Fields, SolverStats, f64)>
 /// What a `creep.h5` holds, found from its datasets (no data read).
 struct CreepLayout {
     n: usize,
-    columns: Vec<(Column, Dataset)>,
+    columns: Vec<(&'static Column, Dataset)>,
     time: Dataset,
     /// Outputs: the length of `/time` (written last; field datasets may be longer after a crash).
     k: usize,
@@ -970,8 +824,8 @@ fn creep_layout(r: &H5In) -> Result<CreepLayout> {
     let n = attr_num::<u64>(&r.path, &fg, "/fields", "n_particles")? as usize;
     let mut columns = Vec::new();
     let mut k_rows = Vec::new();
-    for col in COLUMNS {
-        let name = format!("fields/{}", col.name());
+    for col in &COLUMNS {
+        let name = format!("fields/{}", col.name);
         if !r.exists(&name) {
             continue;
         }
@@ -1009,7 +863,7 @@ pub struct CreepWriter {
     file: File,
     n: usize,
     fields: Vec<Field>,
-    columns: Vec<(Column, Dataset)>,
+    columns: Vec<(&'static Column, Dataset)>,
     time: Dataset,
     history_names: Vec<String>,
     history: Vec<Dataset>,
@@ -1044,7 +898,7 @@ impl CreepWriter {
             for col in &cols {
                 let mut inner = vec![n_particles];
                 inner.extend_from_slice(col.tail());
-                new_series(&g, col.name(), &inner, col.unit())?;
+                new_series(&g, col.name, &inner, col.unit)?;
             }
             let h = f.create_group("history")?;
             put_strs(&h, "names", history_names)?;
@@ -1062,7 +916,7 @@ impl CreepWriter {
     pub fn open_append(path: &Path) -> Result<Self> {
         let (r, _) = H5In::open(path, STAGE_CREEP, true)?;
         let l = creep_layout(&r)?;
-        let cols: Vec<Column> = l.columns.iter().map(|(c, _)| *c).collect();
+        let cols: Vec<&Column> = l.columns.iter().map(|(c, _)| *c).collect();
         let mut w = CreepWriter {
             path: path.to_path_buf(),
             n: l.n,
@@ -1107,7 +961,7 @@ impl CreepWriter {
             ds.resize(shape)
         };
         for (col, ds) in &self.columns {
-            resize(ds, k_outputs).map_err(|e| self.err(&format!("cannot truncate /fields/{}", col.name()), e))?;
+            resize(ds, k_outputs).map_err(|e| self.err(&format!("cannot truncate /fields/{}", col.name), e))?;
         }
         resize(&self.time, k_outputs).map_err(|e| self.err("cannot truncate /time", e))?;
         for (name, ds) in self.history_names.iter().zip(&self.history) {
@@ -1121,18 +975,18 @@ impl CreepWriter {
 
     /// Appends one output row: the time (h) and every field of the file.
     pub fn append_output(&mut self, time_h: f64, f: &Fields, c: &CreepStrains) -> Result<()> {
-        let cols: Vec<Column> = self.columns.iter().map(|(c, _)| *c).collect();
+        let cols: Vec<&Column> = self.columns.iter().map(|(c, _)| *c).collect();
         column_rows(&self.path, &cols, f, c, Some(self.n))?;
         let k = self.k;
         for (col, ds) in &self.columns {
             let mut shape = ds.shape();
             shape[0] = k + 1;
             let res = ds.resize(shape).and_then(|_| match col.get(f, c) {
-                ColRef::S(v) => ds.write_slice(v, (k, ..)),
-                ColRef::V2(v) => ds.write_slice::<_, f64, _, _>(v, (k, .., ..)),
-                ColRef::V3(v) => ds.write_slice::<_, f64, _, _>(v, (k, .., ..)),
+                ColumnData::Scalar(v) => ds.write_slice(v, (k, ..)),
+                ColumnData::Vec2(v) => ds.write_slice::<_, f64, _, _>(v, (k, .., ..)),
+                ColumnData::Sym2(v) => ds.write_slice::<_, f64, _, _>(v, (k, .., ..)),
             });
-            res.map_err(|e| self.err(&format!("cannot append to /fields/{}", col.name()), e))?;
+            res.map_err(|e| self.err(&format!("cannot append to /fields/{}", col.name), e))?;
         }
         append_1d(&self.time, k, time_h).map_err(|e| self.err("cannot append to /time", e))?;
         self.k += 1;
@@ -1214,7 +1068,7 @@ pub fn read_creep_frame(path: &Path, k: usize) -> Result<(f64, Fields, CreepStra
         } else {
             ds.read_slice_2d::<f64, _>((k, .., ..)).map(|a| a.iter().copied().collect())
         }
-        .map_err(|e| r.read_err(&format!("fields/{}", col.name()), e))?;
+        .map_err(|e| r.read_err(&format!("fields/{}", col.name), e))?;
         col.set(&mut f, &mut c, v);
     }
     Ok((time, f, c))
@@ -1503,7 +1357,7 @@ pub fn write_frame(path: &Path, meta: &FileMeta, time_h: f64, f: &Fields, c: &Cr
         // The particle count, also when no field is written (`output.fields: []`).
         put_u64(&g, "n_particles", f.u.len() as u64)?;
         for col in &cols {
-            put_ds(&g, col.name(), col.get(f, c).flat(), col.tail(), col.unit())?;
+            put_ds(&g, col.name, col.get(f, c).flat(), col.tail(), col.unit)?;
         }
         Ok(())
     })
@@ -1528,8 +1382,8 @@ pub fn read_frame(path: &Path) -> Result<(FileMeta, f64, Fields, CreepStrains)> 
     let mut f = Fields::default();
     let mut c = CreepStrains::default();
     let mut rows = Vec::new();
-    for col in COLUMNS {
-        let name = format!("fields/{}", col.name());
+    for col in &COLUMNS {
+        let name = format!("fields/{}", col.name);
         if r.exists(&name) {
             let (n, v) = r.read::<f64>(&name, col.tail())?;
             col.set(&mut f, &mut c, v);

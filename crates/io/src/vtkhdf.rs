@@ -25,7 +25,8 @@
 //! | `eps_c_eq` | 1 | 1 | equivalent creep strain $\sqrt{\tfrac23\,\varepsilon_c:\varepsilon_c}$ of the total creep strain |
 //!
 //! Arrays of fields the scene does not write (`output.fields`) are left out; the creep arrays
-//! appear only for creep scenes.
+//! appear only for creep scenes. The arrays and their component layout are the `vtk` entries of
+//! the output columns (`mpscreep_core::fields::COLUMNS`).
 
 use std::path::Path;
 
@@ -34,8 +35,7 @@ use ndarray::ArrayView2;
 
 use super::hdf5::{atomic_write, put_meta, FileMeta, STAGE_RESULTS};
 use crate::error::{Error, Result};
-use mpscreep_core::fields::{CreepStrains, Fields};
-use mpscreep_core::material::elastic::equivalent_strain;
+use mpscreep_core::fields::{CreepStrains, Fields, COLUMNS};
 use mpscreep_core::particles::{Kind, ParticleSet};
 
 /// VTKHDF format version written (the `Version` attribute: two 64-bit integers, as VTK's
@@ -147,33 +147,17 @@ pub fn write_results(
 }
 
 /// The point arrays of one step (body particles), in a fixed order: name, components, values.
+/// They are the `vtk` arrays of the core's [`COLUMNS`] that the step holds.
 fn columns(f: &Fields, c: &CreepStrains, body: &[usize]) -> Vec<(&'static str, usize, Vec<f64>)> {
     let mut out = Vec::new();
-    if !f.u.is_empty() {
-        out.push(("U", 3, body.iter().flat_map(|&p| [f.u[p][0], f.u[p][1], 0.0]).collect()));
-    }
-    if !f.r.is_empty() {
-        out.push(("R", 1, body.iter().map(|&p| f.r[p]).collect()));
-    }
-    if !f.d.is_empty() {
-        out.push(("D", 1, body.iter().map(|&p| f.d[p]).collect()));
-    }
-    if !f.strain.is_empty() {
-        out.push(("strain", 3, body.iter().flat_map(|&p| f.strain[p]).collect()));
-    }
-    if !f.stress.is_empty() {
-        let zz = |p: usize| f.stress_zz.get(p).copied().unwrap_or(0.0);
-        out.push(("stress", 6, body.iter().flat_map(|&p| [f.stress[p][0], f.stress[p][1], zz(p), f.stress[p][2], 0.0, 0.0]).collect()));
-    }
-    if !f.von_mises.is_empty() {
-        out.push(("von_mises", 1, body.iter().map(|&p| f.von_mises[p]).collect()));
-    }
-    if !c.eps_c1.is_empty() {
-        let tensor = |e: [f64; 3]| [e[0], e[1], -(e[0] + e[1]), e[2], 0.0, 0.0];
-        out.push(("eps_c1", 6, body.iter().flat_map(|&p| tensor(c.eps_c1[p])).collect()));
-        out.push(("eps_c2", 6, body.iter().flat_map(|&p| tensor(c.eps_c2[p])).collect()));
-        out.push(("eps_c3", 6, body.iter().flat_map(|&p| tensor(c.eps_c3[p])).collect()));
-        out.push(("eps_c_eq", 1, body.iter().map(|&p| equivalent_strain(c.total(p))).collect()));
+    for col in COLUMNS.iter().filter(|col| col.get(f, c).rows() > 0) {
+        for a in col.vtk {
+            let mut v = Vec::with_capacity(body.len() * a.components);
+            for &p in body {
+                (a.push)(f, c, p, &mut v);
+            }
+            out.push((a.name, a.components, v));
+        }
     }
     out
 }
