@@ -442,27 +442,25 @@ pub fn run_creep(
 /// Writes creep.h5 from the frames and the history (atomically), then history.csv, and
 /// removes the frames.
 pub fn assemble(scene: &Scene, dir: &Path, hash: &str, yaml: &str, outputs: usize, history: &[(f64, Vec<f64>)]) -> Result<()> {
-    let target = dir.join(Stage::Creep.file());
-    let tmp = dir.join(format!(".creep.h5.tmp-{}", std::process::id()));
     let names: Vec<String> = HISTORY_NAMES.iter().map(|s| s.to_string()).collect();
     let meta = file_meta(Stage::Creep, hash, yaml);
-    {
-        let n = h5::frame_particles(&frame_path(dir, 0))?;
-        let mut w = h5::CreepWriter::create(&tmp, &meta, n, &scene.output.fields, &names)?;
-        for k in 0..outputs {
-            let (_, time, f, c) = h5::read_frame(&frame_path(dir, k))?;
-            w.append_output(time, &f, &c)?;
+    mpscreep_io::atomic::write_with(&dir.join(Stage::Creep.file()), |tmp| -> Result<()> {
+        {
+            let n = h5::frame_particles(&frame_path(dir, 0))?;
+            let mut w = h5::CreepWriter::create(tmp, &meta, n, &scene.output.fields, &names)?;
+            for k in 0..outputs {
+                let (_, time, f, c) = h5::read_frame(&frame_path(dir, k))?;
+                w.append_output(time, &f, &c)?;
+            }
+            for (time, v) in history {
+                w.append_history(*time, v)?;
+            }
+            w.flush()?;
         }
-        for (time, v) in history {
-            w.append_history(*time, v)?;
-        }
-        w.flush()?;
-    }
-    std::fs::File::open(&tmp).and_then(|f| f.sync_all()).map_err(|e| Error::io(&tmp, e))?;
-    // history.csv first: creep.h5 under its name marks the stage complete (a crash between
-    // the two leaves no creep.h5, and the rerun assembles again from the final checkpoint).
-    super::write_history_csv(&dir.join("history.csv"), &HISTORY_NAMES, history)?;
-    std::fs::rename(&tmp, &target).map_err(|e| Error::io(&target, e))?;
+        // history.csv first: creep.h5 under its name marks the stage complete (a crash between
+        // the two leaves no creep.h5, and the rerun assembles again from the final checkpoint).
+        super::write_history_csv(&dir.join("history.csv"), &HISTORY_NAMES, history)
+    })?;
     tidy_finished(dir);
     Ok(())
 }

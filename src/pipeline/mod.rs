@@ -541,7 +541,7 @@ fn write_results(target: &Path, meta: &h5::FileMeta, p: &ParticleSet, source: &P
     }
 }
 
-/// Writes history rows as CSV.
+/// Writes history rows as CSV (atomically).
 pub fn write_history_csv(path: &Path, names: &[&str], rows: &[(f64, Vec<f64>)]) -> Result<()> {
     use std::fmt::Write as _;
     let mut s = String::from("time_h");
@@ -557,9 +557,7 @@ pub fn write_history_csv(path: &Path, names: &[&str], rows: &[(f64, Vec<f64>)]) 
         }
         s.push('\n');
     }
-    let tmp = path.with_extension("csv.tmp");
-    std::fs::write(&tmp, s).map_err(|e| Error::io(&tmp, e))?;
-    std::fs::rename(&tmp, path).map_err(|e| Error::io(path, e))
+    Ok(mpscreep_io::atomic::write_file(path, s)?)
 }
 
 /// The keys whose values differ between the scene stored in `file` and `yaml` (for messages).
@@ -613,10 +611,6 @@ fn diff_values(path: &str, a: &serde_yaml::Value, b: &serde_yaml::Value, out: &m
 
 /// Writes the resolved scene (`scene.yaml`) into the run directory, atomically.
 pub fn write_scene_file(dir: &Path, yaml: &str) -> Result<()> {
-    let target = dir.join("scene.yaml");
-    let tmp = dir.join(format!(".scene.yaml.tmp-{}", std::process::id()));
     let text = format!("# The resolved scene of this run (all defaults filled in), written by mpscreep.\n{yaml}");
-    std::fs::write(&tmp, text).map_err(|e| Error::io(&tmp, e))?;
-    std::fs::rename(&tmp, &target).map_err(|e| Error::io(&target, e))?;
-    Ok(())
+    Ok(mpscreep_io::atomic::write_file(&dir.join("scene.yaml"), text)?)
 }

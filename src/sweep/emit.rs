@@ -195,7 +195,7 @@ fn slurm_profile(points: &[Point]) -> String {
     )
 }
 
-/// Writes a file atomically (temporary name, rename); a file that already has this content
+/// Writes a file atomically ([`mpscreep_io::atomic::write_file`]); a file that already has this content
 /// is left alone, so that re-emitting an unchanged study reruns nothing.
 fn write(path: &Path, text: &str) -> Result<()> {
     if std::fs::read_to_string(path).is_ok_and(|old| old == text) {
@@ -204,9 +204,7 @@ fn write(path: &Path, text: &str) -> Result<()> {
     if let Some(parent) = path.parent() {
         std::fs::create_dir_all(parent).map_err(|e| Error::io(parent, format!("cannot create the directory: {e}")))?;
     }
-    let tmp = path.with_extension("tmp-emit");
-    std::fs::write(&tmp, text).map_err(|e| Error::io(&tmp, e))?;
-    std::fs::rename(&tmp, path).map_err(|e| Error::io(path, e))
+    Ok(mpscreep_io::atomic::write_file(path, text)?)
 }
 
 /// Writes the workflow of a resolved study into `opts.dir`. Existing `points/` and `cache/`

@@ -1,0 +1,367 @@
+//! `creep.h5` (stage `creep`: the output series and the history of the march, appendable by
+//! [`CreepWriter`]) and the output frames of a running march (`frames/frame-K.h5`).
+
+use std::path::{Path, PathBuf};
+
+use ::hdf5::{Dataset, File};
+
+use super::helpers::*;
+use super::{atomic_write, FileMeta, STAGE_CREEP, STAGE_FRAME};
+use crate::error::{Error, Result};
+use mpscreep_core::fields::{columns_for, fields_of, Column, ColumnData, CreepStrains, Field, Fields, COLUMNS};
+
+/// Unit of a history series `/history/<name>`, derived from its name: `MPa` for a name that
+/// contains `stress` or `sigma`, `m` for one that starts with `U` or contains `disp`, `h` for
+/// one that contains `time`, `1` otherwise (strains, load factors).
+pub fn history_unit(name: &str) -> &'static str {
+    let lower = name.to_ascii_lowercase();
+    if lower.contains("stress") || lower.contains("sigma") {
+        "MPa"
+    } else if name.starts_with('U') || lower.contains("disp") {
+        "m"
+    } else if lower.contains("time") {
+        "h"
+    } else {
+        "1"
+    }
+}
+
+/// What a `creep.h5` holds, found from its datasets (no data read).
+pub(super) struct CreepLayout {
+    n: usize,
+    columns: Vec<(&'static Column, Dataset)>,
+    time: Dataset,
+    /// Outputs: the length of `/time` (written last; field datasets may be longer after a crash).
+    k: usize,
+    /// Length of each field dataset along K.
+    k_rows: Vec<usize>,
+    history_names: Vec<String>,
+    history: Vec<Dataset>,
+    history_time: Dataset,
+    /// History rows: the length of `/history/time` (written last).
+    m: usize,
+    m_rows: Vec<usize>,
+}
+
+pub(super) fn creep_layout(r: &H5In) -> Result<CreepLayout> {
+    let (time, k) = r.checked::<f64>("time", &[])?;
+    let fg = r.group("fields")?;
+    let n = attr_num::<u64>(&r.path, &fg, "/fields", "n_particles")? as usize;
+    let mut columns = Vec::new();
+    let mut k_rows = Vec::new();
+    for col in &COLUMNS {
+        let name = format!("fields/{}", col.name);
+        if !r.exists(&name) {
+            continue;
+        }
+        let mut inner = vec![n];
+        inner.extend_from_slice(col.tail());
+        let (ds, kc) = r.checked::<f64>(&name, &inner)?;
+        if kc < k {
+            return Err(r.input(format!("/{name} has {kc} outputs, /time has {k}")));
+        }
+        columns.push((col, ds));
+        k_rows.push(kc);
+    }
+    let hg = r.group("history")?;
+    let history_names = attr_strs(&r.path, &hg, "/history", "names")?;
+    let (history_time, m) = r.checked::<f64>("history/time", &[])?;
+    let mut history = Vec::new();
+    let mut m_rows = Vec::new();
+    for h in &history_names {
+        let name = format!("history/{h}");
+        let (ds, mh) = r.checked::<f64>(&name, &[])?;
+        if mh < m {
+            return Err(r.input(format!("/{name} has {mh} rows, /history/time has {m}")));
+        }
+        history.push(ds);
+        m_rows.push(mh);
+    }
+    Ok(CreepLayout { n, columns, time, k, k_rows, history_names, history, history_time, m, m_rows })
+}
+
+/// Time-series writer of `creep.h5` (appendable; reopened on resume). Each append writes the
+/// field rows first and the time last, so `/time` (and `/history/time`) count the complete
+/// rows; [`CreepWriter::open_append`] drops any row beyond them.
+pub struct CreepWriter {
+    path: PathBuf,
+    file: File,
+    n: usize,
+    fields: Vec<Field>,
+    columns: Vec<(&'static Column, Dataset)>,
+    time: Dataset,
+    history_names: Vec<String>,
+    history: Vec<Dataset>,
+    history_time: Dataset,
+    k: usize,
+    m: usize,
+}
+
+impl CreepWriter {
+    /// Creates `creep.h5` (stage `creep`; atomically, replacing an older file) with empty,
+    /// extendable series for `fields` (eps_c ↔ eps_c1, eps_c2, eps_c3; stress ↔ stress and
+    /// stress_zz) and one history series per name, then opens it for appending.
+    pub fn create(path: &Path, meta: &FileMeta, n_particles: usize, fields: &[Field], history_names: &[String]) -> Result<Self> {
+        check_stage(path, meta, STAGE_CREEP)?;
+        if n_particles == 0 {
+            return Err(Error::io(path, "cannot create a creep time series of 0 particles"));
+        }
+        for (i, h) in history_names.iter().enumerate() {
+            if h.is_empty() || h.contains('/') || h == "." || h == "time" || history_names[..i].contains(h) {
+                return Err(Error::Input(format!(
+                    "{}: history series name {h:?} is empty, contains `/`, is `time` or repeats another",
+                    path.display()
+                )));
+            }
+        }
+        let cols = columns_for(fields, true);
+        atomic_write(path, |f| {
+            put_meta(f, meta, STAGE_CREEP)?;
+            new_series(f, "time", &[], "h")?;
+            let g = f.create_group("fields")?;
+            put_u64(&g, "n_particles", n_particles as u64)?;
+            for col in &cols {
+                let mut inner = vec![n_particles];
+                inner.extend_from_slice(col.tail());
+                new_series(&g, col.name, &inner, col.unit)?;
+            }
+            let h = f.create_group("history")?;
+            put_strs(&h, "names", history_names)?;
+            new_series(&h, "time", &[], "h")?;
+            for name in history_names {
+                new_series(&h, name, &[], history_unit(name))?;
+            }
+            Ok(())
+        })?;
+        Self::open_append(path)
+    }
+
+    /// Reopens `creep.h5` for appending (resume): keeps the existing complete rows (those
+    /// counted by `/time` and `/history/time`) and drops any partial row after them.
+    pub fn open_append(path: &Path) -> Result<Self> {
+        let (r, _) = H5In::open(path, STAGE_CREEP, true)?;
+        let l = creep_layout(&r)?;
+        let cols: Vec<&Column> = l.columns.iter().map(|(c, _)| *c).collect();
+        let mut w = CreepWriter {
+            path: path.to_path_buf(),
+            n: l.n,
+            fields: fields_of(&cols),
+            columns: l.columns,
+            time: l.time,
+            history_names: l.history_names,
+            history: l.history,
+            history_time: l.history_time,
+            k: l.k,
+            m: l.m,
+            file: r.file,
+        };
+        if l.k_rows.iter().any(|&kc| kc != l.k) || l.m_rows.iter().any(|&mh| mh != l.m) {
+            w.truncate(l.k, l.m)?;
+        }
+        Ok(w)
+    }
+
+    fn err(&self, what: &str, e: impl std::fmt::Display) -> Error {
+        Error::io(&self.path, format!("{what}: {e}"))
+    }
+
+    /// Truncates the time series to the first `k_outputs` output rows and `m_history`
+    /// history rows (resume after a crash drops rows written after the last checkpoint).
+    /// Fails when the file holds fewer rows than that.
+    pub fn truncate(&mut self, k_outputs: usize, m_history: usize) -> Result<()> {
+        if k_outputs > self.k || m_history > self.m {
+            return Err(Error::io(
+                &self.path,
+                format!(
+                    "cannot truncate to {k_outputs} outputs and {m_history} history rows: the file holds only {} and {}",
+                    self.k, self.m
+                ),
+            ));
+        }
+        let resize = |ds: &Dataset, rows: usize| -> ::hdf5::Result<()> {
+            let mut shape = ds.shape();
+            if let Some(s) = shape.first_mut() {
+                *s = rows;
+            }
+            ds.resize(shape)
+        };
+        for (col, ds) in &self.columns {
+            resize(ds, k_outputs).map_err(|e| self.err(&format!("cannot truncate /fields/{}", col.name), e))?;
+        }
+        resize(&self.time, k_outputs).map_err(|e| self.err("cannot truncate /time", e))?;
+        for (name, ds) in self.history_names.iter().zip(&self.history) {
+            resize(ds, m_history).map_err(|e| self.err(&format!("cannot truncate /history/{name}"), e))?;
+        }
+        resize(&self.history_time, m_history).map_err(|e| self.err("cannot truncate /history/time", e))?;
+        self.k = k_outputs;
+        self.m = m_history;
+        self.flush()
+    }
+
+    /// Appends one output row: the time (h) and every field of the file.
+    pub fn append_output(&mut self, time_h: f64, f: &Fields, c: &CreepStrains) -> Result<()> {
+        let cols: Vec<&Column> = self.columns.iter().map(|(c, _)| *c).collect();
+        column_rows(&self.path, &cols, f, c, Some(self.n))?;
+        let k = self.k;
+        for (col, ds) in &self.columns {
+            let mut shape = ds.shape();
+            shape[0] = k + 1;
+            let res = ds.resize(shape).and_then(|_| match col.get(f, c) {
+                ColumnData::Scalar(v) => ds.write_slice(v, (k, ..)),
+                ColumnData::Vec2(v) => ds.write_slice::<_, f64, _, _>(v, (k, .., ..)),
+                ColumnData::Sym2(v) => ds.write_slice::<_, f64, _, _>(v, (k, .., ..)),
+            });
+            res.map_err(|e| self.err(&format!("cannot append to /fields/{}", col.name), e))?;
+        }
+        append_1d(&self.time, k, time_h).map_err(|e| self.err("cannot append to /time", e))?;
+        self.k += 1;
+        Ok(())
+    }
+
+    /// Appends one history row: the time (h) and one value per history name.
+    pub fn append_history(&mut self, time_h: f64, values: &[f64]) -> Result<()> {
+        if values.len() != self.history_names.len() {
+            return Err(Error::io(
+                &self.path,
+                format!("cannot append a history row of {} values: the file has {} series", values.len(), self.history_names.len()),
+            ));
+        }
+        let m = self.m;
+        for ((name, ds), v) in self.history_names.iter().zip(&self.history).zip(values) {
+            append_1d(ds, m, *v).map_err(|e| self.err(&format!("cannot append to /history/{name}"), e))?;
+        }
+        append_1d(&self.history_time, m, time_h).map_err(|e| self.err("cannot append to /history/time", e))?;
+        self.m += 1;
+        Ok(())
+    }
+
+    /// Flushes the file to the storage medium.
+    pub fn flush(&mut self) -> Result<()> {
+        self.file.flush().map_err(|e| self.err("cannot flush", e))
+    }
+
+    /// (outputs, history rows) held by the file.
+    pub fn counts(&self) -> (usize, usize) {
+        (self.k, self.m)
+    }
+
+    /// The fields of the file (as `output.fields` entries).
+    pub fn fields(&self) -> &[Field] {
+        &self.fields
+    }
+
+    /// The history series, in file order.
+    pub fn history_names(&self) -> &[String] {
+        &self.history_names
+    }
+
+    /// Number of particles of every output row.
+    pub fn n_particles(&self) -> usize {
+        self.n
+    }
+}
+
+pub(super) fn append_1d(ds: &Dataset, at: usize, v: f64) -> ::hdf5::Result<()> {
+    ds.resize([at + 1])?;
+    ds.write_slice(&[v], at..at + 1)
+}
+
+/// The output times `/time` and the history times `/history/time` of `creep.h5` (h).
+pub fn read_creep_times(path: &Path) -> Result<(Vec<f64>, Vec<f64>)> {
+    let (r, _) = H5In::open(path, STAGE_CREEP, false)?;
+    let l = creep_layout(&r)?;
+    let t = r.read_all(&l.time, "time")?;
+    let h = r.read_all(&l.history_time, "history/time")?;
+    Ok((t, h))
+}
+
+/// Output `k` of `creep.h5`: its time (h), fields and creep strains (empty Vecs for the
+/// fields the file does not hold).
+pub fn read_creep_frame(path: &Path, k: usize) -> Result<(f64, Fields, CreepStrains)> {
+    let (r, _) = H5In::open(path, STAGE_CREEP, false)?;
+    let l = creep_layout(&r)?;
+    if k >= l.k {
+        return Err(r.input(format!("output {k} does not exist: the file holds {} outputs", l.k)));
+    }
+    let t = l.time.read_slice_1d::<f64, _>(k..k + 1).map_err(|e| r.read_err("time", e))?;
+    let time = t.iter().copied().next().unwrap_or(f64::NAN);
+    let mut f = Fields::default();
+    let mut c = CreepStrains::default();
+    for (col, ds) in &l.columns {
+        let v: Vec<f64> = if col.tail().is_empty() {
+            ds.read_slice_1d::<f64, _>((k, ..)).map(|a| a.iter().copied().collect())
+        } else {
+            ds.read_slice_2d::<f64, _>((k, .., ..)).map(|a| a.iter().copied().collect())
+        }
+        .map_err(|e| r.read_err(&format!("fields/{}", col.name), e))?;
+        col.set(&mut f, &mut c, v);
+    }
+    Ok((time, f, c))
+}
+
+/// The history of `creep.h5`: the series names, the times (h) and one series per name
+/// (`values[j][i]` is series `j` at time `i`).
+#[allow(clippy::type_complexity)] // the signature the pipeline uses
+pub fn read_history(path: &Path) -> Result<(Vec<String>, Vec<f64>, Vec<Vec<f64>>)> {
+    let (r, _) = H5In::open(path, STAGE_CREEP, false)?;
+    let l = creep_layout(&r)?;
+    let m = l.m;
+    let time = r.read_all(&l.history_time, "history/time")?;
+    let mut values = Vec::with_capacity(l.history.len());
+    for (name, ds) in l.history_names.iter().zip(&l.history) {
+        let mut v: Vec<f64> = r.read_all(ds, &format!("history/{name}"))?;
+        v.truncate(m);
+        values.push(v);
+    }
+    Ok((l.history_names, time, values))
+}
+
+/// Writes one output frame (time and fields of every particle; atomic). The frames of a
+/// running march live in `frames/`; `creep.h5` is assembled from them when the march ends.
+pub fn write_frame(path: &Path, meta: &FileMeta, time_h: f64, f: &Fields, c: &CreepStrains, fields: &[Field]) -> Result<()> {
+    check_stage(path, meta, STAGE_FRAME)?;
+    let cols = columns_for(fields, true);
+    column_rows(path, &cols, f, c, None)?;
+    atomic_write(path, |file| {
+        put_meta(file, meta, STAGE_FRAME)?;
+        put_f64(file, "time", time_h)?;
+        let g = file.create_group("fields")?;
+        // The particle count, also when no field is written (`output.fields: []`).
+        put_u64(&g, "n_particles", f.u.len() as u64)?;
+        for col in &cols {
+            put_ds(&g, col.name, col.get(f, c).flat(), col.tail(), col.unit)?;
+        }
+        Ok(())
+    })
+}
+
+/// The number of particles of an output frame (`/fields` attribute `n_particles`; frames
+/// written before it have the rows of `/fields/U`).
+pub fn frame_particles(path: &Path) -> Result<usize> {
+    let (r, _) = H5In::open(path, STAGE_FRAME, false)?;
+    let g = r.group("fields")?;
+    if g.attr("n_particles").is_ok() {
+        return Ok(attr_num::<u64>(path, &g, "/fields", "n_particles")? as usize);
+    }
+    Ok(r.read::<f64>("fields/U", &[2])?.0)
+}
+
+/// Reads an output frame: its time and fields (empty Vecs for those not written).
+pub fn read_frame(path: &Path) -> Result<(FileMeta, f64, Fields, CreepStrains)> {
+    let (r, meta) = H5In::open(path, STAGE_FRAME, false)?;
+    let time: f64 = attr_num(path, &r.file, "/", "time")?;
+    r.group("fields")?;
+    let mut f = Fields::default();
+    let mut c = CreepStrains::default();
+    let mut rows = Vec::new();
+    for col in &COLUMNS {
+        let name = format!("fields/{}", col.name);
+        if r.exists(&name) {
+            let (n, v) = r.read::<f64>(&name, col.tail())?;
+            col.set(&mut f, &mut c, v);
+            rows.push((name, n));
+        }
+    }
+    r.rows_match(&rows)?;
+    Ok((meta, time, f, c))
+}

@@ -1,0 +1,408 @@
+//! Generic HDF5 helpers of the schema: attributes and datasets as written (inside an
+//! [`atomic_write`](super::atomic_write) closure: hdf5 errors only), the HDF5 signature check,
+//! the root attributes, and a checked reader ([`H5In`]) that says clearly what it found.
+
+use std::fs;
+use std::io::{Read, Seek, SeekFrom};
+use std::path::{Path, PathBuf};
+use std::str::FromStr;
+
+use ::hdf5::types::{TypeDescriptor, VarLenAscii, VarLenUnicode};
+use ::hdf5::{Attribute, Dataset, Extent, File, Group, H5Type, Location};
+
+use super::{
+    FileMeta, SCHEMA, STAGE_CHECKPOINT, STAGE_CREEP, STAGE_FRAME, STAGE_GENERATE, STAGE_HISTORY, STAGE_NEIGHBORS, STAGE_PRELOAD,
+    STAGE_RESULTS,
+};
+use crate::error::{Error, Result};
+use mpscreep_core::fields::{Column, CreepStrains, Fields};
+use mpscreep_core::math::{Mat2, Vec2};
+
+/// Target size of one chunk (bytes).
+pub(super) const CHUNK_BYTES: usize = 1 << 20;
+
+/// Rows per chunk of the 1-D time axes `/time` and `/history/*`.
+pub(super) const TIME_CHUNK: usize = 1024;
+
+/// Deflate (gzip) level of every dataset.
+pub(super) const DEFLATE_LEVEL: u8 = 4;
+
+/// The 8-byte signature that starts an HDF5 superblock (at offset 0, 512, 1024, 2048, …).
+pub(super) const HDF5_SIGNATURE: [u8; 8] = [0x89, b'H', b'D', b'F', b'\r', b'\n', 0x1a, b'\n'];
+
+pub(super) fn to_vec2(v: &[f64]) -> Vec<Vec2> {
+    v.chunks_exact(2).map(|c| [c[0], c[1]]).collect()
+}
+
+pub(super) fn to_mat2(v: &[f64]) -> Vec<Mat2> {
+    v.chunks_exact(4).map(|c| [[c[0], c[1]], [c[2], c[3]]]).collect()
+}
+
+pub(super) fn h5err(msg: impl std::fmt::Display) -> ::hdf5::Error {
+    ::hdf5::Error::Internal(msg.to_string())
+}
+
+pub(super) fn vlu(name: &str, value: &str) -> ::hdf5::Result<VarLenUnicode> {
+    VarLenUnicode::from_str(value).map_err(|e| h5err(format!("attribute `{name}`: {e}")))
+}
+
+pub(super) fn put_str(loc: &Location, name: &str, value: &str) -> ::hdf5::Result<()> {
+    let v = vlu(name, value)?;
+    loc.new_attr::<VarLenUnicode>().shape(()).create(name)?.write_scalar(&v)
+}
+
+pub(super) fn put_strs(loc: &Location, name: &str, values: &[String]) -> ::hdf5::Result<()> {
+    let v = values.iter().map(|s| vlu(name, s)).collect::<::hdf5::Result<Vec<_>>>()?;
+    let attr = loc.new_attr::<VarLenUnicode>().shape([v.len()]).create(name)?;
+    if !v.is_empty() {
+        attr.write_raw(&v)?;
+    }
+    Ok(())
+}
+
+pub(super) fn put_f64(loc: &Location, name: &str, value: f64) -> ::hdf5::Result<()> {
+    loc.new_attr::<f64>().shape(()).create(name)?.write_scalar(&value)
+}
+
+pub(super) fn put_u64(loc: &Location, name: &str, value: u64) -> ::hdf5::Result<()> {
+    loc.new_attr::<u64>().shape(()).create(name)?.write_scalar(&value)
+}
+
+pub(crate) fn put_meta(file: &File, meta: &FileMeta, stage: &str) -> ::hdf5::Result<()> {
+    put_str(file, "schema", SCHEMA)?;
+    put_str(file, "stage", stage)?;
+    put_str(file, "inputs_hash", &meta.inputs_hash)?;
+    put_str(file, "code_version", &meta.code_version)?;
+    put_str(file, "git_commit", &meta.git_commit)?;
+    put_str(file, "host", &meta.host)?;
+    put_str(file, "created", &meta.created)?;
+    put_str(file, "scene", &meta.scene)
+}
+
+/// Rows of `row_bytes` bytes per chunk: at most [`CHUNK_BYTES`] per chunk, the `rows` split
+/// into chunks of equal size (no mostly empty edge chunk), at least 1.
+pub(super) fn chunk_rows(row_bytes: usize, rows: usize) -> usize {
+    let max_rows = (CHUNK_BYTES / row_bytes.max(1)).max(1);
+    let chunks = rows.div_ceil(max_rows).max(1);
+    rows.div_ceil(chunks).max(1)
+}
+
+/// A static dataset `[n, tail…]` filled with `data` (row-major), chunked, shuffled, deflated,
+/// checksummed, with a `unit` attribute. Axis 0 is extendable (so that n = 0 works).
+pub(super) fn put_ds<T: H5Type>(g: &Group, name: &str, data: &[T], tail: &[usize], unit: &str) -> ::hdf5::Result<Dataset> {
+    let per_row: usize = tail.iter().product();
+    let n = data.len() / per_row.max(1);
+    if n * per_row != data.len() {
+        return Err(h5err(format!("{name}: {} values do not fill rows of {per_row}", data.len())));
+    }
+    let mut shape = vec![Extent::new(n, None)];
+    shape.extend(tail.iter().map(|&d| Extent::fixed(d)));
+    let mut chunk = vec![chunk_rows(per_row * std::mem::size_of::<T>(), n)];
+    chunk.extend_from_slice(tail);
+    let ds = g.new_dataset::<T>().chunk(chunk).shape(shape).shuffle().deflate(DEFLATE_LEVEL).fletcher32().create(name)?;
+    if n > 0 {
+        ds.write_raw(data)?;
+    }
+    put_str(&ds, "unit", unit)?;
+    Ok(ds)
+}
+
+/// An empty time series `[0, inner…]`, extendable along axis 0, one output per chunk along
+/// axis 0 and ≤ [`CHUNK_BYTES`] per chunk (all particles in one chunk up to 43 690 particles
+/// for 3 components, 65 536 for 2, 131 072 for 1; more particles are split evenly).
+pub(super) fn new_series(g: &Group, name: &str, inner: &[usize], unit: &str) -> ::hdf5::Result<Dataset> {
+    let mut shape = vec![Extent::new(0, None)];
+    shape.extend(inner.iter().map(|&d| Extent::fixed(d)));
+    let chunk = match inner {
+        [] => vec![TIME_CHUNK],
+        [n, tail @ ..] => {
+            let per_row: usize = tail.iter().product::<usize>() * std::mem::size_of::<f64>();
+            let mut c = vec![1, chunk_rows(per_row, *n)];
+            c.extend_from_slice(tail);
+            c
+        }
+    };
+    let ds = g.new_dataset::<f64>().chunk(chunk).shape(shape).shuffle().deflate(DEFLATE_LEVEL).fletcher32().create(name)?;
+    put_str(&ds, "unit", unit)?;
+    Ok(ds)
+}
+
+pub(super) fn input(path: &Path, msg: impl std::fmt::Display) -> Error {
+    Error::Input(format!("{}: {msg}", path.display()))
+}
+
+/// Checks that `path` exists and starts with the HDF5 signature (at 0, 512, 1024, …).
+pub(super) fn check_signature(path: &Path) -> Result<()> {
+    let mut f = match fs::File::open(path) {
+        Ok(f) => f,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Err(input(path, "no such file")),
+        Err(e) => return Err(Error::io(path, format!("cannot open: {e}"))),
+    };
+    let md = f.metadata().map_err(|e| Error::io(path, format!("cannot stat: {e}")))?;
+    if md.is_dir() {
+        return Err(input(path, "is a directory, expected an HDF5 file"));
+    }
+    let len = md.len();
+    let mut off = 0u64;
+    let mut buf = [0u8; 8];
+    while off + 8 <= len {
+        f.seek(SeekFrom::Start(off)).and_then(|_| f.read_exact(&mut buf)).map_err(|e| Error::io(path, format!("cannot read: {e}")))?;
+        if buf == HDF5_SIGNATURE {
+            return Ok(());
+        }
+        off = if off == 0 { 512 } else { off * 2 };
+    }
+    Err(input(path, format!("not an HDF5 file (no HDF5 signature); expected a file of schema {SCHEMA}")))
+}
+
+/// Opens an existing HDF5 file (read-only, or read/write for appending).
+pub(super) fn open_h5(path: &Path, rw: bool) -> Result<File> {
+    check_signature(path)?;
+    let r = if rw { File::open_rw(path) } else { File::open(path) };
+    r.map_err(|e| Error::io(path, format!("not a readable HDF5 file (truncated or corrupt?): {e}")))
+}
+
+/// A string attribute (variable-length UTF-8 or ASCII); `None` when absent.
+pub(super) fn attr_str_opt(path: &Path, loc: &Location, obj: &str, name: &str) -> Result<Option<String>> {
+    if !loc.attr_names().map_err(|e| Error::io(path, format!("cannot list attributes of {obj}: {e}")))?.iter().any(|a| a == name) {
+        return Ok(None);
+    }
+    let attr = loc.attr(name).map_err(|e| Error::io(path, format!("cannot open attribute `{name}` of {obj}: {e}")))?;
+    match attr_string(&attr) {
+        Some(s) => Ok(Some(s)),
+        None => Err(input(path, format!("attribute `{name}` of {obj} is not a string"))),
+    }
+}
+
+pub(super) fn attr_str(path: &Path, loc: &Location, obj: &str, name: &str) -> Result<String> {
+    attr_str_opt(path, loc, obj, name)?.ok_or_else(|| input(path, format!("missing attribute `{name}` on {obj}")))
+}
+
+pub(super) fn attr_string(attr: &Attribute) -> Option<String> {
+    if !attr.is_scalar() {
+        return None;
+    }
+    match attr.dtype().and_then(|t| t.to_descriptor()).ok()? {
+        TypeDescriptor::VarLenUnicode => attr.read_scalar::<VarLenUnicode>().ok().map(|s| s.as_str().to_owned()),
+        TypeDescriptor::VarLenAscii => attr.read_scalar::<VarLenAscii>().ok().map(|s| s.as_str().to_owned()),
+        _ => None,
+    }
+}
+
+pub(super) fn attr_strs(path: &Path, loc: &Location, obj: &str, name: &str) -> Result<Vec<String>> {
+    let attr = loc.attr(name).map_err(|_| input(path, format!("missing attribute `{name}` on {obj}")))?;
+    let bad = || input(path, format!("attribute `{name}` of {obj} is not a list of strings"));
+    if attr.ndim() != 1 {
+        return Err(bad());
+    }
+    let desc = attr.dtype().and_then(|t| t.to_descriptor()).map_err(|_| bad())?;
+    let read = |e: ::hdf5::Error| Error::io(path, format!("cannot read attribute `{name}` of {obj}: {e}"));
+    match desc {
+        _ if attr.size() == 0 => Ok(Vec::new()),
+        TypeDescriptor::VarLenUnicode => {
+            Ok(attr.read_raw::<VarLenUnicode>().map_err(read)?.iter().map(|s| s.as_str().to_owned()).collect())
+        }
+        TypeDescriptor::VarLenAscii => Ok(attr.read_raw::<VarLenAscii>().map_err(read)?.iter().map(|s| s.as_str().to_owned()).collect()),
+        _ => Err(bad()),
+    }
+}
+
+/// A numeric scalar attribute.
+pub(super) fn attr_num<T: H5Type>(path: &Path, loc: &Location, obj: &str, name: &str) -> Result<T> {
+    let attr = loc.attr(name).map_err(|_| input(path, format!("missing attribute `{name}` on {obj}")))?;
+    let numeric = matches!(
+        attr.dtype().and_then(|t| t.to_descriptor()),
+        Ok(TypeDescriptor::Float(_) | TypeDescriptor::Unsigned(_) | TypeDescriptor::Integer(_))
+    );
+    if !numeric || !attr.is_scalar() {
+        return Err(input(path, format!("attribute `{name}` of {obj} is not a number")));
+    }
+    attr.read_scalar::<T>().map_err(|e| input(path, format!("attribute `{name}` of {obj}: {e}")))
+}
+
+pub(super) fn meta_of(path: &Path, file: &File) -> Result<FileMeta> {
+    let schema = attr_str_opt(path, file, "/", "schema")?
+        .ok_or_else(|| input(path, format!("not an mpscreep file (no root attribute `schema`; expected {SCHEMA})")))?;
+    if schema != SCHEMA {
+        return Err(input(path, format!("schema {schema} is not supported; this build reads {SCHEMA}")));
+    }
+    let opt = |name: &str| -> Result<String> { Ok(attr_str_opt(path, file, "/", name)?.unwrap_or_default()) };
+    Ok(FileMeta {
+        stage: attr_str(path, file, "/", "stage")?,
+        inputs_hash: attr_str(path, file, "/", "inputs_hash")?,
+        code_version: attr_str(path, file, "/", "code_version")?,
+        git_commit: opt("git_commit")?,
+        host: opt("host")?,
+        scene: attr_str(path, file, "/", "scene")?,
+        created: opt("created")?,
+    })
+}
+
+pub(super) fn what_file(stage: &str) -> &'static str {
+    match stage {
+        STAGE_GENERATE => "particles.h5",
+        STAGE_NEIGHBORS => "neighbors.h5",
+        STAGE_PRELOAD => "preload.h5",
+        STAGE_CREEP => "creep.h5",
+        STAGE_FRAME => "an output frame (frames/frame-*.h5)",
+        STAGE_CHECKPOINT => "a restart checkpoint (restart/checkpoint-*.h5)",
+        STAGE_HISTORY => "a history chunk (restart/history-*.h5)",
+        STAGE_RESULTS => "results.vtkhdf",
+        _ => "an unknown file",
+    }
+}
+
+/// An open file of ours, of a known stage.
+pub(super) struct H5In {
+    pub(super) path: PathBuf,
+    pub(super) file: File,
+}
+
+impl H5In {
+    pub(super) fn open(path: &Path, stage: &str, rw: bool) -> Result<(H5In, FileMeta)> {
+        let file = open_h5(path, rw)?;
+        let meta = meta_of(path, &file)?;
+        if meta.stage != stage {
+            return Err(input(
+                path,
+                format!("is a `{}` file ({}), expected a `{stage}` file ({})", meta.stage, what_file(&meta.stage), what_file(stage)),
+            ));
+        }
+        Ok((H5In { path: path.to_path_buf(), file }, meta))
+    }
+
+    pub(super) fn input(&self, msg: impl std::fmt::Display) -> Error {
+        input(&self.path, msg)
+    }
+
+    pub(super) fn exists(&self, name: &str) -> bool {
+        // Check each level: H5Lexists fails on a missing intermediate group.
+        let mut prefix = String::new();
+        for part in name.trim_start_matches('/').split('/') {
+            if !prefix.is_empty() {
+                prefix.push('/');
+            }
+            prefix.push_str(part);
+            if !self.file.link_exists(&prefix) {
+                return false;
+            }
+        }
+        true
+    }
+
+    pub(super) fn group(&self, name: &str) -> Result<Group> {
+        if !self.exists(name) {
+            return Err(self.input(format!("missing group /{name}")));
+        }
+        self.file.group(name).map_err(|_| self.input(format!("/{name} is not a group")))
+    }
+
+    pub(super) fn dataset(&self, name: &str) -> Result<Dataset> {
+        if !self.exists(name) {
+            return Err(self.input(format!("missing dataset /{name}")));
+        }
+        self.file.dataset(name).map_err(|_| self.input(format!("/{name} is not a dataset")))
+    }
+
+    /// Opens `name`, checks its element type is `T` and its shape is `[n, tail…]`; returns it
+    /// with n.
+    pub(super) fn checked<T: H5Type>(&self, name: &str, tail: &[usize]) -> Result<(Dataset, usize)> {
+        let ds = self.dataset(name)?;
+        let want = T::type_descriptor();
+        match ds.dtype().and_then(|t| t.to_descriptor()) {
+            Ok(d) if d == want => {}
+            Ok(d) => return Err(self.input(format!("/{name} has type {d}, expected {want}"))),
+            Err(e) => return Err(self.input(format!("/{name} has an unsupported type ({e}), expected {want}"))),
+        }
+        let shape = ds.shape();
+        if shape.len() != 1 + tail.len() || shape[1..] != *tail {
+            return Err(self.input(format!("/{name} has shape {shape:?}, expected {}", shape_str("N", tail))));
+        }
+        let n = shape[0];
+        Ok((ds, n))
+    }
+
+    /// Reads a whole dataset `[n, tail…]` of type `T`; returns n and the row-major data.
+    pub(super) fn read<T: H5Type>(&self, name: &str, tail: &[usize]) -> Result<(usize, Vec<T>)> {
+        let (ds, n) = self.checked::<T>(name, tail)?;
+        Ok((n, self.read_all(&ds, name)?))
+    }
+
+    pub(super) fn read_all<T: H5Type>(&self, ds: &Dataset, name: &str) -> Result<Vec<T>> {
+        ds.read_raw::<T>().map_err(|e| self.read_err(name, e))
+    }
+
+    pub(super) fn read_err(&self, name: &str, e: ::hdf5::Error) -> Error {
+        Error::io(&self.path, format!("cannot read /{name} (corrupt data or checksum mismatch): {e}"))
+    }
+
+    /// Checks that the datasets `(name, rows)` all have the same number of rows.
+    pub(super) fn rows_match<S: AsRef<str>>(&self, what: &[(S, usize)]) -> Result<()> {
+        if let Some((first, n)) = what.first() {
+            for (name, m) in &what[1..] {
+                if m != n {
+                    return Err(self.input(format!("/{} has {m} rows, /{} has {n}", name.as_ref(), first.as_ref())));
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+pub(super) fn shape_str(n: &str, tail: &[usize]) -> String {
+    let mut s = format!("[{n}");
+    for d in tail {
+        s.push_str(&format!(", {d}"));
+    }
+    s.push(']');
+    s
+}
+
+pub(super) fn check_stage(path: &Path, meta: &FileMeta, stage: &str) -> Result<()> {
+    if meta.stage.is_empty() || meta.stage == stage {
+        Ok(())
+    } else {
+        Err(Error::io(path, format!("cannot write a `{}` file as {} (stage `{stage}`)", meta.stage, what_file(stage))))
+    }
+}
+
+/// Checks that every column has `n` rows; returns n (0 without columns).
+pub(super) fn column_rows(path: &Path, cols: &[&Column], f: &Fields, c: &CreepStrains, n: Option<usize>) -> Result<usize> {
+    let mut n = n;
+    for col in cols {
+        let rows = col.get(f, c).rows();
+        match n {
+            None => n = Some(rows),
+            Some(m) if m != rows => {
+                return Err(Error::io(path, format!("cannot write /fields/{}: {rows} rows, expected {m}", col.name)));
+            }
+            _ => {}
+        }
+    }
+    Ok(n.unwrap_or(0))
+}
+
+/// Reads only the root attributes, checking `schema`: a clear [`Error::Input`] naming the file,
+/// the version found and the one accepted when it differs, or when the file is not HDF5 / not
+/// ours; [`Error::Io`] when it has the HDF5 signature but cannot be read.
+pub fn read_meta(path: &Path) -> Result<FileMeta> {
+    let file = open_h5(path, false)?;
+    meta_of(path, &file)
+}
+
+/// Every dataset of the file, depth first, groups in name order.
+pub(super) fn all_datasets(g: &Group, out: &mut Vec<Dataset>) -> ::hdf5::Result<()> {
+    out.extend(g.datasets()?);
+    for sub in g.groups()? {
+        all_datasets(&sub, out)?;
+    }
+    Ok(())
+}
+
+pub(super) fn all_groups(g: &Group, out: &mut Vec<Group>) -> ::hdf5::Result<()> {
+    for sub in g.groups()? {
+        out.push(sub.clone());
+        all_groups(&sub, out)?;
+    }
+    Ok(())
+}
