@@ -19,9 +19,8 @@
 //! never printed: hdf5-metno switches libhdf5's automatic error printing off when the library is
 //! initialised and before the first call of every thread (`hdf5::silence_errors(true)` in its
 //! `sync`), so users see only these messages.
-
 //!
-//! One module per part: [`helpers`] (attributes, datasets, the signature check, the checked
+//! One module per part: `helpers` (attributes, datasets, the signature check, the checked
 //! reader), one module per stage file's schema ([`particles`], [`neighbors`], [`preload`],
 //! [`creep`]: creep.h5 and the output frames, [`restart`]: checkpoints and history chunks),
 //! [`inspect`] and [`verify`]. The per-particle columns of `/fields` are the core's
@@ -71,7 +70,7 @@ pub const STAGE_CREEP: &str = "creep";
 /// Stage attribute of an output frame of a running creep march (`frames/frame-K.h5`).
 pub const STAGE_FRAME: &str = "creep-frame";
 
-/// Stage attribute of `results.vtkhdf` (VTK's schema under `/VTKHDF`, see [`crate::io::vtkhdf`]).
+/// Stage attribute of `results.vtkhdf` (VTK's schema under `/VTKHDF`, see [`crate::vtkhdf`]).
 pub const STAGE_RESULTS: &str = "results";
 
 /// Stage attribute of a restart checkpoint (`restart/checkpoint-S.h5`).
