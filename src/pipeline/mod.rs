@@ -542,7 +542,7 @@ fn write_results(target: &Path, meta: &h5::FileMeta, p: &ParticleSet, source: &P
     }
 }
 
-/// Writes history rows as CSV.
+/// Writes history rows as CSV (atomically).
 pub fn write_history_csv(path: &Path, names: &[&str], rows: &[(f64, Vec<f64>)]) -> Result<()> {
     use std::fmt::Write as _;
     let mut s = String::from("time_h");
@@ -558,9 +558,7 @@ pub fn write_history_csv(path: &Path, names: &[&str], rows: &[(f64, Vec<f64>)]) 
         }
         s.push('\n');
     }
-    let tmp = path.with_extension("csv.tmp");
-    std::fs::write(&tmp, s).map_err(|e| Error::io(&tmp, e))?;
-    std::fs::rename(&tmp, path).map_err(|e| Error::io(path, e))
+    Ok(mpscreep_io::atomic::write_file(path, s)?)
 }
 
 /// The keys whose values differ between the scene stored in `file` and `yaml` (for messages).
@@ -638,10 +636,6 @@ fn refuse_overwriting_the_scene(scene: &Scene, dir: &Path) -> Result<()> {
 
 /// Writes the resolved scene (`scene.yaml`) into the run directory, atomically.
 pub fn write_scene_file(dir: &Path, yaml: &str) -> Result<()> {
-    let target = dir.join("scene.yaml");
-    let tmp = dir.join(format!(".scene.yaml.tmp-{}", std::process::id()));
     let text = format!("{SCENE_HEADER}\n{yaml}");
-    std::fs::write(&tmp, text).map_err(|e| Error::io(&tmp, e))?;
-    std::fs::rename(&tmp, &target).map_err(|e| Error::io(&target, e))?;
-    Ok(())
+    Ok(mpscreep_io::atomic::write_file(&dir.join("scene.yaml"), text)?)
 }
