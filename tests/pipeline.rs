@@ -473,6 +473,36 @@ fn issue15_run_refuses_to_overwrite_the_users_scene_file() {
     assert_eq!(o.code, Some(0), "{}", o.describe());
 }
 
+/// Issue 15 regression: a fresh creep march and the tidying of a finished one removed the
+/// whole frames/ and restart/ folders, with whatever the user had put there. Only the
+/// program's own files (frames, checkpoints, history chunks, the march's scene.yaml) go now.
+#[test]
+fn issue15_user_files_in_frames_and_restart_survive() {
+    let tmp = TempDir::new("user-files");
+    let dir = tmp.join("run");
+    run_small_ok(&dir, &[]);
+    let notes = [dir.join("frames").join("notes.txt"), dir.join("restart").join("notes.txt")];
+    for n in &notes {
+        std::fs::create_dir_all(n.parent().unwrap()).unwrap();
+        std::fs::write(n, "my notes").unwrap();
+    }
+    // A fresh march (another creep law) and its tidying at the end.
+    let o = run_small_ok(&dir, &["--set", "material.creep.alpha=2"]);
+    assert!(stage_actions(&o).iter().any(|(s, a, _)| s == "creep" && a == "ran"), "{}", o.describe());
+    for n in &notes {
+        assert_eq!(std::fs::read_to_string(n).unwrap_or_default(), "my notes", "{} was removed or changed", n.display());
+    }
+    // The program's own files were tidied as before: no frames, one final checkpoint.
+    let frames: Vec<_> = std::fs::read_dir(dir.join("frames")).unwrap().flatten().map(|e| e.file_name()).collect();
+    assert_eq!(frames, vec![std::ffi::OsString::from("notes.txt")]);
+    let checkpoints = std::fs::read_dir(dir.join("restart"))
+        .unwrap()
+        .flatten()
+        .filter(|e| e.file_name().to_string_lossy().starts_with("checkpoint-"))
+        .count();
+    assert_eq!(checkpoints, 1);
+}
+
 #[test]
 fn unchanged_rerun_skips_every_stage() {
     let tmp = TempDir::new("skip-same");

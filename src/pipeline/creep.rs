@@ -204,6 +204,34 @@ mod erased {
     }
 }
 
+/// Whether `path` in frames/ or restart/ is a file this program wrote: a frame, checkpoint or
+/// history chunk by its name whose HDF5 metadata is of this schema, or the march's
+/// `scene.yaml` by its header line. Anything else there is the user's and is never removed.
+fn is_own_file(path: &Path) -> bool {
+    let name = path.file_name().and_then(|n| n.to_str()).unwrap_or("");
+    let numbered = |prefix: &str| {
+        name.strip_prefix(prefix)
+            .and_then(|s| s.strip_suffix(".h5"))
+            .is_some_and(|s| !s.is_empty() && s.chars().all(|c| c.is_ascii_digit() || c == '-'))
+    };
+    if numbered("frame-") || numbered("checkpoint-") || numbered("history-") {
+        return h5::read_meta(path).is_ok();
+    }
+    name == "scene.yaml" && std::fs::read_to_string(path).is_ok_and(|t| t.starts_with(super::SCENE_HEADER))
+}
+
+/// Removes the files of `d` that this program wrote ([`is_own_file`]), then `d` itself if
+/// that leaves it empty.
+fn remove_own_files(d: &Path) {
+    let Ok(entries) = std::fs::read_dir(d) else { return };
+    for e in entries.flatten() {
+        if e.file_type().is_ok_and(|t| t.is_file()) && is_own_file(&e.path()) {
+            let _ = std::fs::remove_file(e.path());
+        }
+    }
+    let _ = std::fs::remove_dir(d);
+}
+
 /// Removes the temporary files (`*.tmp-<pid>`) a killed run left behind in the run directory,
 /// frames/ and restart/, unless their process still runs. They are never read: every file is
 /// complete under its final name.
@@ -344,7 +372,7 @@ pub fn run_creep(
     let (state, history, chunked) = match start {
         Start::Fresh => {
             for d in [frames_dir(dir), restart_dir(dir)] {
-                let _ = std::fs::remove_dir_all(&d);
+                remove_own_files(&d);
                 std::fs::create_dir_all(&d).map_err(|e| Error::io(&d, e))?;
             }
             (march.initial_state()?, Vec::new(), 0)
@@ -469,8 +497,8 @@ pub fn assemble(scene: &Scene, dir: &Path, hash: &str, yaml: &str, outputs: usiz
 /// checkpoints but the final one (kept for extensions). Also run when the creep stage is
 /// skipped, in case a crash came between creep.h5 and this.
 pub fn tidy_finished(dir: &Path) {
-    let _ = std::fs::remove_dir_all(frames_dir(dir));
-    for old in checkpoints(dir).into_iter().skip(1) {
+    remove_own_files(&frames_dir(dir));
+    for old in checkpoints(dir).into_iter().skip(1).filter(|p| is_own_file(p)) {
         let _ = std::fs::remove_file(old);
     }
 }

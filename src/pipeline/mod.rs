@@ -611,7 +611,7 @@ fn diff_values(path: &str, a: &serde_yaml::Value, b: &serde_yaml::Value, out: &m
 }
 
 /// The first line of every `scene.yaml` that mpscreep writes.
-const SCENE_HEADER: &str = "# The resolved scene of this run (all defaults filled in), written by mpscreep.";
+pub(crate) const SCENE_HEADER: &str = "# The resolved scene of this run (all defaults filled in), written by mpscreep.";
 
 /// Refuses a run directory whose `scene.yaml` is the user's own scene file (`run P/scene.yaml
 /// --out P`): the run would replace it with the resolved scene, comments and layout lost. A
