@@ -40,7 +40,7 @@ pub enum Command {
         /// Worker threads (default: all cores).
         #[arg(long, value_name = "N")]
         threads: Option<usize>,
-        /// No progress bars and no stage lines (errors are still printed).
+        /// No progress bars and no stage lines (errors and warnings are still printed, to stderr).
         #[arg(long, short)]
         quiet: bool,
         /// Override a scene value, e.g. `--set particles.spacing=0.0005` (repeatable).
@@ -65,7 +65,7 @@ pub enum Command {
         /// Worker threads (default: all cores; the results do not depend on it).
         #[arg(long, value_name = "N")]
         threads: Option<usize>,
-        /// No progress bars and no stage lines (errors are still printed).
+        /// No progress bars and no stage lines (errors and warnings are still printed, to stderr).
         #[arg(long, short)]
         quiet: bool,
     },

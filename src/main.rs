@@ -62,9 +62,12 @@ fn say(text: &str) {
 /// Runs the pipeline and reports; exit 130 when a signal stopped the march.
 fn drive(scene: &mpscreep::config::Scene, opts: Options, quiet: bool) -> anyhow::Result<u8> {
     let flag = opts.stop.flag.clone();
+    // `--quiet` silences progress and stage lines, never a warning (it goes to stderr then).
     let mut log = |line: &str| {
         if !quiet {
             say(&format!("{line}\n"));
+        } else if line.starts_with("warning: ") {
+            eprintln!("{line}");
         }
     };
     let reports = pipeline::run(scene, &opts, &mut log)?;

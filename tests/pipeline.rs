@@ -1039,5 +1039,12 @@ fn issue6_jittered_collocation_scene_is_warned_about() {
         let o = mpscreep(&["check", &file.display().to_string()], &manifest());
         assert_eq!(o.code, Some(0), "{}", o.describe());
         assert_eq!(o.stdout.contains("warning: particles.jitter"), warned, "{scheme} jitter {jitter}:\n{}", o.describe());
+        // Issue 16: `run --quiet` silences the stage lines, never the warning (stderr).
+        let out = tmp.join(format!("run-{scheme}-{jitter}"));
+        let o =
+            mpscreep(&["run", &file.display().to_string(), "--out", &out.display().to_string(), "--quiet", "--threads", "1"], &manifest());
+        assert_eq!(o.code, Some(0), "{}", o.describe());
+        assert!(o.stdout.is_empty(), "--quiet printed on stdout:\n{}", o.describe());
+        assert_eq!(o.stderr.contains("warning: particles.jitter"), warned, "--quiet {scheme} jitter {jitter}:\n{}", o.describe());
     }
 }
