@@ -1,169 +1,338 @@
-//! `material.creep`: the creep law and its parameters.
+//! `material.creep`: the creep law and its parameters, generic over the laws of the core's
+//! registry ([`mpscreep_core::material::creep::LAWS`]).
 //!
 //! Two layers, like every section of the scene: [`CreepRaw`] is exactly what the YAML holds
-//! (one flat map, every key optional, unknown keys rejected), [`CreepSpec`] is the validated
+//! (one flat map, every key optional, unknown keys rejected; the accepted keys are `law`,
+//! `alpha`, `hardening` and every key of every registered law), [`CreepSpec`] is the validated
 //! law with every default filled in. [`CreepSpec`] serialises back to the same flat key layout,
 //! so that the resolved scene re-parses to the same spec.
 //!
-//! The laws (units: stress MPa, time h, temperature °C, strains as fractions unless a key says
-//! otherwise; the equations are in `docs/creep-laws.md` and [`mpscreep_core::material::creep`]):
+//! Validation: `law` is looked up in the registry, `hardening` and `alpha` are checked here
+//! (with the law's default hardening and whether it has a unit decomposition), and the law's
+//! own keys by the law's `validate` (in its file under `mpscreep_core::material::creep`),
+//! which rejects the keys of other laws and names every bad key; its errors become
+//! [`SceneError`]s at `material.creep.KEY`.
 //!
-//! | `law` | keys besides `law`, `alpha`, `hardening` |
-//! |---|---|
-//! | `ornl-304h` | none: the ORNL Blackburn equation for type 304(H), 799–1500 °F |
-//! | `blackburn` | `form: sinh` with `A B C D G H beta_r n_r beta_e n_e Q R sigma_crit stress_unit strain_unit`, or `form: table` with `temperatures` and `tables` |
-//! | `norton` | `A`, `n`, `Q` |
-//! | `norton-bailey` | `A`, `n`, `m` |
+//! The laws, their keys, units, ranges and defaults are documented in their files and in
+//! `docs/creep-laws.md` (units: stress MPa, time h, temperature °C, strains as fractions unless
+//! a key says otherwise).
 //!
 //! `alpha` ($\alpha$, default 1, in $(0, 1000]$) multiplies every creep rate; it is our reading
 //! of the paper's uncertainty factor (0.1 … 10, 1 = best estimate) as a factor on the time
 //! scale: $\varepsilon_\alpha(\sigma, t) = \varepsilon_1(\sigma, \alpha t)$.
 
+use std::fmt;
+use std::sync::OnceLock;
+
+use serde::de::{self, DeserializeSeed, Deserializer, MapAccess, SeqAccess, Visitor};
+use serde::ser::{SerializeMap, SerializeStruct, Serializer};
 use serde::{Deserialize, Serialize};
 
-use super::Ctx;
+use super::{range_text, show_number, Ctx};
 use crate::error::SceneError;
-use mpscreep_core::material::creep::ornl_304h;
-use mpscreep_core::material::creep::spec::{
-    BlackburnSpec, CreepSpec, Hardening, LawSpec, NortonBaileySpec, NortonSpec, SinhSpec, StrainUnit, StressTable, StressUnit, TableSpec,
-};
+use mpscreep_core::material::creep::params::{At, Kind, Param, ParamError, Params, Problem, Seg, Value};
+pub use mpscreep_core::material::creep::LAW_NAMES;
+use mpscreep_core::material::creep::{self as creep_core, CreepSpec, Hardening, LAWS};
 
-/// The accepted values of `material.creep.law`.
-pub const LAW_NAMES: [&str; 4] = ["ornl-304h", "blackburn", "norton", "norton-bailey"];
+/// The keys of `material.creep` that every law takes.
+const COMMON_KEYS: [&str; 3] = ["law", "alpha", "hardening"];
 
-/// Raw `material.creep`: one flat map; which keys are allowed depends on `law` (and `form`).
-#[derive(Debug, Default, Clone, Deserialize, Serialize)]
-#[serde(deny_unknown_fields)]
+/// Every law-specific key of the registry once, in the registry's order (the documented
+/// order: the first law's keys, then the new keys of the next, …), with its declaration.
+fn law_params() -> &'static [Param] {
+    static PARAMS: OnceLock<Vec<Param>> = OnceLock::new();
+    PARAMS.get_or_init(|| {
+        let mut all: Vec<Param> = Vec::new();
+        for law in LAWS {
+            for p in law.params {
+                if let Some(q) = all.iter().find(|q| q.key == p.key) {
+                    assert_eq!(q.kind, p.kind, "key `{}` has two kinds in the creep law registry", p.key);
+                } else {
+                    all.push(*p);
+                }
+            }
+        }
+        all
+    })
+}
+
+/// The accepted keys of `material.creep`: `law`, `alpha`, `hardening`, then [`law_params`].
+fn creep_keys() -> &'static [&'static str] {
+    static KEYS: OnceLock<&'static [&'static str]> = OnceLock::new();
+    KEYS.get_or_init(|| {
+        let keys: Vec<&'static str> = COMMON_KEYS.iter().copied().chain(law_params().iter().map(|p| p.key)).collect();
+        Vec::leak(keys)
+    })
+}
+
+/// The keys of the maps of a [`Kind::Maps`] parameter, as a `'static` list (for serde).
+fn map_keys(params: &'static [Param]) -> &'static [&'static str] {
+    static LISTS: OnceLock<std::sync::Mutex<Vec<(usize, &'static [&'static str])>>> = OnceLock::new();
+    let lists = LISTS.get_or_init(Default::default);
+    let mut lists = lists.lock().unwrap_or_else(|e| e.into_inner());
+    let id = params.as_ptr() as usize;
+    if let Some((_, k)) = lists.iter().find(|(i, _)| *i == id) {
+        return k;
+    }
+    let keys: &'static [&'static str] = Vec::leak(params.iter().map(|p| p.key).collect());
+    lists.push((id, keys));
+    keys
+}
+
+/// Raw `material.creep`: one flat map; which keys are allowed depends on `law` (and, for
+/// `blackburn`, `form`).
+#[derive(Debug, Default, Clone)]
 pub struct CreepRaw {
-    /// `law`: `ornl-304h`, `blackburn`, `norton` or `norton-bailey` (required).
+    /// `law`: one of [`LAW_NAMES`] (required).
     pub law: Option<String>,
     /// `alpha`: rate factor $\alpha$ in $(0, 1000]$, default 1.
     pub alpha: Option<f64>,
     /// `hardening`: `units`, `time` or `strain`.
     pub hardening: Option<String>,
-    /// `blackburn` only: `sinh` or `table`.
-    pub form: Option<String>,
-    /// `A`: $A$ of the sinh form (strain_unit/h), of Norton (1/h per MPa$^n$), of Norton–Bailey (1/(MPa$^n$ h$^m$)).
-    #[serde(rename = "A")]
-    pub a: Option<f64>,
-    /// `B`: $B$ of the sinh form (1/h).
-    #[serde(rename = "B")]
-    pub b: Option<f64>,
-    /// `C`: $C$ of the sinh form (dimensionless).
-    #[serde(rename = "C")]
-    pub c: Option<f64>,
-    /// `D`: $D$ of the sinh form (1/h).
-    #[serde(rename = "D")]
-    pub d: Option<f64>,
-    /// `G`: $G$ of the sinh form (strain_unit).
-    #[serde(rename = "G")]
-    pub g: Option<f64>,
-    /// `H`: $H$ of the sinh form (strain_unit per stress_unit).
-    #[serde(rename = "H")]
-    pub h: Option<f64>,
-    /// `beta_r`: $[a_r, b_r]$, $\beta_r = a_r + b_r T$ (1/stress_unit, $T$ in K).
-    pub beta_r: Option<[f64; 2]>,
-    /// `n_r`: $n_r$ of the sinh form.
-    pub n_r: Option<f64>,
-    /// `beta_e`: $[a_e, b_e]$, $\beta_e = a_e + b_e T$ (1/stress_unit, $T$ in K).
-    pub beta_e: Option<[f64; 2]>,
-    /// `n_e`: $n_e$ of the sinh form.
-    pub n_e: Option<f64>,
-    /// `Q`: activation energy of the sinh form (unit of `R`·K) or of Norton (J/mol).
-    #[serde(rename = "Q")]
-    pub q: Option<f64>,
-    /// `R`: gas constant of the sinh form (unit of `Q` per mol K).
-    #[serde(rename = "R")]
-    pub r: Option<f64>,
-    /// `sigma_crit`: $\sigma_{crit}$ of the sinh form (stress_unit).
-    pub sigma_crit: Option<f64>,
-    /// `stress_unit`: `psi` or `MPa` (sinh form).
-    pub stress_unit: Option<String>,
-    /// `strain_unit`: `percent` or `fraction` (sinh form).
-    pub strain_unit: Option<String>,
-    /// `temperatures`: table temperatures (°C).
-    pub temperatures: Option<Vec<f64>>,
-    /// `tables`: one [`TableRaw`] per temperature.
-    pub tables: Option<Vec<TableRaw>>,
-    /// `n`: stress exponent $n$ (Norton, Norton–Bailey).
-    pub n: Option<f64>,
-    /// `m`: time exponent $m$ (Norton–Bailey).
-    pub m: Option<f64>,
+    /// The law-specific keys that hold a value, in the documented order.
+    pub params: Params,
 }
 
-/// Raw table of `blackburn`/`form: table` at one temperature.
-#[derive(Debug, Default, Clone, Deserialize, Serialize)]
-#[serde(deny_unknown_fields)]
-pub struct TableRaw {
-    /// `stress`: stresses (MPa).
-    pub stress: Option<Vec<f64>>,
-    /// `C1`: $C_1$ (fraction), one per stress.
-    #[serde(rename = "C1")]
-    pub c1: Option<Vec<f64>>,
-    /// `r1`: $r_1$ (1/h), one per stress.
-    pub r1: Option<Vec<f64>>,
-    /// `C2`: $C_2$ (fraction), one per stress.
-    #[serde(rename = "C2")]
-    pub c2: Option<Vec<f64>>,
-    /// `r2`: $r_2$ (1/h), one per stress.
-    pub r2: Option<Vec<f64>>,
-    /// `edot_m`: $\dot\varepsilon_m$ (1/h), one per stress.
-    pub edot_m: Option<Vec<f64>>,
+/// A key of a map with a known list of keys (serde's field identifier).
+struct KeySeed(&'static [&'static str]);
+
+impl<'de> DeserializeSeed<'de> for KeySeed {
+    type Value = &'static str;
+    fn deserialize<D: Deserializer<'de>>(self, d: D) -> Result<&'static str, D::Error> {
+        d.deserialize_identifier(self)
+    }
 }
 
-/// The law-specific keys of the raw map that hold a value, in the documented order.
-fn present_keys(raw: &CreepRaw) -> Vec<&'static str> {
-    let flags: [(&'static str, bool); 20] = [
-        ("form", raw.form.is_some()),
-        ("A", raw.a.is_some()),
-        ("B", raw.b.is_some()),
-        ("C", raw.c.is_some()),
-        ("D", raw.d.is_some()),
-        ("G", raw.g.is_some()),
-        ("H", raw.h.is_some()),
-        ("beta_r", raw.beta_r.is_some()),
-        ("n_r", raw.n_r.is_some()),
-        ("beta_e", raw.beta_e.is_some()),
-        ("n_e", raw.n_e.is_some()),
-        ("Q", raw.q.is_some()),
-        ("R", raw.r.is_some()),
-        ("sigma_crit", raw.sigma_crit.is_some()),
-        ("stress_unit", raw.stress_unit.is_some()),
-        ("strain_unit", raw.strain_unit.is_some()),
-        ("temperatures", raw.temperatures.is_some()),
-        ("tables", raw.tables.is_some()),
-        ("n", raw.n.is_some()),
-        ("m", raw.m.is_some()),
-    ];
-    flags.iter().filter(|(_, p)| *p).map(|(k, _)| *k).collect()
-}
-
-const SINH_KEYS: [&str; 16] =
-    ["form", "A", "B", "C", "D", "G", "H", "beta_r", "n_r", "beta_e", "n_e", "Q", "R", "sigma_crit", "stress_unit", "strain_unit"];
-const TABLE_KEYS: [&str; 3] = ["form", "temperatures", "tables"];
-const NORTON_KEYS: [&str; 3] = ["A", "n", "Q"];
-const NORTON_BAILEY_KEYS: [&str; 3] = ["A", "n", "m"];
-
-/// Rejects every law-specific key that `what` does not use.
-fn only_keys(ctx: &Ctx, raw: &CreepRaw, allowed: &[&str], what: &str) -> Result<(), SceneError> {
-    for k in present_keys(raw) {
-        if !allowed.contains(&k) {
-            let list = if allowed.is_empty() {
-                "it takes only `law`, `alpha` and `hardening`".to_string()
-            } else {
-                format!(
-                    "its keys are `law`, `alpha`, `hardening`, {}",
-                    allowed.iter().map(|a| format!("`{a}`")).collect::<Vec<_>>().join(", ")
-                )
-            };
-            return Err(ctx.err_at(k, format!("not a key of {what}: {list}")));
+impl<'de> Visitor<'de> for KeySeed {
+    type Value = &'static str;
+    fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+        f.write_str("field identifier")
+    }
+    fn visit_str<E: de::Error>(self, v: &str) -> Result<&'static str, E> {
+        self.0.iter().find(|k| **k == v).copied().ok_or_else(|| E::unknown_field(v, self.0))
+    }
+    fn visit_bytes<E: de::Error>(self, v: &[u8]) -> Result<&'static str, E> {
+        match std::str::from_utf8(v) {
+            Ok(s) => self.visit_str(s),
+            Err(_) => Err(E::invalid_value(de::Unexpected::Bytes(v), &self)),
         }
     }
-    Ok(())
 }
 
-fn kelvin(temperature_c: f64) -> f64 {
-    temperature_c + mpscreep_core::material::creep::KELVIN
+/// The value of one key, of its declared kind (`None` for a null value).
+struct ValueSeed {
+    kind: Kind,
+    at: At,
+}
+
+impl<'de> DeserializeSeed<'de> for ValueSeed {
+    type Value = Option<Value>;
+    fn deserialize<D: Deserializer<'de>>(self, d: D) -> Result<Option<Value>, D::Error> {
+        Ok(match self.kind {
+            Kind::Number => Option::<f64>::deserialize(d)?.map(Value::Number),
+            Kind::Pair => Option::<[f64; 2]>::deserialize(d)?.map(Value::Pair),
+            Kind::Numbers => Option::<Vec<f64>>::deserialize(d)?.map(Value::Numbers),
+            Kind::Word => Option::<String>::deserialize(d)?.map(Value::Word),
+            Kind::Maps { name, params } => d.deserialize_option(MapsSeed { name, params, at: self.at })?.map(Value::Maps),
+        })
+    }
+}
+
+/// An optional list of maps ([`Kind::Maps`]).
+struct MapsSeed {
+    name: &'static str,
+    params: &'static [Param],
+    at: At,
+}
+
+impl<'de> Visitor<'de> for MapsSeed {
+    type Value = Option<Vec<Params>>;
+    fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+        f.write_str("option")
+    }
+    fn visit_none<E: de::Error>(self) -> Result<Self::Value, E> {
+        Ok(None)
+    }
+    fn visit_unit<E: de::Error>(self) -> Result<Self::Value, E> {
+        Ok(None)
+    }
+    fn visit_some<D: Deserializer<'de>>(self, d: D) -> Result<Self::Value, D::Error> {
+        d.deserialize_seq(MapList(self)).map(Some)
+    }
+}
+
+struct MapList(MapsSeed);
+
+impl<'de> Visitor<'de> for MapList {
+    type Value = Vec<Params>;
+    fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+        f.write_str("a sequence")
+    }
+    fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<Vec<Params>, A::Error> {
+        let mut out = Vec::new();
+        while let Some(p) = seq.next_element_seed(MapSeed { name: self.0.name, params: self.0.params, at: self.0.at.index(out.len()) })? {
+            out.push(p);
+        }
+        Ok(out)
+    }
+}
+
+/// One map of a [`Kind::Maps`] list: its keys, unknown keys rejected.
+struct MapSeed {
+    name: &'static str,
+    params: &'static [Param],
+    at: At,
+}
+
+impl<'de> DeserializeSeed<'de> for MapSeed {
+    type Value = Params;
+    fn deserialize<D: Deserializer<'de>>(self, d: D) -> Result<Params, D::Error> {
+        let keys = map_keys(self.params);
+        d.deserialize_struct(self.name, keys, self)
+    }
+}
+
+impl<'de> Visitor<'de> for MapSeed {
+    type Value = Params;
+    fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+        write!(f, "struct {}", self.name)
+    }
+    fn visit_map<A: MapAccess<'de>>(self, map: A) -> Result<Params, A::Error> {
+        read_map(map, map_keys(self.params), self.params, &self.at, |_, _| Ok(()))
+    }
+}
+
+/// Reads a map whose accepted keys are `keys`: the values of `params` (kept in the order of
+/// `params`), the others handed to `other`; unknown and duplicate keys are rejected.
+fn read_map<'de, A: MapAccess<'de>>(
+    mut map: A,
+    keys: &'static [&'static str],
+    params: &'static [Param],
+    at: &At,
+    mut other: impl FnMut(&mut A, &'static str) -> Result<(), A::Error>,
+) -> Result<Params, A::Error> {
+    let mut found: Vec<Option<Value>> = vec![None; params.len()];
+    let mut seen: Vec<&'static str> = Vec::new();
+    while let Some(key) = map.next_key_seed(KeySeed(keys))? {
+        if seen.contains(&key) {
+            return Err(de::Error::duplicate_field(key));
+        }
+        seen.push(key);
+        match params.iter().position(|p| p.key == key) {
+            Some(i) => found[i] = map.next_value_seed(ValueSeed { kind: params[i].kind, at: at.key(key) })?,
+            None => other(&mut map, key)?,
+        }
+    }
+    let mut values = Params::new(at.clone());
+    for (p, v) in params.iter().zip(found) {
+        if let Some(v) = v {
+            values.insert(p.key, v);
+        }
+    }
+    Ok(values)
+}
+
+impl<'de> Deserialize<'de> for CreepRaw {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<CreepRaw, D::Error> {
+        d.deserialize_struct("CreepRaw", creep_keys(), CreepVisitor)
+    }
+}
+
+struct CreepVisitor;
+
+impl<'de> Visitor<'de> for CreepVisitor {
+    type Value = CreepRaw;
+    fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+        f.write_str("struct CreepRaw")
+    }
+    fn visit_map<A: MapAccess<'de>>(self, map: A) -> Result<CreepRaw, A::Error> {
+        let mut raw = CreepRaw::default();
+        let params = read_map(map, creep_keys(), law_params(), &At::default(), |map, key| {
+            match key {
+                "law" => raw.law = map.next_value()?,
+                "alpha" => raw.alpha = map.next_value()?,
+                _ => raw.hardening = map.next_value()?,
+            }
+            Ok(())
+        })?;
+        raw.params = params;
+        Ok(raw)
+    }
+}
+
+/// A value of [`Params`] as the raw struct would write it (`None`: null).
+struct SerValue<'a>(Option<&'a Value>, Kind);
+
+impl Serialize for SerValue<'_> {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        match (self.0, self.1) {
+            (None, _) => s.serialize_none(),
+            (Some(Value::Number(x)), _) => s.serialize_some(x),
+            (Some(Value::Pair(x)), _) => s.serialize_some(x),
+            (Some(Value::Numbers(x)), _) => s.serialize_some(x),
+            (Some(Value::Word(x)), _) => s.serialize_some(x),
+            (Some(Value::Maps(maps)), Kind::Maps { params, .. }) => s.serialize_some(&SerMaps(maps, params)),
+            (Some(Value::Maps(_)), _) => s.serialize_none(),
+        }
+    }
+}
+
+struct SerMaps<'a>(&'a [Params], &'static [Param]);
+
+impl Serialize for SerMaps<'_> {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.collect_seq(self.0.iter().map(|p| SerMap(p, self.1)))
+    }
+}
+
+struct SerMap<'a>(&'a Params, &'static [Param]);
+
+impl Serialize for SerMap<'_> {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        let mut m = s.serialize_map(Some(self.1.len()))?;
+        for p in self.1 {
+            m.serialize_entry(p.key, &SerValue(self.0.get(p.key), p.kind))?;
+        }
+        m.end()
+    }
+}
+
+impl Serialize for CreepRaw {
+    /// Every accepted key, null when absent (the layout of a derived raw struct).
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        let params = law_params();
+        let mut st = s.serialize_struct("CreepRaw", COMMON_KEYS.len() + params.len())?;
+        st.serialize_field("law", &self.law)?;
+        st.serialize_field("alpha", &self.alpha)?;
+        st.serialize_field("hardening", &self.hardening)?;
+        for p in params {
+            st.serialize_field(p.key, &SerValue(self.params.get(p.key), p.kind))?;
+        }
+        st.end()
+    }
+}
+
+/// A law's validation error as a scene error at `material.creep.KEY`, worded like every
+/// other error of the scene.
+fn scene_error(ctx: &Ctx, e: ParamError) -> SceneError {
+    let mut at = ctx.clone();
+    for seg in &e.path {
+        at = match seg {
+            Seg::Key(k) => at.key(k),
+            Seg::Index(i) => at.index(*i),
+        };
+    }
+    match e.problem {
+        Problem::Missing(what) => at.err(format!("missing: expected {what}")),
+        Problem::Number { range, unit, got } => {
+            let range = range_text(range.lo, range.hi, range.open_lo, range.open_hi, &unit);
+            match got {
+                None => at.err(format!("missing: expected a number {range}")),
+                Some(x) => at.err(format!("expected a number {range}, got {}", show_number(x))),
+            }
+        }
+        Problem::Message(m) => at.err(m),
+    }
 }
 
 /// Validates `material.creep` at the scene temperature `temperature_c` (°C, the already
@@ -172,19 +341,22 @@ fn kelvin(temperature_c: f64) -> f64 {
 pub fn validate(ctx: &Ctx, raw: &CreepRaw, temperature_c: f64) -> Result<CreepSpec, SceneError> {
     let accepted = LAW_NAMES.iter().map(|l| format!("`{l}`")).collect::<Vec<_>>().join(", ");
     let law_name = ctx.required("law", &raw.law, &format!("a creep law, one of {accepted}"))?;
-    if !LAW_NAMES.contains(&law_name.as_str()) {
+    let Some(law) = creep_core::law(&law_name) else {
         return Err(ctx.err_at("law", format!("expected one of {accepted}, got {law_name:?}")));
-    }
-    let is_nb = law_name == "norton-bailey";
+    };
     let hardening = match raw.hardening.as_deref() {
-        None if is_nb => Hardening::Strain,
-        None => Hardening::Units,
-        Some("units") if is_nb => {
+        None => law.default_hardening,
+        Some("units") if !law.has_units => {
+            let default = |h: Hardening| if law.default_hardening == h { " (the default)" } else { "" };
             return Err(ctx.err_at(
                 "hardening",
-                "`units` is not available with law `norton-bailey` (it has no unit decomposition): \
-                 expected `time` or `strain` (the default)",
-            ))
+                format!(
+                    "`units` is not available with law `{}` (it has no unit decomposition): expected `time`{} or `strain`{}",
+                    law.name,
+                    default(Hardening::Time),
+                    default(Hardening::Strain)
+                ),
+            ));
         }
         Some("units") => Hardening::Units,
         Some("time") => Hardening::Time,
@@ -192,174 +364,6 @@ pub fn validate(ctx: &Ctx, raw: &CreepRaw, temperature_c: f64) -> Result<CreepSp
         Some(o) => return Err(ctx.err_at("hardening", format!("expected `units`, `time` or `strain`, got {o:?}"))),
     };
     let alpha = ctx.number("alpha", raw.alpha, Some(1.0), 0.0, 1000.0, true, false, "rate factor, 1 = best estimate")?;
-
-    let law = match law_name.as_str() {
-        "ornl-304h" => {
-            only_keys(ctx, raw, &[], "law `ornl-304h`")?;
-            if ornl_304h::band(temperature_c).is_none() {
-                let tf = temperature_c * 1.8 + 32.0;
-                return Err(ctx.err(format!(
-                    "law `ornl-304h` needs material.temperature in the ORNL bands {}–{} °F ({:.1}–{:.1} °C), \
-                     got {temperature_c} °C ({tf:.1} °F); the law is not extrapolated: give a `blackburn` law \
-                     with coefficients valid at this temperature",
-                    ornl_304h::TF_MIN,
-                    ornl_304h::TF_MAX,
-                    ornl_304h::T_MIN_C,
-                    ornl_304h::T_MAX_C
-                )));
-            }
-            LawSpec::Ornl304h
-        }
-        "blackburn" => {
-            let form = ctx.required("form", &raw.form, "`sinh` or `table`")?;
-            match form.as_str() {
-                "sinh" => {
-                    only_keys(ctx, raw, &SINH_KEYS, "law `blackburn` with `form: sinh`")?;
-                    LawSpec::Blackburn(BlackburnSpec::Sinh(sinh(ctx, raw, temperature_c)?))
-                }
-                "table" => {
-                    only_keys(ctx, raw, &TABLE_KEYS, "law `blackburn` with `form: table`")?;
-                    LawSpec::Blackburn(BlackburnSpec::Table(table(ctx, raw, temperature_c)?))
-                }
-                o => return Err(ctx.err_at("form", format!("expected `sinh` or `table`, got {o:?}"))),
-            }
-        }
-        "norton" => {
-            only_keys(ctx, raw, &NORTON_KEYS, "law `norton`")?;
-            let a = ctx.positive("A", raw.a, None, "1/h per MPa^n, strain as a fraction")?;
-            let n = ctx.positive("n", raw.n, None, "stress exponent")?;
-            let q = ctx.number("Q", raw.q, Some(0.0), 0.0, f64::INFINITY, false, true, "J/mol")?;
-            LawSpec::Norton(NortonSpec { a, n, q })
-        }
-        _ => {
-            only_keys(ctx, raw, &NORTON_BAILEY_KEYS, "law `norton-bailey`")?;
-            let a = ctx.positive("A", raw.a, None, "1/(MPa^n h^m), strain as a fraction")?;
-            let n = ctx.positive("n", raw.n, None, "stress exponent")?;
-            let m = ctx.number("m", raw.m, None, 0.0, 1.0, true, false, "time exponent")?;
-            LawSpec::NortonBailey(NortonBaileySpec { a, n, m })
-        }
-    };
-    Ok(CreepSpec { law, alpha, hardening })
-}
-
-fn sinh(ctx: &Ctx, raw: &CreepRaw, temperature_c: f64) -> Result<SinhSpec, SceneError> {
-    let stress_unit = match ctx.required("stress_unit", &raw.stress_unit, "`psi` or `MPa`")?.as_str() {
-        "psi" => StressUnit::Psi,
-        "MPa" => StressUnit::Mpa,
-        o => return Err(ctx.err_at("stress_unit", format!("expected `psi` or `MPa`, got {o:?}"))),
-    };
-    let strain_unit = match ctx.required("strain_unit", &raw.strain_unit, "`percent` or `fraction`")?.as_str() {
-        "percent" => StrainUnit::Percent,
-        "fraction" => StrainUnit::Fraction,
-        o => return Err(ctx.err_at("strain_unit", format!("expected `percent` or `fraction`, got {o:?}"))),
-    };
-    let su = if stress_unit == StressUnit::Psi { "psi" } else { "MPa" };
-    let eu = if strain_unit == StrainUnit::Percent { "%" } else { "fraction" };
-    let a = ctx.positive("A", raw.a, None, &format!("{eu}/h"))?;
-    let b = ctx.positive("B", raw.b, None, "1/h")?;
-    let c = ctx.number("C", raw.c, None, 0.0, f64::INFINITY, false, true, "dimensionless")?;
-    let d = ctx.positive("D", raw.d, None, "1/h")?;
-    let g = ctx.finite("G", raw.g, None, eu)?;
-    let h = ctx.number("H", raw.h, None, 0.0, f64::INFINITY, false, true, &format!("{eu} per {su}"))?;
-    let tk = kelvin(temperature_c);
-    let beta = |key: &str, v: Option<[f64; 2]>| -> Result<[f64; 2], SceneError> {
-        let p = ctx.vec2(key, v, &format!("[a, b]: beta = a + b·T[K] in 1/{su}"))?;
-        let value = p[0] + p[1] * tk;
-        if !(value > 0.0 && value.is_finite()) {
-            return Err(ctx.err_at(
-                key,
-                format!(
-                    "beta = a + b·T[K] must be > 0 (1/{su}) at material.temperature = {temperature_c} °C \
-                     ({tk} K), got {} + {}·{tk} = {value}",
-                    p[0], p[1]
-                ),
-            ));
-        }
-        Ok(p)
-    };
-    let beta_r = beta("beta_r", raw.beta_r)?;
-    let n_r = ctx.positive("n_r", raw.n_r, None, "dimensionless")?;
-    let beta_e = beta("beta_e", raw.beta_e)?;
-    let n_e = ctx.positive("n_e", raw.n_e, None, "dimensionless")?;
-    if n_e < n_r {
-        return Err(ctx.err_at(
-            "n_e",
-            format!("expected n_e ≥ n_r = {n_r} so that C2 = C·edot_m/r2 ~ σ^(n_e − n_r) stays bounded as σ → 0, got {n_e}"),
-        ));
-    }
-    let q = ctx.number("Q", raw.q, None, 0.0, f64::INFINITY, false, true, "energy per mol, the unit of R·K")?;
-    let r = ctx.positive("R", raw.r, None, "gas constant, the unit of Q per mol K (1.987 cal or 8.314 J)")?;
-    let sigma_crit = ctx.number("sigma_crit", raw.sigma_crit, Some(0.0), 0.0, f64::INFINITY, false, true, su)?;
-    Ok(SinhSpec { a, b, c, d, g, h, beta_r, n_r, beta_e, n_e, q, r, sigma_crit, stress_unit, strain_unit })
-}
-
-fn table(ctx: &Ctx, raw: &CreepRaw, temperature_c: f64) -> Result<TableSpec, SceneError> {
-    let temps = ctx.required("temperatures", &raw.temperatures, "a list of table temperatures (°C), increasing")?;
-    let tc = ctx.key("temperatures");
-    if temps.is_empty() {
-        return Err(tc.err("expected at least one temperature (°C)"));
-    }
-    for (i, t) in temps.iter().enumerate() {
-        if !(t.is_finite() && *t > -273.15 && *t <= 2000.0) {
-            return Err(tc.index(i).err(format!("expected a temperature in (-273.15, 2000] (°C), got {t}")));
-        }
-        if i > 0 && *t <= temps[i - 1] {
-            return Err(tc.index(i).err(format!("expected strictly increasing temperatures (°C): {t} follows {}", temps[i - 1])));
-        }
-    }
-    let lo = temps[0];
-    let hi = temps[temps.len() - 1];
-    if !(temperature_c >= lo && temperature_c <= hi) {
-        return Err(tc.err(format!(
-            "material.temperature = {temperature_c} °C is outside the table temperatures [{lo}, {hi}] °C; \
-             the tables are not extrapolated in temperature"
-        )));
-    }
-    let raws = ctx.required("tables", &raw.tables, "one table per temperature")?;
-    let tb = ctx.key("tables");
-    if raws.len() != temps.len() {
-        return Err(tb.err(format!("expected one table per temperature ({} temperatures), got {} tables", temps.len(), raws.len())));
-    }
-    let mut tables = Vec::with_capacity(raws.len());
-    for (i, t) in raws.iter().enumerate() {
-        tables.push(stress_table(&tb.index(i), t)?);
-    }
-    Ok(TableSpec { temperatures: temps, tables })
-}
-
-fn stress_table(ctx: &Ctx, raw: &TableRaw) -> Result<StressTable, SceneError> {
-    let stress = ctx.required("stress", &raw.stress, "a list of stresses (MPa), > 0, increasing")?;
-    let sc = ctx.key("stress");
-    if stress.len() < 2 {
-        return Err(sc.err(format!("expected at least 2 stresses (MPa), got {}", stress.len())));
-    }
-    for (j, s) in stress.iter().enumerate() {
-        if !(s.is_finite() && *s > 0.0) {
-            return Err(sc.index(j).err(format!("expected a stress > 0 (MPa), got {s}")));
-        }
-        if j > 0 && *s <= stress[j - 1] {
-            return Err(sc.index(j).err(format!("expected strictly increasing stresses (MPa): {s} follows {}", stress[j - 1])));
-        }
-    }
-    let column = |key: &str, v: &Option<Vec<f64>>, positive: bool, unit: &str| -> Result<Vec<f64>, SceneError> {
-        let what = if positive { format!("values > 0 ({unit})") } else { format!("values ≥ 0 ({unit})") };
-        let col = ctx.required(key, v, &format!("a list of {what}, one per stress"))?;
-        let c = ctx.key(key);
-        if col.len() != stress.len() {
-            return Err(c.err(format!("expected {} {what}, one per stress, got {} values", stress.len(), col.len())));
-        }
-        for (j, x) in col.iter().enumerate() {
-            let ok = x.is_finite() && if positive { *x > 0.0 } else { *x >= 0.0 };
-            if !ok {
-                return Err(c.index(j).err(format!("expected a value {} ({unit}), got {x}", if positive { "> 0" } else { "≥ 0" })));
-            }
-        }
-        Ok(col)
-    };
-    let c1 = column("C1", &raw.c1, false, "strain as a fraction")?;
-    let r1 = column("r1", &raw.r1, true, "1/h")?;
-    let c2 = column("C2", &raw.c2, false, "strain as a fraction")?;
-    let r2 = column("r2", &raw.r2, true, "1/h")?;
-    let edot_m = column("edot_m", &raw.edot_m, true, "1/h, strain as a fraction")?;
-    Ok(StressTable { stress, c1, r1, c2, r2, edot_m })
+    let spec = (law.validate)(&raw.params, temperature_c).map_err(|e| scene_error(ctx, e))?;
+    Ok(CreepSpec { law: spec, alpha, hardening })
 }

@@ -10,8 +10,9 @@ use std::sync::Arc;
 
 use mpscreep::config::Scene;
 use mpscreep::error::SceneError;
-use mpscreep_core::material::creep::spec::{BlackburnSpec, CreepSpec, Hardening, LawSpec};
+use mpscreep_core::material::creep::blackburn::BlackburnSpec;
 use mpscreep_core::material::creep::*;
+use mpscreep_core::material::creep::{CreepSpec, Hardening, LawSpec};
 
 // ---------------------------------------------------------------------------------------
 // helpers

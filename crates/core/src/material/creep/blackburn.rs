@@ -28,8 +28,371 @@
 //! $q = (1 - w) q_a(\sigma) + w q_b(\sigma)$, $w = (T - T_a)/(T_b - T_a)$; the stress limit is
 //! the smaller top stress of the tables used. $\alpha$ multiplies $r_1, r_2, \dot\varepsilon_m$.
 
-use super::spec::{SinhSpec, StressTable, TableSpec};
-use super::{clean_stress, first_stress_where, too_big, CreepLaw, UnitParams, KELVIN, STRESS_CEILING};
+use std::sync::Arc;
+
+use serde::Serialize;
+
+use super::params::{keys, wrong_law, At, Kind, Law, Param, ParamError, Params, Range};
+use super::{clean_stress, first_stress_where, too_big, CreepLaw, Hardening, LawSpec, UnitParams, KELVIN, STRESS_CEILING};
+
+/// The unit of the stresses of a user `blackburn`/`form: sinh` law (`stress_unit`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Hash)]
+pub enum StressUnit {
+    /// Pounds per square inch; 1 psi = 0.00689476 MPa (the factor of the ORNL transcription).
+    #[serde(rename = "psi")]
+    Psi,
+    /// Megapascal.
+    #[serde(rename = "MPa")]
+    Mpa,
+}
+
+impl StressUnit {
+    /// MPa per unit.
+    pub fn to_mpa(self) -> f64 {
+        match self {
+            StressUnit::Psi => crate::material::creep::PSI_MPA,
+            StressUnit::Mpa => 1.0,
+        }
+    }
+}
+
+/// The unit of the strains of a user `blackburn`/`form: sinh` law (`strain_unit`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Hash)]
+#[serde(rename_all = "lowercase")]
+pub enum StrainUnit {
+    /// Percent (the ORNL convention): the code divides by 100.
+    Percent,
+    /// Fraction (m/m).
+    Fraction,
+}
+
+impl StrainUnit {
+    /// Fraction per unit.
+    pub fn to_fraction(self) -> f64 {
+        match self {
+            StrainUnit::Percent => 0.01,
+            StrainUnit::Fraction => 1.0,
+        }
+    }
+}
+
+/// `blackburn`: the form of the user coefficients; serialised with the tag `form` (then the
+/// form's keys of the flat `material.creep` map).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(tag = "form", rename_all = "lowercase")]
+pub enum BlackburnSpec {
+    /// `form: sinh`: constants of the ORNL functional form.
+    Sinh(SinhSpec),
+    /// `form: table`: unit parameters tabulated against stress at one or more temperatures.
+    Table(TableSpec),
+}
+
+/// `blackburn`/`form: sinh`: the functional form of the ORNL 304(H) equation with user
+/// constants. With $\sigma$ in `stress_unit`, strains in `strain_unit`, $T$ in K:
+///
+/// $\dot\varepsilon_m = A [\sinh(\beta_e\sigma/n_e)]^{n_e} e^{-Q/(RT)}$,
+/// $r_2 = B [\sinh(\beta_r\sigma/n_r)]^{n_r} e^{-Q/(RT)}$,
+/// $r_1 = D [\sinh(\beta_r\sigma/n_r)]^{n_r} e^{-Q/(RT)}$,
+/// $C_2 = C\,\dot\varepsilon_m / r_2$,
+/// $C_1 = \max(G + H\sigma, 0)$ for $\sigma \ge \sigma_{crit}$, else 0,
+/// $\beta_r = a_r + b_r T$, $\beta_e = a_e + b_e T$.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SinhSpec {
+    /// $A$ (strain_unit/h), > 0: steady-rate constant.
+    #[serde(rename = "A")]
+    pub a: f64,
+    /// $B$ (1/h), > 0: rate constant of the second primary unit.
+    #[serde(rename = "B")]
+    pub b: f64,
+    /// $C$ (dimensionless), ≥ 0: $C_2 = C\dot\varepsilon_m/r_2$.
+    #[serde(rename = "C")]
+    pub c: f64,
+    /// $D$ (1/h), > 0: rate constant of the first primary unit.
+    #[serde(rename = "D")]
+    pub d: f64,
+    /// $G$ (strain_unit), finite: intercept of $C_1$.
+    #[serde(rename = "G")]
+    pub g: f64,
+    /// $H$ (strain_unit per stress_unit), ≥ 0: slope of $C_1$.
+    #[serde(rename = "H")]
+    pub h: f64,
+    /// $[a_r, b_r]$: $\beta_r = a_r + b_r T$ (1/stress_unit, $T$ in K), > 0 at the temperature.
+    pub beta_r: [f64; 2],
+    /// $n_r$ (dimensionless), > 0.
+    pub n_r: f64,
+    /// $[a_e, b_e]$: $\beta_e = a_e + b_e T$ (1/stress_unit, $T$ in K), > 0 at the temperature.
+    pub beta_e: [f64; 2],
+    /// $n_e$ (dimensionless), ≥ $n_r$ (so that $C_2$ stays bounded as $\sigma \to 0$).
+    pub n_e: f64,
+    /// $Q$, ≥ 0, in the energy unit of `R` (cal/mol with R = 1.987, J/mol with R = 8.314).
+    #[serde(rename = "Q")]
+    pub q: f64,
+    /// $R$, > 0, gas constant in the unit of `Q` per K.
+    #[serde(rename = "R")]
+    pub r: f64,
+    /// $\sigma_{crit}$ (stress_unit), ≥ 0, default 0: below it $C_1 = 0$.
+    pub sigma_crit: f64,
+    /// Unit of $\sigma$, $\beta$, $H$, $\sigma_{crit}$: `psi` or `MPa` (required).
+    pub stress_unit: StressUnit,
+    /// Unit of $A$, $G$, $H$ (and so of $C_1$, $C_2$, $\dot\varepsilon_m$): `percent` or `fraction` (required).
+    pub strain_unit: StrainUnit,
+}
+
+/// `blackburn`/`form: table`: unit parameters against stress at several temperatures.
+/// Interpolated log–log in stress and linearly in temperature (see
+/// [`crate::material::creep::blackburn::TableLaw`]).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct TableSpec {
+    /// Table temperatures (°C), strictly increasing; the scene temperature must lie in
+    /// $[T_1, T_n]$.
+    pub temperatures: Vec<f64>,
+    /// One table per temperature, in the same order.
+    pub tables: Vec<StressTable>,
+}
+
+/// One table of `blackburn`/`form: table`: the unit parameters at the table's stresses.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct StressTable {
+    /// Stresses (MPa), > 0, strictly increasing, at least 2.
+    pub stress: Vec<f64>,
+    /// $C_1$ (fraction), ≥ 0.
+    #[serde(rename = "C1")]
+    pub c1: Vec<f64>,
+    /// $r_1$ (1/h), > 0.
+    pub r1: Vec<f64>,
+    /// $C_2$ (fraction), ≥ 0.
+    #[serde(rename = "C2")]
+    pub c2: Vec<f64>,
+    /// $r_2$ (1/h), > 0.
+    pub r2: Vec<f64>,
+    /// $\dot\varepsilon_m$ (1/h), > 0.
+    pub edot_m: Vec<f64>,
+}
+
+
+/// A number key of the documented lists below.
+const fn num(key: &'static str, unit: &'static str, range: Option<Range>, default: Option<f64>, doc: &'static str) -> Param {
+    Param { key, kind: Kind::Number, unit, range, default, doc }
+}
+
+/// The keys of one table of `form: table` (the elements of `tables`).
+pub const TABLE_PARAMS: [Param; 6] = [
+    Param { key: "stress", kind: Kind::Numbers, unit: "MPa", range: None, default: None, doc: "stresses, > 0, strictly increasing, at least 2" },
+    Param { key: "C1", kind: Kind::Numbers, unit: "strain as a fraction", range: None, default: None, doc: "$C_1$, ≥ 0, one per stress" },
+    Param { key: "r1", kind: Kind::Numbers, unit: "1/h", range: None, default: None, doc: "$r_1$, > 0, one per stress" },
+    Param { key: "C2", kind: Kind::Numbers, unit: "strain as a fraction", range: None, default: None, doc: "$C_2$, ≥ 0, one per stress" },
+    Param { key: "r2", kind: Kind::Numbers, unit: "1/h", range: None, default: None, doc: "$r_2$, > 0, one per stress" },
+    Param {
+        key: "edot_m",
+        kind: Kind::Numbers,
+        unit: "1/h, strain as a fraction",
+        range: None,
+        default: None,
+        doc: "$\\dot\\varepsilon_m$, > 0, one per stress",
+    },
+];
+
+/// Every key of `blackburn` (besides `law`, `alpha`, `hardening`): `form`, the keys of
+/// `form: sinh`, then those of `form: table`. The units of the sinh form are `stress_unit` and
+/// `strain_unit`; the ranges of `A` … `sigma_crit` are checked in [`validate`] with them.
+pub const PARAMS: [Param; 18] = [
+    Param { key: "form", kind: Kind::Word, unit: "", range: None, default: None, doc: "`sinh` or `table`" },
+    num("A", "strain_unit/h", Some(Range::POSITIVE), None, "sinh: steady-rate constant $A$"),
+    num("B", "1/h", Some(Range::POSITIVE), None, "sinh: rate constant $B$ of the second primary unit"),
+    num("C", "dimensionless", Some(Range::NON_NEGATIVE), None, "sinh: $C_2 = C\\dot\\varepsilon_m/r_2$"),
+    num("D", "1/h", Some(Range::POSITIVE), None, "sinh: rate constant $D$ of the first primary unit"),
+    num("G", "strain_unit", Some(Range::FINITE), None, "sinh: intercept $G$ of $C_1$"),
+    num("H", "strain_unit per stress_unit", Some(Range::NON_NEGATIVE), None, "sinh: slope $H$ of $C_1$"),
+    Param { key: "beta_r", kind: Kind::Pair, unit: "1/stress_unit", range: None, default: None, doc: "sinh: $[a_r, b_r]$, $\\beta_r = a_r + b_r T$ > 0 ($T$ in K)" },
+    num("n_r", "dimensionless", Some(Range::POSITIVE), None, "sinh: $n_r$"),
+    Param { key: "beta_e", kind: Kind::Pair, unit: "1/stress_unit", range: None, default: None, doc: "sinh: $[a_e, b_e]$, $\\beta_e = a_e + b_e T$ > 0 ($T$ in K)" },
+    num("n_e", "dimensionless", Some(Range::POSITIVE), None, "sinh: $n_e \\ge n_r$"),
+    num("Q", "energy per mol, the unit of R·K", Some(Range::NON_NEGATIVE), None, "sinh: activation energy $Q$"),
+    num("R", "the unit of Q per mol K", Some(Range::POSITIVE), None, "sinh: gas constant $R$ (1.987 cal or 8.314 J)"),
+    num("sigma_crit", "stress_unit", Some(Range::NON_NEGATIVE), Some(0.0), "sinh: below it $C_1 = 0$"),
+    Param { key: "stress_unit", kind: Kind::Word, unit: "", range: None, default: None, doc: "sinh: `psi` or `MPa`" },
+    Param { key: "strain_unit", kind: Kind::Word, unit: "", range: None, default: None, doc: "sinh: `percent` or `fraction`" },
+    Param { key: "temperatures", kind: Kind::Numbers, unit: "°C", range: None, default: None, doc: "table: table temperatures, increasing" },
+    Param {
+        key: "tables",
+        kind: Kind::Maps { name: "TableRaw", params: &TABLE_PARAMS },
+        unit: "",
+        range: None,
+        default: None,
+        doc: "table: one table per temperature",
+    },
+];
+
+const SINH_KEYS: [&str; 16] = {
+    let all = keys(&PARAMS);
+    let mut out = [""; 16];
+    let mut i = 0;
+    while i < 16 {
+        out[i] = all[i];
+        i += 1;
+    }
+    out
+};
+const TABLE_KEYS: [&str; 3] = ["form", "temperatures", "tables"];
+
+/// The registry entry of `blackburn`.
+pub const LAW: Law = Law {
+    name: "blackburn",
+    summary: "Blackburn-type law with user coefficients: the sinh form or tables of the unit parameters",
+    params: &PARAMS,
+    default_hardening: Hardening::Units,
+    has_units: true,
+    validate,
+    build,
+};
+
+/// Validates `blackburn` at the scene temperature (°C): `form` first, then the form's keys.
+fn validate(p: &Params, temperature_c: f64) -> Result<LawSpec, ParamError> {
+    let form = p.word("form", "`sinh` or `table`")?;
+    let spec = match form {
+        "sinh" => {
+            p.only_keys(&SINH_KEYS, "law `blackburn` with `form: sinh`")?;
+            BlackburnSpec::Sinh(sinh(p, temperature_c)?)
+        }
+        "table" => {
+            p.only_keys(&TABLE_KEYS, "law `blackburn` with `form: table`")?;
+            BlackburnSpec::Table(table(p, temperature_c)?)
+        }
+        o => return Err(p.at().err_at("form", format!("expected `sinh` or `table`, got {o:?}"))),
+    };
+    Ok(LawSpec::Blackburn(spec))
+}
+
+fn build(spec: &LawSpec, temperature_c: f64, alpha: f64) -> Result<Arc<dyn CreepLaw>, String> {
+    match spec {
+        LawSpec::Blackburn(BlackburnSpec::Sinh(s)) => Ok(Arc::new(SinhLaw::from_spec(s, temperature_c, alpha)?)),
+        LawSpec::Blackburn(BlackburnSpec::Table(t)) => Ok(Arc::new(TableLaw::from_spec(t, temperature_c, alpha)?)),
+        other => Err(wrong_law("blackburn", other)),
+    }
+}
+
+fn sinh(p: &Params, temperature_c: f64) -> Result<SinhSpec, ParamError> {
+    let at = p.at();
+    let stress_unit = match p.word("stress_unit", "`psi` or `MPa`")? {
+        "psi" => StressUnit::Psi,
+        "MPa" => StressUnit::Mpa,
+        o => return Err(at.err_at("stress_unit", format!("expected `psi` or `MPa`, got {o:?}"))),
+    };
+    let strain_unit = match p.word("strain_unit", "`percent` or `fraction`")? {
+        "percent" => StrainUnit::Percent,
+        "fraction" => StrainUnit::Fraction,
+        o => return Err(at.err_at("strain_unit", format!("expected `percent` or `fraction`, got {o:?}"))),
+    };
+    let su = if stress_unit == StressUnit::Psi { "psi" } else { "MPa" };
+    let eu = if strain_unit == StrainUnit::Percent { "%" } else { "fraction" };
+    let a = p.positive("A", None, &format!("{eu}/h"))?;
+    let b = p.positive("B", None, "1/h")?;
+    let c = p.number("C", None, Range::NON_NEGATIVE, "dimensionless")?;
+    let d = p.positive("D", None, "1/h")?;
+    let g = p.finite("G", None, eu)?;
+    let h = p.number("H", None, Range::NON_NEGATIVE, &format!("{eu} per {su}"))?;
+    let tk = temperature_c + KELVIN;
+    let beta = |key: &str| -> Result<[f64; 2], ParamError> {
+        let v = p.pair(key, &format!("[a, b]: beta = a + b·T[K] in 1/{su}"))?;
+        let value = v[0] + v[1] * tk;
+        if !(value > 0.0 && value.is_finite()) {
+            return Err(at.err_at(
+                key,
+                format!(
+                    "beta = a + b·T[K] must be > 0 (1/{su}) at material.temperature = {temperature_c} °C \
+                     ({tk} K), got {} + {}·{tk} = {value}",
+                    v[0], v[1]
+                ),
+            ));
+        }
+        Ok(v)
+    };
+    let beta_r = beta("beta_r")?;
+    let n_r = p.positive("n_r", None, "dimensionless")?;
+    let beta_e = beta("beta_e")?;
+    let n_e = p.positive("n_e", None, "dimensionless")?;
+    if n_e < n_r {
+        return Err(at.err_at(
+            "n_e",
+            format!("expected n_e ≥ n_r = {n_r} so that C2 = C·edot_m/r2 ~ σ^(n_e − n_r) stays bounded as σ → 0, got {n_e}"),
+        ));
+    }
+    let q = p.number("Q", None, Range::NON_NEGATIVE, "energy per mol, the unit of R·K")?;
+    let r = p.positive("R", None, "gas constant, the unit of Q per mol K (1.987 cal or 8.314 J)")?;
+    let sigma_crit = p.number("sigma_crit", Some(0.0), Range::NON_NEGATIVE, su)?;
+    Ok(SinhSpec { a, b, c, d, g, h, beta_r, n_r, beta_e, n_e, q, r, sigma_crit, stress_unit, strain_unit })
+}
+
+fn table(p: &Params, temperature_c: f64) -> Result<TableSpec, ParamError> {
+    let temps = p.numbers("temperatures", "a list of table temperatures (°C), increasing")?.to_vec();
+    let tc = p.at().key("temperatures");
+    if temps.is_empty() {
+        return Err(tc.err("expected at least one temperature (°C)"));
+    }
+    for (i, t) in temps.iter().enumerate() {
+        if !(t.is_finite() && *t > -273.15 && *t <= 2000.0) {
+            return Err(tc.index(i).err(format!("expected a temperature in (-273.15, 2000] (°C), got {t}")));
+        }
+        if i > 0 && *t <= temps[i - 1] {
+            return Err(tc.index(i).err(format!("expected strictly increasing temperatures (°C): {t} follows {}", temps[i - 1])));
+        }
+    }
+    let lo = temps[0];
+    let hi = temps[temps.len() - 1];
+    if !(temperature_c >= lo && temperature_c <= hi) {
+        return Err(tc.err(format!(
+            "material.temperature = {temperature_c} °C is outside the table temperatures [{lo}, {hi}] °C; \
+             the tables are not extrapolated in temperature"
+        )));
+    }
+    let raws = p.maps("tables", "one table per temperature")?;
+    let tb = p.at().key("tables");
+    if raws.len() != temps.len() {
+        return Err(tb.err(format!("expected one table per temperature ({} temperatures), got {} tables", temps.len(), raws.len())));
+    }
+    let mut tables = Vec::with_capacity(raws.len());
+    for t in raws {
+        tables.push(stress_table(t)?);
+    }
+    Ok(TableSpec { temperatures: temps, tables })
+}
+
+fn stress_table(p: &Params) -> Result<StressTable, ParamError> {
+    let stress = p.numbers("stress", "a list of stresses (MPa), > 0, increasing")?.to_vec();
+    let sc: At = p.at().key("stress");
+    if stress.len() < 2 {
+        return Err(sc.err(format!("expected at least 2 stresses (MPa), got {}", stress.len())));
+    }
+    for (j, s) in stress.iter().enumerate() {
+        if !(s.is_finite() && *s > 0.0) {
+            return Err(sc.index(j).err(format!("expected a stress > 0 (MPa), got {s}")));
+        }
+        if j > 0 && *s <= stress[j - 1] {
+            return Err(sc.index(j).err(format!("expected strictly increasing stresses (MPa): {s} follows {}", stress[j - 1])));
+        }
+    }
+    let column = |key: &str, positive: bool, unit: &str| -> Result<Vec<f64>, ParamError> {
+        let what = if positive { format!("values > 0 ({unit})") } else { format!("values ≥ 0 ({unit})") };
+        let col = p.numbers(key, &format!("a list of {what}, one per stress"))?.to_vec();
+        let c = p.at().key(key);
+        if col.len() != stress.len() {
+            return Err(c.err(format!("expected {} {what}, one per stress, got {} values", stress.len(), col.len())));
+        }
+        for (j, x) in col.iter().enumerate() {
+            let ok = x.is_finite() && if positive { *x > 0.0 } else { *x >= 0.0 };
+            if !ok {
+                return Err(c.index(j).err(format!("expected a value {} ({unit}), got {x}", if positive { "> 0" } else { "≥ 0" })));
+            }
+        }
+        Ok(col)
+    };
+    let c1 = column("C1", false, "strain as a fraction")?;
+    let r1 = column("r1", true, "1/h")?;
+    let c2 = column("C2", false, "strain as a fraction")?;
+    let r2 = column("r2", true, "1/h")?;
+    let edot_m = column("edot_m", true, "1/h, strain as a fraction")?;
+    Ok(StressTable { stress, c1, r1, c2, r2, edot_m })
+}
 
 /// $\ln\sinh(b s)$ for $b > 0$, $s > 0$, without overflow (large $bs$) or underflow (small $bs$).
 pub(crate) fn ln_sinh(b: f64, s: f64) -> f64 {

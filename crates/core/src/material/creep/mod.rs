@@ -1,6 +1,47 @@
 //! Uniaxial creep laws behind one trait, [`CreepLaw`], and [`build`] from a validated
 //! [`CreepSpec`].
 //!
+//! ## How to add a creep law
+//! A law is **one new file plus one registration line**; no other code names the laws (the
+//! scene's key list, the `law` check, [`LAW_NAMES`], [`try_build`] and the
+//! serialisation of the resolved scene all read the registry). With `norton` as the example:
+//!
+//! 1. **The file** `crates/core/src/material/creep/norton.rs` holds, in this order:
+//!    - the spec `pub struct NortonSpec { a, n, q }` with `#[derive(Debug, Clone, PartialEq,
+//!      Serialize)]` and `#[serde(rename = "A")]` … : its serialisation is the law's keys of the
+//!      flat `material.creep` map of the resolved scene (after `law:`, before `alpha:` and
+//!      `hardening:`);
+//!    - the documented keys `pub const PARAMS: [Param; 3]`: key, [`params::Kind`] (number,
+//!      pair, list, word, list of maps), unit, range, default and what the key means; the
+//!      application accepts exactly the keys of the registered laws' `PARAMS` (and `law`,
+//!      `alpha`, `hardening`) and reads each value as its kind;
+//!    - the registry entry `pub const LAW: Law = Law { name: "norton", summary, params: &PARAMS,
+//!      default_hardening: Hardening::Units, has_units: true, validate, build }`;
+//!    - `fn validate(p: &Params, temperature_c: f64) -> Result<LawSpec, ParamError>`: first
+//!      `p.only_keys(&keys(&PARAMS), "law `norton`")?` (rejects the keys of other laws), then
+//!      every value through [`Params`] (`p.param(&PARAMS[i])`, `p.positive`, `p.number`,
+//!      `p.word`, …) or an error of [`params::At`] that names its key; the application turns
+//!      a [`ParamError`] into its scene error at `material.creep.KEY` with the file;
+//!    - `fn build(spec: &LawSpec, temperature_c: f64, alpha: f64) -> Result<Arc<dyn
+//!      CreepLaw>, String>`: `LawSpec::Norton(s) => Ok(Arc::new(Norton::from_spec(s, …)?))`,
+//!      any other variant `Err(params::wrong_law("norton", other))`;
+//!    - the law itself, `pub struct Norton` and `impl CreepLaw for Norton`, with its
+//!      equations in the module docs.
+//! 2. **The line** in the `creep_laws!` invocation below, which declares `pub mod norton;`, the
+//!    variant `LawSpec::Norton(NortonSpec)` (serialised as `law: norton`), the entry in
+//!    [`LAWS`] and the name in [`LAW_NAMES`] (and checks at compile time that `LAW.name` is
+//!    the registered name):
+//!    ```text
+//!    "norton" => norton::Norton(norton::NortonSpec);
+//!    ```
+//!    The position of the line is the documented order of the laws (the order of [`LAW_NAMES`]
+//!    in messages and of the keys in "unknown field" messages: the keys of the laws above
+//!    first). A law without coefficients registers a unit variant:
+//!    `"ornl-304h" => ornl_304h::Ornl304h;`.
+//!
+//! Then document it (a row in the table of laws below, its keys and equations in
+//! `docs/creep-laws.md`) and give it tests in `tests/unit/creep_laws.rs`.
+//!
 //! Units everywhere: stress $\sigma$ in MPa (the von Mises equivalent stress in a multiaxial
 //! state), time $t$ in h, strains as fractions (never percent), rates in 1/h, temperature in
 //! °C at the interface and $T$ in K inside the Arrhenius terms.
@@ -34,21 +75,70 @@
 //! | `norton` | [`Norton`] | [`norton`] |
 //! | `norton-bailey` | [`NortonBailey`] | [`norton_bailey`] |
 
-pub mod blackburn;
-pub mod norton;
-pub mod norton_bailey;
-pub mod ornl_304h;
-
 use std::sync::Arc;
 
+use serde::Serialize;
+
+pub mod params;
 pub mod spec;
 pub use blackburn::{SinhCoefficients, SinhLaw, TableLaw};
 pub use norton::Norton;
 pub use norton_bailey::NortonBailey;
 pub use ornl_304h::{blackburn_modulus_mpa, OrnlBand};
-pub use spec::{CreepSpec, Hardening, LawSpec};
+pub use params::{Law, ParamError, Params};
+pub use spec::{CreepSpec, Hardening};
 
-use spec::BlackburnSpec;
+/// The registry of the creep laws: one line per law, `"name" => module::Variant(SpecType);`
+/// (`"name" => module::Variant;` for a law without coefficients). For each line it declares
+/// `pub mod module;` (the law's file), the variant of [`LawSpec`] (serialised with
+/// `law: name`), the entry `module::LAW` in [`LAWS`] and the name in [`LAW_NAMES`], and checks
+/// at compile time that `module::LAW.name` is `name`.
+macro_rules! creep_laws {
+    ($( $name:literal => $module:ident :: $variant:ident $( ( $spec:ty ) )? ; )*) => {
+        $( pub mod $module; )*
+
+        /// A validated creep law with its coefficients (one variant per registered law);
+        /// serialised with the tag `law`, then the law's own keys.
+        #[derive(Debug, Clone, PartialEq, Serialize)]
+        #[serde(tag = "law")]
+        pub enum LawSpec {
+            $(
+                #[doc = concat!("`", $name, "`: see [`", stringify!($module), "`].")]
+                #[serde(rename = $name)]
+                $variant $( ($spec) )?,
+            )*
+        }
+
+        impl LawSpec {
+            /// The value of the key `law`.
+            pub fn name(&self) -> &'static str {
+                match self {
+                    $( LawSpec::$variant { .. } => $name, )*
+                }
+            }
+        }
+
+        /// Every registered law, in the documented order.
+        pub static LAWS: &[Law] = &[ $( $module::LAW, )* ];
+
+        /// The accepted values of `material.creep.law`, in the documented order.
+        pub const LAW_NAMES: &[&str] = &[ $( $name, )* ];
+
+        $( const _: () = assert!(params::str_eq($module::LAW.name, $name), "a law's LAW.name differs from its registered name"); )*
+    };
+}
+
+creep_laws! {
+    "ornl-304h" => ornl_304h::Ornl304h;
+    "blackburn" => blackburn::Blackburn(blackburn::BlackburnSpec);
+    "norton" => norton::Norton(norton::NortonSpec);
+    "norton-bailey" => norton_bailey::NortonBailey(norton_bailey::NortonBaileySpec);
+}
+
+/// The registry entry of a law name.
+pub fn law(name: &str) -> Option<&'static Law> {
+    LAWS.iter().find(|l| l.name == name)
+}
 
 /// MPa per psi, the factor of the ORNL transcription (`0.00689476`).
 pub const PSI_MPA: f64 = 0.00689476;
@@ -310,19 +400,15 @@ impl CreepLaw for Unusable {
 /// Builds the law of a spec at the temperature `temperature_c` (°C), or says why it cannot:
 /// a temperature outside the ORNL bands or outside a table's temperatures, a $\beta \le 0$ at
 /// this temperature, a coefficient out of range (only possible for a spec that did not come
-/// from [`crate::config::creep::validate`] at the same temperature).
+/// from the law's validation at the same temperature).
 pub fn try_build(spec: &CreepSpec, temperature_c: f64) -> Result<Arc<dyn CreepLaw>, String> {
     let alpha = spec.alpha;
     if !(alpha > 0.0 && alpha.is_finite()) {
         return Err(format!("alpha must be a finite number > 0, got {alpha}"));
     }
-    Ok(match &spec.law {
-        LawSpec::Ornl304h => Arc::new(ornl_304h::law(temperature_c, alpha)?),
-        LawSpec::Blackburn(BlackburnSpec::Sinh(s)) => Arc::new(SinhLaw::from_spec(s, temperature_c, alpha)?),
-        LawSpec::Blackburn(BlackburnSpec::Table(t)) => Arc::new(TableLaw::from_spec(t, temperature_c, alpha)?),
-        LawSpec::Norton(n) => Arc::new(Norton::from_spec(n, temperature_c, alpha)?),
-        LawSpec::NortonBailey(nb) => Arc::new(NortonBailey::from_spec(nb, alpha)?),
-    })
+    let name = spec.law.name();
+    let entry = law(name).ok_or_else(|| format!("creep law `{name}` is not registered"))?;
+    (entry.build)(&spec.law, temperature_c, alpha)
 }
 
 /// Builds the law of a validated spec at the scene temperature `temperature_c` (°C).

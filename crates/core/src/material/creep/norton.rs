@@ -5,8 +5,72 @@
 //! $\dot\varepsilon_m = \dot\varepsilon$; at constant stress $\varepsilon(t) = \dot\varepsilon t$,
 //! so the three hardening rules coincide.
 
-use super::spec::NortonSpec;
-use super::{clean_stress, CreepLaw, UnitParams, KELVIN, R_GAS, STRESS_CEILING, VALUE_CAP};
+use std::sync::Arc;
+
+use serde::Serialize;
+
+use super::params::{keys, wrong_law, Kind, Law, Param, ParamError, Params, Range};
+use super::{clean_stress, CreepLaw, Hardening, LawSpec, UnitParams, KELVIN, R_GAS, STRESS_CEILING, VALUE_CAP};
+
+/// `norton`: $\dot\varepsilon = \alpha A \sigma^n e^{-Q/(RT)}$, $R = 8.314462618$ J/(mol K),
+/// $T$ in K, $\sigma$ in MPa. Serialises to the law's keys of the flat `material.creep` map.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct NortonSpec {
+    /// $A$ (1/h per MPa$^n$), > 0.
+    #[serde(rename = "A")]
+    pub a: f64,
+    /// $n$ (dimensionless), > 0.
+    pub n: f64,
+    /// $Q$ (J/mol), ≥ 0, default 0.
+    #[serde(rename = "Q")]
+    pub q: f64,
+}
+
+/// The keys of `norton` (besides `law`, `alpha`, `hardening`).
+pub const PARAMS: [Param; 3] = [
+    Param {
+        key: "A",
+        kind: Kind::Number,
+        unit: "1/h per MPa^n, strain as a fraction",
+        range: Some(Range::POSITIVE),
+        default: None,
+        doc: "rate prefactor $A$",
+    },
+    Param { key: "n", kind: Kind::Number, unit: "stress exponent", range: Some(Range::POSITIVE), default: None, doc: "stress exponent $n$" },
+    Param {
+        key: "Q",
+        kind: Kind::Number,
+        unit: "J/mol",
+        range: Some(Range::NON_NEGATIVE),
+        default: Some(0.0),
+        doc: "activation energy $Q$",
+    },
+];
+
+/// The registry entry of `norton`.
+pub const LAW: Law = Law {
+    name: "norton",
+    summary: "steady creep, A σ^n exp(−Q/(RT))",
+    params: &PARAMS,
+    default_hardening: Hardening::Units,
+    has_units: true,
+    validate,
+    build,
+};
+
+/// Validates the keys of `norton` (the temperature is not needed).
+fn validate(p: &Params, _temperature_c: f64) -> Result<LawSpec, ParamError> {
+    p.only_keys(&keys(&PARAMS), "law `norton`")?;
+    let [a, n, q] = &PARAMS;
+    Ok(LawSpec::Norton(NortonSpec { a: p.param(a)?, n: p.param(n)?, q: p.param(q)? }))
+}
+
+fn build(spec: &LawSpec, temperature_c: f64, alpha: f64) -> Result<Arc<dyn CreepLaw>, String> {
+    match spec {
+        LawSpec::Norton(s) => Ok(Arc::new(Norton::from_spec(s, temperature_c, alpha)?)),
+        other => Err(wrong_law("norton", other)),
+    }
+}
 
 /// The Norton law at one temperature.
 #[derive(Debug, Clone, PartialEq)]

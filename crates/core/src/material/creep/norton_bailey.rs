@@ -7,8 +7,71 @@
 //! a march should take its first increment as $\varepsilon(\sigma, \Delta t) - \varepsilon(\sigma, 0)$
 //! (the strain is finite and continuous).
 
-use super::spec::NortonBaileySpec;
-use super::{clean_stress, CreepLaw, UnitParams, STRESS_CEILING, VALUE_CAP};
+use std::sync::Arc;
+
+use serde::Serialize;
+
+use super::params::{keys, wrong_law, Kind, Law, Param, ParamError, Params, Range};
+use super::{clean_stress, CreepLaw, Hardening, LawSpec, UnitParams, STRESS_CEILING, VALUE_CAP};
+
+/// `norton-bailey`: $\varepsilon = A \sigma^n (\alpha t)^m$, $\sigma$ in MPa, $t$ in h.
+/// Serialises to the law's keys of the flat `material.creep` map.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct NortonBaileySpec {
+    /// $A$ (1/(MPa$^n$ h$^m$)), > 0.
+    #[serde(rename = "A")]
+    pub a: f64,
+    /// $n$ (dimensionless), > 0.
+    pub n: f64,
+    /// $m$ (dimensionless), in (0, 1].
+    pub m: f64,
+}
+
+/// The keys of `norton-bailey` (besides `law`, `alpha`, `hardening`).
+pub const PARAMS: [Param; 3] = [
+    Param {
+        key: "A",
+        kind: Kind::Number,
+        unit: "1/(MPa^n h^m), strain as a fraction",
+        range: Some(Range::POSITIVE),
+        default: None,
+        doc: "prefactor $A$",
+    },
+    Param { key: "n", kind: Kind::Number, unit: "stress exponent", range: Some(Range::POSITIVE), default: None, doc: "stress exponent $n$" },
+    Param {
+        key: "m",
+        kind: Kind::Number,
+        unit: "time exponent",
+        range: Some(Range { lo: 0.0, hi: 1.0, open_lo: true, open_hi: false }),
+        default: None,
+        doc: "time exponent $m$",
+    },
+];
+
+/// The registry entry of `norton-bailey`: no unit decomposition, strain hardening by default.
+pub const LAW: Law = Law {
+    name: "norton-bailey",
+    summary: "primary creep, A σ^n (α t)^m",
+    params: &PARAMS,
+    default_hardening: Hardening::Strain,
+    has_units: false,
+    validate,
+    build,
+};
+
+/// Validates the keys of `norton-bailey` (the temperature is not needed).
+fn validate(p: &Params, _temperature_c: f64) -> Result<LawSpec, ParamError> {
+    p.only_keys(&keys(&PARAMS), "law `norton-bailey`")?;
+    let [a, n, m] = &PARAMS;
+    Ok(LawSpec::NortonBailey(NortonBaileySpec { a: p.param(a)?, n: p.param(n)?, m: p.param(m)? }))
+}
+
+fn build(spec: &LawSpec, _temperature_c: f64, alpha: f64) -> Result<Arc<dyn CreepLaw>, String> {
+    match spec {
+        LawSpec::NortonBailey(s) => Ok(Arc::new(NortonBailey::from_spec(s, alpha)?)),
+        other => Err(wrong_law("norton-bailey", other)),
+    }
+}
 
 /// The Norton–Bailey law.
 #[derive(Debug, Clone, PartialEq)]

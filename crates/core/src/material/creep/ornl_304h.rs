@@ -26,8 +26,43 @@
 //! Outside 799–1500 °F (426.1–815.6 °C) the law is not defined: an input error, never an
 //! extrapolation. The bands do not join continuously: `docs/creep-laws.md` lists the jumps.
 
+use std::sync::Arc;
+
 use super::blackburn::{SinhCoefficients, SinhLaw, SinhSource};
-use super::{KELVIN, PSI_MPA};
+use super::params::{wrong_law, Law, ParamError, Params};
+use super::{CreepLaw, Hardening, LawSpec, KELVIN, PSI_MPA};
+
+/// The registry entry of `ornl-304h`: no keys of its own.
+pub const LAW: Law = Law {
+    name: "ornl-304h",
+    summary: "the ORNL Blackburn equation for type 304(H), 799–1500 °F",
+    params: &[],
+    default_hardening: Hardening::Units,
+    has_units: true,
+    validate,
+    build,
+};
+
+/// No keys of its own; the scene temperature must lie in the ORNL bands.
+fn validate(p: &Params, temperature_c: f64) -> Result<LawSpec, ParamError> {
+    p.only_keys(&[], "law `ornl-304h`")?;
+    if band(temperature_c).is_none() {
+        let tf = temperature_c * 1.8 + 32.0;
+        return Err(p.at().err(format!(
+            "law `ornl-304h` needs material.temperature in the ORNL bands {TF_MIN}–{TF_MAX} °F ({T_MIN_C:.1}–{T_MAX_C:.1} °C), \
+             got {temperature_c} °C ({tf:.1} °F); the law is not extrapolated: give a `blackburn` law \
+             with coefficients valid at this temperature"
+        )));
+    }
+    Ok(LawSpec::Ornl304h)
+}
+
+fn build(spec: &LawSpec, temperature_c: f64, alpha: f64) -> Result<Arc<dyn CreepLaw>, String> {
+    match spec {
+        LawSpec::Ornl304h => Ok(Arc::new(law(temperature_c, alpha)?)),
+        other => Err(wrong_law("ornl-304h", other)),
+    }
+}
 
 /// Lowest temperature of the ORNL bands (°F).
 pub const TF_MIN: f64 = 799.0;
