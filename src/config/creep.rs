@@ -65,9 +65,12 @@ fn creep_keys() -> &'static [&'static str] {
     })
 }
 
+/// The key lists made by [`map_keys`], by the address of their parameter list.
+type KeyLists = std::sync::Mutex<Vec<(usize, &'static [&'static str])>>;
+
 /// The keys of the maps of a [`Kind::Maps`] parameter, as a `'static` list (for serde).
 fn map_keys(params: &'static [Param]) -> &'static [&'static str] {
-    static LISTS: OnceLock<std::sync::Mutex<Vec<(usize, &'static [&'static str])>>> = OnceLock::new();
+    static LISTS: OnceLock<KeyLists> = OnceLock::new();
     let lists = LISTS.get_or_init(Default::default);
     let mut lists = lists.lock().unwrap_or_else(|e| e.into_inner());
     let id = params.as_ptr() as usize;

@@ -315,8 +315,11 @@ pub struct Law {
     /// Validates the law's keys at the scene temperature (°C): the law's [`LawSpec`].
     pub validate: fn(&Params, f64) -> Result<LawSpec, ParamError>,
     /// Builds the law of its spec at a temperature (°C) with the rate factor $\alpha$.
-    pub build: fn(&LawSpec, f64, f64) -> Result<Arc<dyn CreepLaw>, String>,
+    pub build: BuildFn,
 }
+
+/// [`Law::build`]: the law of a spec at a temperature (°C) with the rate factor $\alpha$.
+pub type BuildFn = fn(&LawSpec, f64, f64) -> Result<Arc<dyn CreepLaw>, String>;
 
 /// The message of [`Law::build`] given the spec of another law.
 pub fn wrong_law(law: &str, spec: &LawSpec) -> String {
