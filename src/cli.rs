@@ -37,7 +37,7 @@ pub enum Command {
         /// Rerun every stage even when its inputs are unchanged.
         #[arg(long)]
         force: bool,
-        /// Worker threads (default: all cores).
+        /// Worker threads (default: all cores; at most 8 × the cores).
         #[arg(long, value_name = "N")]
         threads: Option<usize>,
         /// No progress bars and no stage lines (errors and warnings are still printed, to stderr).

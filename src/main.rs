@@ -24,11 +24,18 @@ fn stage(s: StageArg) -> Stage {
     }
 }
 
+/// The worker threads of `--threads`: at least 1, at most 8 × the cores (more only costs the
+/// time to spawn them: results do not depend on the count); default all cores.
 fn threads(n: Option<usize>) -> anyhow::Result<usize> {
+    let cores = std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1);
     match n {
         Some(0) => Err(mpscreep::Error::Input("--threads must be at least 1".into()).into()),
+        Some(n) if n > 8 * cores => {
+            Err(mpscreep::Error::Input(format!("--threads {n}: expected at most {} (8 × the {cores} cores of this machine)", 8 * cores))
+                .into())
+        }
         Some(n) => Ok(n),
-        None => Ok(std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1)),
+        None => Ok(cores),
     }
 }
 

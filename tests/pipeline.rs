@@ -503,6 +503,52 @@ fn issue15_user_files_in_frames_and_restart_survive() {
     assert_eq!(checkpoints, 1);
 }
 
+/// Issue 15 regressions: a FIFO as the scene path hung `check` forever (and a directory gave
+/// an OS message); both are refused at once as "not a regular file". `--threads 1000000`
+/// spent minutes spawning threads; more than 8 × the cores is refused.
+#[test]
+fn issue15_scene_path_not_a_file_and_absurd_thread_counts_are_refused() {
+    let tmp = TempDir::new("fifo");
+    let fifo = tmp.join("scene.yaml");
+    let made = Command::new("mkfifo").arg(&fifo).status().map(|s| s.success()).unwrap_or(false);
+    let mut paths = vec![tmp.0.clone()];
+    if made {
+        paths.push(fifo.clone());
+    } else {
+        eprintln!("mkfifo is not available: the FIFO case is not run");
+    }
+    for path in paths {
+        let mut child = Command::new(BIN)
+            .args(["check", path.to_str().unwrap()])
+            .stdout(std::process::Stdio::piped())
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .unwrap();
+        let mut status = None;
+        for _ in 0..100 {
+            if let Some(s) = child.try_wait().unwrap() {
+                status = Some(s);
+                break;
+            }
+            std::thread::sleep(std::time::Duration::from_millis(50));
+        }
+        let Some(status) = status else {
+            let _ = child.kill();
+            panic!("`mpscreep check {}` did not return within 5 s", path.display());
+        };
+        let out = child.wait_with_output().unwrap();
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(status.code(), Some(2), "{}: {stderr}", path.display());
+        assert!(stderr.contains("not a regular file"), "{}: {stderr}", path.display());
+    }
+    let dir = tmp.join("run");
+    let o =
+        mpscreep(&["run", "tests/bad_input/base_elastic_valid.yaml", "--out", dir.to_str().unwrap(), "--threads", "1000000"], &manifest());
+    assert_eq!(o.code, Some(2), "{}", o.describe());
+    assert!(o.stderr.contains("--threads 1000000: expected at most"), "{}", o.describe());
+    assert!(!dir.join("particles.h5").exists());
+}
+
 #[test]
 fn unchanged_rerun_skips_every_stage() {
     let tmp = TempDir::new("skip-same");

@@ -310,6 +310,16 @@ pub fn apply_override(root: &mut serde_yaml::Value, assignment: &str) -> Result<
 
 /// Reads, overrides and validates a scene file.
 pub fn load_scene(path: &Path, overrides: &[String]) -> Result<Scene, SceneError> {
+    // A FIFO or a device would block the read (or never end): only regular files are scenes.
+    if let Ok(meta) = std::fs::metadata(path) {
+        if !meta.is_file() {
+            return Err(SceneError {
+                file: path.to_path_buf(),
+                key: "(file)".into(),
+                message: "not a regular file: expected a scene file (YAML)".into(),
+            });
+        }
+    }
     let text = std::fs::read_to_string(path).map_err(|e| SceneError {
         file: path.to_path_buf(),
         key: "(file)".into(),
