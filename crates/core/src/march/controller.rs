@@ -50,10 +50,11 @@ impl Controller<'_> {
     }
 
     /// The verdict on an attempted step of `dt` hours with error estimate `err` (relative
-    /// to the tolerance) and creep ratio `ratio`; `valid`: its state passed the march's
-    /// checks; `landed`: the step was cut to land on an event.
-    pub fn judge(&self, st: &MarchState, err: f64, ratio: f64, valid: bool, dt: f64, landed: bool) -> Verdict {
-        let ok = err <= 1.0 && ratio <= self.time.creep_ratio && valid;
+    /// to the tolerance) and creep ratio `ratio`; `valid`: whether its state passes the
+    /// march's checks (asked only when the estimates accept the step); `landed`: the step
+    /// was cut to land on an event.
+    pub fn judge(&self, st: &MarchState, err: f64, ratio: f64, valid: impl FnOnce() -> bool, dt: f64, landed: bool) -> Verdict {
+        let ok = err <= 1.0 && ratio <= self.time.creep_ratio && valid();
         let k = self.time.integrator.error_order();
         let factor_err = if err > 0.0 {
             if ok && !st.after_rejection {
@@ -140,7 +141,7 @@ mod tests {
         for integ in [Integrator::Exponential, Integrator::Heun] {
             let t = spec(integ);
             let c = Controller { time: &t };
-            match c.judge(&state(1.0, false, 1.0), 1.0, 0.0, true, 1.0, false) {
+            match c.judge(&state(1.0, false, 1.0), 1.0, 0.0, || true, 1.0, false) {
                 Verdict::Accept { next, error } => {
                     assert!((next - 0.9).abs() < 1e-15, "{integ:?}: {next}");
                     assert_eq!(error, 1.0);
@@ -156,12 +157,12 @@ mod tests {
     fn rejection_shrinks_by_the_error_order() {
         let t = spec(Integrator::Exponential);
         let c = Controller { time: &t };
-        assert_eq!(c.judge(&state(1.0, false, 1.0), 16.0, 0.0, true, 1.0, false), Verdict::Reject { next: 0.9 / 4.0 });
-        assert_eq!(c.judge(&state(1.0, false, 1.0), f64::NAN, 0.0, true, 1.0, false), Verdict::Reject { next: 0.1 });
+        assert_eq!(c.judge(&state(1.0, false, 1.0), 16.0, 0.0, || true, 1.0, false), Verdict::Reject { next: 0.9 / 4.0 });
+        assert_eq!(c.judge(&state(1.0, false, 1.0), f64::NAN, 0.0, || true, 1.0, false), Verdict::Reject { next: 0.1 });
         // A creep ratio above its limit rejects a step of small error.
-        assert!(matches!(c.judge(&state(1.0, false, 1.0), 1e-3, 0.2, true, 1.0, false), Verdict::Reject { .. }));
+        assert!(matches!(c.judge(&state(1.0, false, 1.0), 1e-3, 0.2, || true, 1.0, false), Verdict::Reject { .. }));
         // An invalid state rejects whatever the estimate.
-        assert!(matches!(c.judge(&state(1.0, false, 1.0), 1e-3, 0.0, false, 1.0, false), Verdict::Reject { .. }));
+        assert!(matches!(c.judge(&state(1.0, false, 1.0), 1e-3, 0.0, || false, 1.0, false), Verdict::Reject { .. }));
     }
 
     /// After a rejection the step does not grow; a landed step keeps the proposal.
@@ -169,11 +170,11 @@ mod tests {
     fn safeguards_after_rejection_and_landing() {
         let t = spec(Integrator::Exponential);
         let c = Controller { time: &t };
-        match c.judge(&state(1.0, true, 1.0), 1e-6, 0.0, true, 1.0, false) {
+        match c.judge(&state(1.0, true, 1.0), 1e-6, 0.0, || true, 1.0, false) {
             Verdict::Accept { next, .. } => assert_eq!(next, 1.0),
             v => panic!("{v:?}"),
         }
-        match c.judge(&state(5.0, false, 1.0), 1.0, 0.0, true, 0.5, true) {
+        match c.judge(&state(5.0, false, 1.0), 1.0, 0.0, || true, 0.5, true) {
             Verdict::Accept { next, .. } => assert_eq!(next, 5.0),
             v => panic!("{v:?}"),
         }

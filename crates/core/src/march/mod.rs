@@ -551,6 +551,7 @@ impl<'a> March<'a> {
         let solves0 = self.sys.solve_count();
         let mut stopped = false;
         let eps_t = 1e-12 * self.end.max(1.0);
+        let control = Controller { time: &self.time };
         while st.phase < self.phases.len() {
             let phase = self.phases[st.phase];
             if phase.is_jump() {
@@ -596,7 +597,6 @@ impl<'a> March<'a> {
             if let Some(&to) = self.times.get(st.next_output) {
                 event = event.min(to);
             }
-            let control = Controller { time: &self.time };
             let dt_wanted = control.wanted(&st);
             let (t_new, landed) =
                 if st.time + dt_wanted >= event - 1e-9 * dt_wanted { (event, true) } else { (st.time + dt_wanted, false) };
@@ -630,8 +630,7 @@ impl<'a> March<'a> {
                 }
                 self.check(&trial, t_new, st.accepted)?;
             } else {
-                // The state checks only matter for a step the estimates would accept.
-                let valid = trial.err <= 1.0 && trial.ratio <= self.time.creep_ratio && self.check(&trial, t_new, st.accepted).is_ok();
+                let valid = || self.check(&trial, t_new, st.accepted).is_ok();
                 match control.judge(&st, trial.err, trial.ratio, valid, dt, landed) {
                     Verdict::Accept { next, error } => {
                         st.after_rejection = false;
