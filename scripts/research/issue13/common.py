@@ -2,8 +2,14 @@
 import numpy as np
 from mpsls import Geo, conforming_set, Model, Elastic, lame, kirsch, exact_area
 from sbp import SbpModel
+from vci import VciModel
+from pg import PgModel
 
 def make(x, geo, l0, el, radius, variant, **kw):
+    if variant.startswith('pg'):
+        return PgModel(x, geo, l0, el, radius=radius, **kw)
+    if variant.startswith('vci'):
+        return VciModel(x, geo, l0, el, radius=radius, **kw)
     if variant.startswith('sbp'):
         return SbpModel(x, geo, l0, el, radius=radius, sbp=(variant == 'sbp'), **kw)
     return Model(x, geo, l0, el, radius=radius, variant=variant, **kw)
