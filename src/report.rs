@@ -31,15 +31,6 @@ pub fn warnings(scene: &Scene) -> Vec<String> {
             scene.kernel.scheme.name()
         ));
     }
-    let layers = scene.particles.boundary_layers;
-    if layers > 0 && info.lattice_only {
-        w.push(format!(
-            "particles.boundary_layers = {layers} with kernel.scheme `{}`: the collocation schemes are consistent on lattices \
-             only, and the conforming layers are not a lattice (at the Kirsch hole `consistent` gives 2.76 instead of 3 at \
-             a/l0 = 20, docs/verification.md); use `lsmps` or `variational` with boundary-conforming particles",
-            scene.kernel.scheme.name()
-        ));
-    }
     if j > 0.0
         && scene.kernel.scheme == SchemeKind::Lsmps
         && scene.solver.linear == crate::config::LinearMethod::Iterative

@@ -978,16 +978,18 @@ fn closed_stdout_does_not_fail_the_run() {
     assert!(dir.join("creep.h5").exists() && dir.join("results.vtkhdf").exists());
 }
 
-/// Issue 7: `check` warns about boundary-conforming layers with a collocation scheme and
-/// about nothing else here, and refuses `lsmps` creep at a curved free boundary (a hole: its
-/// march drifts out of equilibrium there) with the key named and exit code 2.
+/// Issue 7 and issue 13: `check` refuses boundary-conforming layers with a collocation scheme
+/// (`paper`, `consistent`: wrong at the boundary, refused rather than warned), and `lsmps`
+/// creep at a curved free boundary (a hole: its march drifts out of equilibrium there), each
+/// with the key named, what to use instead, and exit code 2; the other combinations pass
+/// without a warning.
 #[test]
-fn issue7_conforming_scenes_are_warned_about_and_lsmps_creep_at_holes_refused() {
+fn issue13_collocation_on_conforming_layers_and_lsmps_creep_at_holes_are_refused() {
     let tmp = TempDir::new("conforming-warning");
     let creep = "  temperature: 650\n  creep: {law: ornl-304h}\nloading:\n  - load: {factor: 1.0}\n  - hold: {duration: 10.0}\n";
     let cases = [
-        ("consistent", 1, false, Some("warning: particles.boundary_layers")),
-        ("paper", 2, false, Some("warning: particles.boundary_layers")),
+        ("consistent", 1, false, Some("particles.boundary_layers: 1 with kernel.scheme `consistent`")),
+        ("paper", 2, true, Some("particles.boundary_layers: 2 with kernel.scheme `paper`")),
         ("lsmps", 1, false, None),
         ("variational", 1, true, None),
         ("lsmps", 0, true, Some("kernel.scheme: `lsmps` cannot march creep on a body with a curved free or loaded boundary")),
@@ -1008,8 +1010,11 @@ fn issue7_conforming_scenes_are_warned_about_and_lsmps_creep_at_holes_refused() 
         )
         .unwrap();
         let o = mpscreep(&["check", &file.display().to_string()], &manifest());
-        let refused = scheme == "lsmps" && with_creep;
+        let refused = (scheme == "lsmps" && with_creep) || ((scheme == "consistent" || scheme == "paper") && layers > 0);
         assert_eq!(o.code, Some(if refused { 2 } else { 0 }), "{}", o.describe());
+        if refused {
+            assert!(o.stderr.contains("use kernel.scheme") || o.stderr.contains("use `variational`"), "{}", o.describe());
+        }
         match warning {
             Some(w) if refused => assert!(o.stderr.contains(w) && o.stderr.starts_with("error: "), "{scheme} {layers}:\n{}", o.describe()),
             Some(w) => assert!(o.stdout.contains(w), "{scheme} {layers} {with_creep}:\n{}", o.describe()),

@@ -416,6 +416,23 @@ impl Scene {
             output,
             source: file.to_path_buf(),
         };
+        // The collocation schemes of the paper (`paper`, `consistent`) are consistent on lattices
+        // only: on conforming layers they give wrong stresses at the boundary, so that
+        // combination is refused (docs/verification.md, "Choosing a scheme").
+        let info = mpscreep_core::schemes::info(scene.kernel.scheme);
+        if info.lattice_only && scene.particles.boundary_layers > 0 {
+            return Err(ctx.err_at(
+                "particles.boundary_layers",
+                format!(
+                    "{} with kernel.scheme `{}`: the collocation schemes are consistent on lattices only, and the conforming \
+                     layers are not a lattice (at a hole `consistent` is 10-17 % off, and +52 % on the Lamé bore \
+                     displacement, docs/verification.md); use kernel.scheme `lsmps` (elastic) or `variational` (creep) with \
+                     boundary-conforming particles, or boundary_layers: 0",
+                    scene.particles.boundary_layers,
+                    scene.kernel.scheme.name()
+                ),
+            ));
+        }
         // The lsmps creep march leaves equilibrium at curved free boundaries (docs/verification.md,
         // "Creep at a hole"): refuse rather than write drifting results.
         if scene.kernel.scheme == SchemeKind::Lsmps

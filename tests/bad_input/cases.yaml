@@ -167,6 +167,11 @@
   command: check
   exit: 2
   message: "particles.boundary_layers: expected a whole number from 0 to 4 (layers), got 5"
+- file: consistent_on_layers.yaml
+  command: check
+  exit: 2
+  message: "particles.boundary_layers: 1 with kernel.scheme `consistent`: the collocation schemes are consistent on lattices only"
+  also: ["use kernel.scheme `lsmps` (elastic) or `variational` (creep)"]
 - file: boundary_layers_fraction.yaml
   command: check
   exit: 2

@@ -183,7 +183,9 @@ fn issue7_surface_stress_is_exact_for_quadratic_fields_every_scheme() {
     let q = field();
     let ec = |x: Vec2| [1e-3 * x[0] - 4e-4 * x[1] + 2e-5, -7e-4 * x[0] + 3e-4 * x[1], 5e-4 * x[1] - 1e-5];
     for scheme in ["paper", "consistent", "variational", "lsmps"] {
-        for layers in [0, 2] {
+        // The collocation schemes on conforming layers are refused by the scene (issue 13).
+        let layer_counts: &[usize] = if matches!(scheme, "paper" | "consistent") { &[0] } else { &[0, 2] };
+        for &layers in layer_counts {
             let radius = if scheme == "lsmps" { 3.1 } else { 2.1 };
             let yaml = crate::common::block_yaml(scheme, "square", 16, 12, 3.0, 0.0, 11, radius)
                 .replace("seed: 11}", &format!("seed: 11, boundary_layers: {layers}}}"));
@@ -501,16 +503,9 @@ fn issue7_kirsch_stress_concentration_every_scheme() {
     use mpscreep_core::operators::quadratic;
     let (a, s0) = (0.01, 100.0);
     let mut errors = Vec::new();
-    for (scheme, layers) in [
-        ("paper", 0),
-        ("consistent", 0),
-        ("variational", 0),
-        ("lsmps", 0),
-        ("consistent", 2),
-        ("variational", 2),
-        ("lsmps", 1),
-        ("lsmps", 2),
-    ] {
+    for (scheme, layers) in
+        [("paper", 0), ("consistent", 0), ("variational", 0), ("lsmps", 0), ("variational", 2), ("lsmps", 1), ("lsmps", 2)]
+    {
         for n in [10, 20, 40] {
             let l0 = a / n as f64;
             let yaml = format!(
