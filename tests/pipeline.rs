@@ -1069,6 +1069,62 @@ fn issue7_conforming_run_writes_normals_and_surface_stress() {
     assert_eq!(o.code, Some(0), "{}", o.describe());
 }
 
+/// Issue 13: the stress recovered on the boundary is written at every output time of a creep
+/// run, not only at the preload: creep.h5 holds `/surface` (foot points, normals, particles)
+/// and its series `stress` [K, S, 3], `stress_zz` [K, S], `von_mises` [K, S]; the largest value
+/// of each row is the history's `stress_von_mises_surface_max` at that output time, and
+/// results.vtkhdf carries `surface_von_mises` and `surface_stress` on the surface particles of
+/// every step (NaN elsewhere), the same numbers.
+#[test]
+fn issue13_boundary_stress_at_every_output_time() {
+    let tmp = TempDir::new("surface-creep");
+    let scene = tmp.join("hole.yaml");
+    fs::write(
+        &scene,
+        "version: 1\ngeometry: {rectangle: {min: [0, 0], max: [0.02, 0.02]}, holes: [{circle: {center: [0, 0], radius: 0.005}}]}\n\
+         particles: {spacing: 0.001, boundary_layers: 1}\nkernel: {scheme: variational}\n\
+         material: {plane: stress, E: 144199, nu: 0.3, temperature: 650, creep: {law: ornl-304h}}\n\
+         boundary:\n  - {name: l, edge: {segment: [[0, 0.005], [0, 0.02]]}, symmetry: true}\n\
+         \x20 - {name: b, edge: {segment: [[0.005, 0], [0.02, 0]]}, symmetry: true}\n  - {name: r, edge: right, traction: [88.263, 0]}\n\
+         loading:\n  - load: {factor: 1.0}\n  - hold: {duration: 10.0}\noutput: {times: [1, 10]}\n",
+    )
+    .unwrap();
+    let dir = tmp.join("run");
+    let o = mpscreep(&["run", &scene.display().to_string(), "--out", &dir.display().to_string(), "--threads", "1"], &manifest());
+    assert_eq!(o.code, Some(0), "{}", o.describe());
+    let creep = dir.join("creep.h5");
+    let f = hdf5::File::open(&creep).unwrap();
+    let times = f.dataset("time").unwrap().read_raw::<f64>().unwrap();
+    assert_eq!(times, vec![0.0, 1.0, 10.0]);
+    let shape = f.dataset("surface/von_mises").unwrap().shape();
+    let s = f.dataset("surface/particle").unwrap().shape()[0];
+    assert!(s >= 20, "{s} boundary points");
+    assert_eq!(shape, vec![3, s]);
+    assert_eq!(f.dataset("surface/stress").unwrap().shape(), vec![3, s, 3]);
+    assert_eq!(f.dataset("surface/stress_zz").unwrap().shape(), vec![3, s]);
+    let vm = dataset(&creep, "surface/von_mises");
+    assert!(vm.iter().all(|v| v.is_finite() && *v >= 0.0));
+    let h_time = dataset(&creep, "history/time");
+    let h_peak = dataset(&creep, "history/stress_von_mises_surface_max");
+    let vtk_vm = dataset(&dir.join("results.vtkhdf"), "VTKHDF/PointData/surface_von_mises");
+    let nb = vtk_vm.len() / 3;
+    assert_eq!(vtk_vm.len(), 3 * nb);
+    assert_eq!(dataset(&dir.join("results.vtkhdf"), "VTKHDF/PointData/surface_stress").len(), 6 * 3 * nb);
+    for (k, t) in times.iter().enumerate() {
+        let row_max = vm[k * s..(k + 1) * s].iter().copied().fold(0.0f64, f64::max);
+        let i = h_time.iter().rposition(|h| h == t).expect("a history row at the output time");
+        assert_eq!(row_max.to_bits(), h_peak[i].to_bits(), "t = {t} h: surface row max {row_max} vs history {}", h_peak[i]);
+        let step = &vtk_vm[k * nb..(k + 1) * nb];
+        let on_surface = step.iter().filter(|v| v.is_finite()).count();
+        assert!(on_surface > 0 && on_surface < nb, "t = {t} h: {on_surface} of {nb} particles carry a surface stress");
+        assert_eq!(step.iter().copied().filter(|v| v.is_finite()).fold(0.0f64, f64::max).to_bits(), row_max.to_bits(), "t = {t} h");
+    }
+    // The stress relaxes at the hole: the surface peak falls from the preload to 10 h.
+    assert!(vm[2 * s..].iter().copied().fold(0.0f64, f64::max) < vm[..s].iter().copied().fold(0.0f64, f64::max));
+    let o = mpscreep(&["verify", &dir.display().to_string()], &manifest());
+    assert_eq!(o.code, Some(0), "{}", o.describe());
+}
+
 /// A jittered scene with a collocation scheme (`paper`, `consistent`) gets a warning from
 /// `check` (and `run`): those schemes are consistent on lattices only (issue 6 stress tests).
 #[test]

@@ -27,6 +27,7 @@ use mpscreep_core::fields::{CreepStrains, Fields};
 use mpscreep_core::march::{CheckpointReason, MarchState, Observer, HISTORY_NAMES};
 use mpscreep_core::neighbors::NeighborTable;
 use mpscreep_core::particles::ParticleSet;
+use mpscreep_core::recovery::SurfaceStress;
 use mpscreep_core::schedule::expand;
 use mpscreep_io::hdf5::{self as h5, FileMeta};
 
@@ -291,8 +292,8 @@ struct Files<'a> {
 
 impl Observer for Files<'_> {
     type Error = Error;
-    fn output(&mut self, time: f64, fields: &Fields, creep: &CreepStrains) -> Result<()> {
-        h5::write_frame(&frame_path(self.dir, self.next_frame), &self.frame_meta, time, fields, creep, &self.fields)?;
+    fn output(&mut self, time: f64, fields: &Fields, creep: &CreepStrains, surface: &SurfaceStress) -> Result<()> {
+        h5::write_frame(&frame_path(self.dir, self.next_frame), &self.frame_meta, time, fields, creep, surface, &self.fields)?;
         self.next_frame += 1;
         Ok(())
     }
@@ -398,7 +399,8 @@ pub fn run_creep(
                 let (times, _) = h5::read_creep_times(&creep_h5)?;
                 for k in 0..times.len().min(st.outputs) {
                     let (time, f, c) = h5::read_creep_frame(&creep_h5, k)?;
-                    h5::write_frame(&frame_path(dir, k), &frame_meta, time, &f, &c, &scene.output.fields)?;
+                    let surface = h5::read_creep_surface(&creep_h5, k)?;
+                    h5::write_frame(&frame_path(dir, k), &frame_meta, time, &f, &c, &surface, &scene.output.fields)?;
                 }
                 std::fs::remove_file(&creep_h5).map_err(|e| Error::io(&creep_h5, e))?;
             }
@@ -475,10 +477,12 @@ pub fn assemble(scene: &Scene, dir: &Path, hash: &str, yaml: &str, outputs: usiz
     mpscreep_io::atomic::write_with(&dir.join(Stage::Creep.file()), |tmp| -> Result<()> {
         {
             let n = h5::frame_particles(&frame_path(dir, 0))?;
-            let mut w = h5::CreepWriter::create(tmp, &meta, n, &scene.output.fields, &names)?;
+            let first_surface = h5::read_frame_surface(&frame_path(dir, 0))?;
+            let mut w = h5::CreepWriter::create(tmp, &meta, n, &scene.output.fields, &names, &first_surface)?;
             for k in 0..outputs {
                 let (_, time, f, c) = h5::read_frame(&frame_path(dir, k))?;
-                w.append_output(time, &f, &c)?;
+                let surface = if k == 0 { first_surface.clone() } else { h5::read_frame_surface(&frame_path(dir, k))? };
+                w.append_output(time, &f, &c, &surface)?;
             }
             for (time, v) in history {
                 w.append_history(*time, v)?;

@@ -530,13 +530,18 @@ pub const RESULTS_FILE: &str = "results.vtkhdf";
 fn write_results(target: &Path, meta: &h5::FileMeta, p: &ParticleSet, source: &Path, creep: bool) -> Result<usize> {
     if creep {
         let (times, _) = h5::read_creep_times(source)?;
-        mpscreep_io::vtkhdf::write_results(target, meta, p, times.len(), &mut |k| h5::read_creep_frame(source, k))?;
+        mpscreep_io::vtkhdf::write_results(target, meta, p, times.len(), &mut |k| {
+            let (t, f, c) = h5::read_creep_frame(source, k)?;
+            Ok((t, f, c, h5::read_creep_surface(source, k)?))
+        })?;
         Ok(times.len())
     } else {
         let (_, fields, _, _) = h5::read_preload(source)?;
-        let mut once = Some(fields);
+        let surface = h5::read_surface(source)?;
+        let mut once = Some((fields, surface));
         mpscreep_io::vtkhdf::write_results(target, meta, p, 1, &mut |_| {
-            Ok((0.0, once.take().unwrap_or_default(), mpscreep_core::fields::CreepStrains::default()))
+            let (f, s) = once.take().unwrap_or_default();
+            Ok((0.0, f, mpscreep_core::fields::CreepStrains::default(), s))
         })?;
         Ok(1)
     }

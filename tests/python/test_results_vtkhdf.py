@@ -75,6 +75,23 @@ def expected(fields: dict[str, np.ndarray], ids: np.ndarray) -> dict[str, np.nda
     return out
 
 
+def expected_surface(surface: dict[str, np.ndarray], ids: np.ndarray) -> dict[str, np.ndarray]:
+    """The surface point arrays of one step (issue 13): at each particle of the boundary the
+    stress of its foot with the largest von Mises stress (the 6 VTK tensor components), NaN at
+    every other particle. `surface`: particle, stress [S, 3], stress_zz [S], von_mises [S]."""
+    slot = {int(p): k for k, p in enumerate(ids)}
+    vm = np.full(len(ids), np.nan)
+    stress = np.full((len(ids), 6), np.nan)
+    for j, p in enumerate(surface["particle"]):
+        b = slot.get(int(p))
+        if b is None or vm[b] >= surface["von_mises"][j]:
+            continue
+        vm[b] = surface["von_mises"][j]
+        sx = surface["stress"][j]
+        stress[b] = [sx[0], sx[1], surface["stress_zz"][j], sx[2], 0.0, 0.0]
+    return {"surface_stress": stress, "surface_von_mises": vm}
+
+
 def dump_steps(python: str, path: Path, out: Path) -> tuple[str, list[float], list[dict[str, np.ndarray]]]:
     """Every step of a VTKHDF file through vtkHDFReader of the interpreter `python`'s VTK (the
     script vtkhdf_dump.py run there): the VTK version, the times and the point arrays (with
@@ -110,6 +127,10 @@ def check_against_creep(run: Path, read=None) -> int:
             np.testing.assert_array_equal(arrays["_points"][:, :2], position[ids])
             fields = {name: f["fields"][name][k] for name in f["fields"]}
             want = expected(fields, ids)
+            if "surface" in f:
+                g = f["surface"]
+                want.update(expected_surface({"particle": g["particle"][:], "stress": g["stress"][k], "stress_zz": g["stress_zz"][k],
+                                              "von_mises": g["von_mises"][k]}, ids))
             assert set(want) | {"particle_id", "_points"} == set(arrays), f"step {k}: arrays {sorted(arrays)}"
             for name, value in want.items():
                 np.testing.assert_array_equal(arrays[name].reshape(value.shape), value, err_msg=f"step {k} ({t[k]} h): {name}")
@@ -144,8 +165,14 @@ def test_elastic_run_has_one_step_equal_to_preload_h5(mpscreep, tmp_path):
     assert len(steps) == 1
     with h5py.File(run / "preload.h5", "r") as f:
         fields = {name: f["fields"][name][:] for name in f["fields"]}
+        surface = {name: f["surface"][name][:] for name in f["surface"]} if "surface" in f else None
     ids = steps[0]["particle_id"]
-    for name, value in expected(fields, ids).items():
+    want = expected(fields, ids)
+    assert surface is not None, "the tension patch has a free edge"
+    want.update(expected_surface(surface, ids))
+    assert set(want) | {"particle_id", "_points"} == set(steps[0]), sorted(steps[0])
+    assert np.isfinite(steps[0]["surface_von_mises"]).sum() > 0
+    for name, value in want.items():
         np.testing.assert_array_equal(steps[0][name].reshape(value.shape), value, err_msg=name)
 
 

@@ -488,14 +488,29 @@ fn verify_finds_a_flipped_byte() {
 
     // The same in a creep time series.
     let creep = dir.join("creep.h5");
-    let mut w = CreepWriter::create(&creep, &meta("creep"), 100, &Field::ALL, &["stress_mean".to_string()]).unwrap();
-    w.append_output(1.0, &fields(100, 1), &creep_strains(100, 2)).unwrap();
+    let mut w =
+        CreepWriter::create(&creep, &meta("creep"), 100, &Field::ALL, &["stress_mean".to_string()], &SurfaceStress::default()).unwrap();
+    w.append_output(1.0, &fields(100, 1), &creep_strains(100, 2), &SurfaceStress::default()).unwrap();
     w.append_history(1.0, &[2.5]).unwrap();
     drop(w);
     assert!(h5io::verify_file(&creep).unwrap().is_empty());
     corrupt_chunk(&creep, "fields/eps_c2");
     let problems = h5io::verify_file(&creep).unwrap();
     assert!(problems.len() == 1 && problems[0].contains("/fields/eps_c2"), "{problems:?}");
+}
+
+/// Boundary stresses of 5 points whose values depend on `seed` (issue 13: `/surface` series).
+fn surface(seed: u64) -> SurfaceStress {
+    let v = |k: usize, c: u64| (seed * 31 + c * 7 + k as u64) as f64 * 0.37 - 3.0;
+    SurfaceStress {
+        particle: vec![3, 4, 4, 9, 20],
+        point: (0..5).map(|k| [k as f64 * 1e-3, 0.01]).collect(),
+        normal: (0..5).map(|k| [(k as f64).cos(), (k as f64).sin()]).collect(),
+        stress: (0..5).map(|k| [v(k, 0), v(k, 1), v(k, 2)]).collect(),
+        stress_zz: (0..5).map(|k| v(k, 3)).collect(),
+        von_mises: (0..5).map(|k| v(k, 4).abs()).collect(),
+        linear: vec![false, false, true, false, false],
+    }
 }
 
 #[test]
@@ -507,11 +522,11 @@ fn creep_writer_appends_reopens_and_truncates() {
     let out = |k: u64| (fields(n, 10 + k), creep_strains(n, 20 + k));
     let hist = |i: usize| vec![i as f64, -(i as f64) * 1e-3, 1e-7 * i as f64];
 
-    let mut w = CreepWriter::create(&path, &meta("creep"), n, &Field::ALL, &names).unwrap();
+    let mut w = CreepWriter::create(&path, &meta("creep"), n, &Field::ALL, &names, &surface(0)).unwrap();
     assert_eq!(w.counts(), (0, 0));
     for k in 0..3 {
         let (f, c) = out(k);
-        w.append_output(k as f64 + 1.0, &f, &c).unwrap();
+        w.append_output(k as f64 + 1.0, &f, &c, &surface(k)).unwrap();
     }
     for i in 0..5 {
         w.append_history(0.5 * i as f64, &hist(i)).unwrap();
@@ -519,7 +534,9 @@ fn creep_writer_appends_reopens_and_truncates() {
     assert!(w.append_history(9.0, &[1.0]).is_err());
     let (mut f_bad, c_ok) = out(9);
     f_bad.u.pop();
-    assert!(w.append_output(9.0, &f_bad, &c_ok).is_err());
+    assert!(w.append_output(9.0, &f_bad, &c_ok, &surface(9)).is_err());
+    let (f_ok, _) = out(9);
+    assert!(w.append_output(9.0, &f_ok, &c_ok, &SurfaceStress::default()).is_err(), "a missing surface row is refused");
     assert_eq!(w.counts(), (3, 5));
     w.flush().unwrap();
     drop(w);
@@ -533,7 +550,7 @@ fn creep_writer_appends_reopens_and_truncates() {
     w.truncate(2, 3).unwrap();
     assert_eq!(w.counts(), (2, 3));
     let (f, c) = out(7);
-    w.append_output(2.5, &f, &c).unwrap();
+    w.append_output(2.5, &f, &c, &surface(7)).unwrap();
     w.append_history(1.25, &hist(7)).unwrap();
     w.append_history(1.5, &hist(8)).unwrap();
     drop(w);
@@ -547,8 +564,10 @@ fn creep_writer_appends_reopens_and_truncates() {
         let (fe, ce) = out(seed);
         assert_fields_bits(&f, &fe);
         assert_creep_bits(&c, &ce);
+        assert_eq!(h5io::read_creep_surface(&path, k).unwrap(), surface(seed), "surface of output {k}");
     }
     assert!(matches!(h5io::read_creep_frame(&path, 3), Err(Error::Input(_))));
+    assert!(matches!(h5io::read_creep_surface(&path, 3), Err(Error::Input(_))));
     let (hn, htime, values) = h5io::read_history(&path).unwrap();
     assert_eq!(hn, names);
     assert_eq!(htime, ht);
@@ -566,9 +585,10 @@ fn creep_writer_drops_a_partial_row_on_reopen() {
     let dir = tmpdir("partial");
     let path = dir.join("creep.h5");
     let n = 8;
-    let mut w = CreepWriter::create(&path, &meta("creep"), n, &[Field::U, Field::EpsC], &["stress_mean".into()]).unwrap();
+    let mut w = CreepWriter::create(&path, &meta("creep"), n, &[Field::U, Field::EpsC], &["stress_mean".into()], &SurfaceStress::default())
+        .unwrap();
     for k in 0..2 {
-        w.append_output(k as f64, &fields(n, k), &creep_strains(n, k)).unwrap();
+        w.append_output(k as f64, &fields(n, k), &creep_strains(n, k), &SurfaceStress::default()).unwrap();
         w.append_history(k as f64, &[k as f64]).unwrap();
     }
     drop(w);
@@ -598,7 +618,10 @@ fn creep_writer_rejects_bad_history_names() {
     let dir = tmpdir("names");
     let path = dir.join("creep.h5");
     for bad in [vec!["a/b".to_string()], vec!["time".to_string()], vec!["x".to_string(), "x".to_string()]] {
-        assert!(matches!(CreepWriter::create(&path, &meta("creep"), 4, &Field::ALL, &bad), Err(Error::Input(_))));
+        assert!(matches!(
+            CreepWriter::create(&path, &meta("creep"), 4, &Field::ALL, &bad, &SurfaceStress::default()),
+            Err(Error::Input(_))
+        ));
     }
     assert!(!path.exists());
 }

@@ -23,9 +23,12 @@
 //! | `von_mises` | 1 | MPa | von Mises stress |
 //! | `eps_c1`, `eps_c2`, `eps_c3` | 6, as `stress` | 1 | creep strain of the hardening units and the steady unit; zz = −(xx + yy) |
 //! | `eps_c_eq` | 1 | 1 | equivalent creep strain $\sqrt{\tfrac23\,\varepsilon_c:\varepsilon_c}$ of the total creep strain |
+//! | `surface_stress` | 6, as `stress` | MPa | stress recovered on the boundary itself, at the foot point of a surface particle (with two feet, a corner: the one of the larger von Mises stress); NaN at particles off the free and loaded boundary |
+//! | `surface_von_mises` | 1 | MPa | its von Mises stress; NaN off the boundary |
 //!
 //! Arrays of fields the scene does not write (`output.fields`) are left out; the creep arrays
-//! appear only for creep scenes. The arrays and their component layout are the `vtk` entries of
+//! appear only for creep scenes, the surface arrays only for a body with free or loaded
+//! boundaries (every step: the preload's `/surface`, then `creep.h5`'s `/surface` series). The arrays and their component layout are the `vtk` entries of
 //! the output columns (`mpscreep_core::fields::COLUMNS`).
 
 use std::path::Path;
@@ -37,6 +40,7 @@ use super::hdf5::{atomic_write, put_meta, FileMeta, STAGE_RESULTS};
 use crate::error::{Error, Result};
 use mpscreep_core::fields::{CreepStrains, Fields, COLUMNS};
 use mpscreep_core::particles::{Kind, ParticleSet};
+use mpscreep_core::recovery::SurfaceStress;
 
 /// VTKHDF format version written (the `Version` attribute: two 64-bit integers, as VTK's
 /// vtkHDFWriter writes it, `H5T_STD_I64LE` [2]).
@@ -46,8 +50,9 @@ const TYPE: &str = "UnstructuredGrid";
 /// VTK cell type of a vertex.
 const VTK_VERTEX: u8 = 1;
 
-/// One step: time (h), fields, creep strains (empty for an elastic scene).
-pub type Step = (f64, Fields, CreepStrains);
+/// One step: time (h), fields, creep strains (empty for an elastic scene) and the stresses on
+/// the boundary (empty without free or loaded boundaries).
+pub type Step = (f64, Fields, CreepStrains, SurfaceStress);
 
 /// Writes `results.vtkhdf` (atomically) with `steps` steps; `step(k)` gives step k.
 pub fn write_results(
@@ -59,6 +64,10 @@ pub fn write_results(
 ) -> Result<()> {
     let body: Vec<usize> = (0..particles.len()).filter(|&p| particles.kind[p] == Kind::Free).collect();
     let nb = body.len();
+    let mut slot = vec![usize::MAX; particles.len()];
+    for (k, &p) in body.iter().enumerate() {
+        slot[p] = k;
+    }
     if nb == 0 || steps == 0 {
         return Err(Error::io(path, "no body particle or no step to write"));
     }
@@ -102,7 +111,7 @@ pub fn write_results(
         let mut times = Vec::with_capacity(steps);
         let mut arrays: Vec<(&'static str, usize, ::hdf5::Dataset)> = Vec::new();
         for k in 0..steps {
-            let (t, f, c) = match step(k) {
+            let (t, f, c, surface) = match step(k) {
                 Ok(x) => x,
                 Err(e) => {
                     let msg = e.to_string();
@@ -111,7 +120,8 @@ pub fn write_results(
                 }
             };
             times.push(t);
-            let columns = columns(&f, &c, &body);
+            let mut columns = columns(&f, &c, &body);
+            columns.extend(surface_columns(&surface, &slot, nb));
             if k == 0 {
                 for (name, comps, _) in &columns {
                     let ds = pd
@@ -160,6 +170,27 @@ fn columns(f: &Fields, c: &CreepStrains, body: &[usize]) -> Vec<(&'static str, u
         }
     }
     out
+}
+
+/// The surface arrays of one step (body particles): `surface_stress` (6 components) and
+/// `surface_von_mises`, at the foot of each surface particle with the largest von Mises stress,
+/// NaN elsewhere; none without boundary stresses.
+fn surface_columns(s: &SurfaceStress, slot: &[usize], nb: usize) -> Vec<(&'static str, usize, Vec<f64>)> {
+    if s.is_empty() {
+        return Vec::new();
+    }
+    let mut vm = vec![f64::NAN; nb];
+    let mut stress = vec![f64::NAN; 6 * nb];
+    for k in 0..s.len() {
+        let Some(&b) = slot.get(s.particle[k] as usize) else { continue };
+        if b == usize::MAX || vm[b] >= s.von_mises[k] {
+            continue;
+        }
+        vm[b] = s.von_mises[k];
+        let t = s.stress[k];
+        stress[6 * b..6 * b + 6].copy_from_slice(&[t[0], t[1], s.stress_zz[k], t[2], 0.0, 0.0]);
+    }
+    vec![("surface_stress", 6, stress), ("surface_von_mises", 1, vm)]
 }
 
 /// A scalar fixed-length ASCII string attribute of exactly `N` = `value.len()` bytes, without

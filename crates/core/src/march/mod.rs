@@ -43,6 +43,7 @@ use crate::math::{self, Sym2};
 use crate::neighbors::NeighborTable;
 use crate::particles::{Kind, ParticleSet};
 use crate::problem::Problem;
+use crate::recovery::SurfaceStress;
 use crate::schedule::{expand, Phase, PhaseKind, Segment};
 use crate::system::ElasticSystem;
 use rayon::prelude::*;
@@ -185,7 +186,9 @@ pub trait Observer {
     /// The error of the observer's own work (writing files); the march's own errors convert
     /// into it.
     type Error: From<Error>;
-    fn output(&mut self, time: f64, fields: &Fields, creep: &CreepStrains) -> Result<(), Self::Error>;
+    /// An output time: the fields, the creep strains and the stresses recovered on the free and
+    /// loaded boundary ([`March::surface_stress`]; empty without such a boundary).
+    fn output(&mut self, time: f64, fields: &Fields, creep: &CreepStrains, surface: &SurfaceStress) -> Result<(), Self::Error>;
     fn history(&mut self, time: f64, values: &[f64]) -> Result<(), Self::Error>;
     fn checkpoint(&mut self, state: &MarchState, reason: CheckpointReason) -> Result<(), Self::Error>;
     fn progress(&mut self, time: f64, end: f64, state: &MarchState);
@@ -412,6 +415,12 @@ impl<'a> March<'a> {
         }
     }
 
+    /// The stresses on the free and loaded boundary of a state, at the foot points of the
+    /// surface particles (`mpscreep_core::recovery`, `SurfaceRecovery::creep_stress`).
+    pub fn surface_stress(&self, f: &Fields, units: &[UnitState]) -> SurfaceStress {
+        self.sys.surface.creep_stress(&self.model.elastic, &f.u, |i| units[i].total(), &f.stress, &f.stress_zz)
+    }
+
     /// The history values of a state.
     fn history_values(&self, f: &Fields, units: &[UnitState], lambda: f64, dt: f64) -> Vec<f64> {
         let a = self.axis;
@@ -428,8 +437,7 @@ impl<'a> March<'a> {
         let body = || (0..self.particles.len()).filter(|&p| self.particles.kind[p] == Kind::Free);
         let vm = body().map(|p| f.von_mises[p]).fold(0.0, f64::max);
         let ceq = body().map(|p| equivalent_strain(units[p].total())).fold(0.0, f64::max);
-        let surface =
-            self.sys.surface.creep_stress(&self.model.elastic, &f.u, |i| units[i].total(), &f.stress, &f.stress_zz).peak_von_mises();
+        let surface = self.surface_stress(f, units).peak_von_mises();
         vec![lambda, ss / v, st / v, (st - sc) / v, sc / v, vm, ceq, dt, surface]
     }
 
@@ -542,7 +550,7 @@ impl<'a> March<'a> {
         // The unit parameters at `fields`' stress, when the last accepted step computed them.
         let mut start_params: Option<Vec<Option<UnitParams>>> = None;
         if st.outputs == 0 && st.history_rows == 0 {
-            obs.output(0.0, &fields, &Self::creep_strains(&st.units))?;
+            obs.output(0.0, &fields, &Self::creep_strains(&st.units), &self.surface_stress(&fields, &st.units))?;
             st.outputs = 1;
             obs.history(0.0, &self.history_values(&fields, &st.units, st.load_factor, 0.0))?;
             st.history_rows = 1;
@@ -674,7 +682,7 @@ impl<'a> March<'a> {
             st.history_rows += 1;
             if let Some(&to) = self.times.get(st.next_output) {
                 if (st.time - to).abs() <= eps_t {
-                    obs.output(st.time, &fields, &Self::creep_strains(&st.units))?;
+                    obs.output(st.time, &fields, &Self::creep_strains(&st.units), &self.surface_stress(&fields, &st.units))?;
                     st.outputs += 1;
                     st.next_output += 1;
                 }
@@ -720,6 +728,8 @@ pub fn equivalent(s: Sym2, szz: f64) -> f64 {
 #[derive(Debug, Default, Clone)]
 pub struct MemoryObserver {
     pub outputs: Vec<(f64, Fields, CreepStrains)>,
+    /// The boundary stresses of every output (same order as `outputs`).
+    pub surfaces: Vec<SurfaceStress>,
     pub history: Vec<(f64, Vec<f64>)>,
     pub checkpoints: Vec<(MarchState, CheckpointReason)>,
     /// Keep the march states of checkpoints (memory heavy for big runs).
@@ -741,8 +751,9 @@ impl MemoryObserver {
 
 impl Observer for MemoryObserver {
     type Error = Error;
-    fn output(&mut self, time: f64, fields: &Fields, creep: &CreepStrains) -> Result<()> {
+    fn output(&mut self, time: f64, fields: &Fields, creep: &CreepStrains, surface: &SurfaceStress) -> Result<()> {
         self.outputs.push((time, fields.clone(), creep.clone()));
+        self.surfaces.push(surface.clone());
         Ok(())
     }
     fn history(&mut self, time: f64, values: &[f64]) -> Result<()> {

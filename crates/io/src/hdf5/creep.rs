@@ -9,6 +9,7 @@ use super::helpers::*;
 use super::{atomic_write, FileMeta, STAGE_CREEP, STAGE_FRAME};
 use crate::error::{Error, Result};
 use mpscreep_core::fields::{columns_for, fields_of, Column, ColumnData, CreepStrains, Field, Fields, COLUMNS};
+use mpscreep_core::recovery::SurfaceStress;
 
 /// Unit of a history series `/history/<name>`, derived from its name: `MPa` for a name that
 /// contains `stress` or `sigma`, `m` for one that starts with `U` or contains `disp`, `h` for
@@ -41,6 +42,42 @@ pub(super) struct CreepLayout {
     /// History rows: the length of `/history/time` (written last).
     m: usize,
     m_rows: Vec<usize>,
+    /// The boundary stresses at the output times, when the file has them.
+    surface: Option<SurfaceSeries>,
+}
+
+/// `/surface` of `creep.h5`: the foot points (static) and their stresses at every output time.
+pub(super) struct SurfaceSeries {
+    /// Points S.
+    s: usize,
+    stress: Dataset,
+    stress_zz: Dataset,
+    von_mises: Dataset,
+    /// Length of each series along K (stress, stress_zz, von_mises).
+    k_rows: [usize; 3],
+}
+
+impl SurfaceSeries {
+    fn datasets(&self) -> [(&'static str, &Dataset); 3] {
+        [("stress", &self.stress), ("stress_zz", &self.stress_zz), ("von_mises", &self.von_mises)]
+    }
+}
+
+/// The per-output series of `/surface` (`[K, S, 3]`, `[K, S]`, `[K, S]`).
+fn surface_series(r: &H5In, k: usize) -> Result<Option<SurfaceSeries>> {
+    if !r.exists("surface") {
+        return Ok(None);
+    }
+    let (_, s) = r.checked::<u32>("surface/particle", &[])?;
+    let (stress, k0) = r.checked::<f64>("surface/stress", &[s, 3])?;
+    let (stress_zz, k1) = r.checked::<f64>("surface/stress_zz", &[s])?;
+    let (von_mises, k2) = r.checked::<f64>("surface/von_mises", &[s])?;
+    for (name, kc) in [("stress", k0), ("stress_zz", k1), ("von_mises", k2)] {
+        if kc < k {
+            return Err(r.input(format!("/surface/{name} has {kc} outputs, /time has {k}")));
+        }
+    }
+    Ok(Some(SurfaceSeries { s, stress, stress_zz, von_mises, k_rows: [k0, k1, k2] }))
 }
 
 pub(super) fn creep_layout(r: &H5In) -> Result<CreepLayout> {
@@ -77,7 +114,8 @@ pub(super) fn creep_layout(r: &H5In) -> Result<CreepLayout> {
         history.push(ds);
         m_rows.push(mh);
     }
-    Ok(CreepLayout { n, columns, time, k, k_rows, history_names, history, history_time, m, m_rows })
+    let surface = surface_series(r, k)?;
+    Ok(CreepLayout { n, columns, time, k, k_rows, history_names, history, history_time, m, m_rows, surface })
 }
 
 /// Time-series writer of `creep.h5` (appendable; reopened on resume). Each append writes the
@@ -93,6 +131,7 @@ pub struct CreepWriter {
     history_names: Vec<String>,
     history: Vec<Dataset>,
     history_time: Dataset,
+    surface: Option<SurfaceSeries>,
     k: usize,
     m: usize,
 }
@@ -100,8 +139,18 @@ pub struct CreepWriter {
 impl CreepWriter {
     /// Creates `creep.h5` (stage `creep`; atomically, replacing an older file) with empty,
     /// extendable series for `fields` (eps_c ↔ eps_c1, eps_c2, eps_c3; stress ↔ stress and
-    /// stress_zz) and one history series per name, then opens it for appending.
-    pub fn create(path: &Path, meta: &FileMeta, n_particles: usize, fields: &[Field], history_names: &[String]) -> Result<Self> {
+    /// stress_zz) and one history series per name, then opens it for appending. With boundary
+    /// stresses (`surface` not empty: its points, normals and particles are kept, its values
+    /// are not) it also holds `/surface`: `particle`, `point`, `normal`, `linear` as in
+    /// `preload.h5`, and the series `stress` [K, S, 3], `stress_zz` [K, S], `von_mises` [K, S].
+    pub fn create(
+        path: &Path,
+        meta: &FileMeta,
+        n_particles: usize,
+        fields: &[Field],
+        history_names: &[String],
+        surface: &SurfaceStress,
+    ) -> Result<Self> {
         check_stage(path, meta, STAGE_CREEP)?;
         if n_particles == 0 {
             return Err(Error::io(path, "cannot create a creep time series of 0 particles"));
@@ -131,6 +180,18 @@ impl CreepWriter {
             for name in history_names {
                 new_series(&h, name, &[], history_unit(name))?;
             }
+            if !surface.is_empty() {
+                let s = surface.len();
+                let g = f.create_group("surface")?;
+                put_ds(&g, "particle", &surface.particle, &[], "1")?;
+                put_ds(&g, "point", surface.point.as_flattened(), &[2], "m")?;
+                put_ds(&g, "normal", surface.normal.as_flattened(), &[2], "1")?;
+                let linear: Vec<u8> = surface.linear.iter().map(|&b| b as u8).collect();
+                put_ds(&g, "linear", &linear, &[], "1")?;
+                new_series(&g, "stress", &[s, 3], "MPa")?;
+                new_series(&g, "stress_zz", &[s], "MPa")?;
+                new_series(&g, "von_mises", &[s], "MPa")?;
+            }
             Ok(())
         })?;
         Self::open_append(path)
@@ -154,8 +215,11 @@ impl CreepWriter {
             k: l.k,
             m: l.m,
             file: r.file,
+            surface: None,
         };
-        if l.k_rows.iter().any(|&kc| kc != l.k) || l.m_rows.iter().any(|&mh| mh != l.m) {
+        let surface_rows = l.surface.as_ref().map(|s| s.k_rows).unwrap_or([l.k; 3]);
+        w.surface = l.surface;
+        if l.k_rows.iter().chain(&surface_rows).any(|&kc| kc != l.k) || l.m_rows.iter().any(|&mh| mh != l.m) {
             w.truncate(l.k, l.m)?;
         }
         Ok(w)
@@ -188,6 +252,11 @@ impl CreepWriter {
         for (col, ds) in &self.columns {
             resize(ds, k_outputs).map_err(|e| self.err(&format!("cannot truncate /fields/{}", col.name), e))?;
         }
+        if let Some(sf) = &self.surface {
+            for (name, ds) in sf.datasets() {
+                resize(ds, k_outputs).map_err(|e| self.err(&format!("cannot truncate /surface/{name}"), e))?;
+            }
+        }
         resize(&self.time, k_outputs).map_err(|e| self.err("cannot truncate /time", e))?;
         for (name, ds) in self.history_names.iter().zip(&self.history) {
             resize(ds, m_history).map_err(|e| self.err(&format!("cannot truncate /history/{name}"), e))?;
@@ -198,11 +267,33 @@ impl CreepWriter {
         self.flush()
     }
 
-    /// Appends one output row: the time (h) and every field of the file.
-    pub fn append_output(&mut self, time_h: f64, f: &Fields, c: &CreepStrains) -> Result<()> {
+    /// Appends one output row: the time (h), every field of the file and, when the file holds
+    /// boundary stresses, `surface` (the same points as at creation).
+    pub fn append_output(&mut self, time_h: f64, f: &Fields, c: &CreepStrains, surface: &SurfaceStress) -> Result<()> {
         let cols: Vec<&Column> = self.columns.iter().map(|(c, _)| *c).collect();
         column_rows(&self.path, &cols, f, c, Some(self.n))?;
         let k = self.k;
+        let expected = self.surface.as_ref().map_or(0, |s| s.s);
+        if surface.len() != expected {
+            return Err(Error::io(
+                &self.path,
+                format!("cannot append {} boundary stresses at t = {time_h} h: the file holds {expected} boundary points", surface.len()),
+            ));
+        }
+        if let Some(sf) = &self.surface {
+            let grow = |ds: &Dataset| {
+                let mut shape = ds.shape();
+                shape[0] = k + 1;
+                ds.resize(shape)
+            };
+            let res = grow(&sf.stress)
+                .and_then(|_| sf.stress.write_slice::<_, f64, _, _>(surface.stress.as_slice(), (k, .., ..)))
+                .and_then(|_| grow(&sf.stress_zz))
+                .and_then(|_| sf.stress_zz.write_slice(&surface.stress_zz, (k, ..)))
+                .and_then(|_| grow(&sf.von_mises))
+                .and_then(|_| sf.von_mises.write_slice(&surface.von_mises, (k, ..)));
+            res.map_err(|e| self.err("cannot append to /surface", e))?;
+        }
         for (col, ds) in &self.columns {
             let mut shape = ds.shape();
             shape[0] = k + 1;
@@ -299,6 +390,36 @@ pub fn read_creep_frame(path: &Path, k: usize) -> Result<(f64, Fields, CreepStra
     Ok((time, f, c))
 }
 
+/// The boundary stresses of output `k` of `creep.h5` (empty when the file has none).
+pub fn read_creep_surface(path: &Path, k: usize) -> Result<SurfaceStress> {
+    let (r, _) = H5In::open(path, STAGE_CREEP, false)?;
+    let l = creep_layout(&r)?;
+    if k >= l.k {
+        return Err(r.input(format!("output {k} does not exist: the file holds {} outputs", l.k)));
+    }
+    let Some(sf) = l.surface else { return Ok(SurfaceStress::default()) };
+    let (_, particle) = r.read::<u32>("surface/particle", &[])?;
+    let (np, point) = r.read::<f64>("surface/point", &[2])?;
+    let (nn, normal) = r.read::<f64>("surface/normal", &[2])?;
+    let (nl, linear) = r.read::<u8>("surface/linear", &[])?;
+    r.rows_match(&[("surface/particle", sf.s), ("surface/point", np), ("surface/normal", nn), ("surface/linear", nl)])?;
+    let stress: Vec<f64> =
+        sf.stress.read_slice_2d::<f64, _>((k, .., ..)).map(|a| a.iter().copied().collect()).map_err(|e| r.read_err("surface/stress", e))?;
+    let stress_zz: Vec<f64> =
+        sf.stress_zz.read_slice_1d::<f64, _>((k, ..)).map(|a| a.to_vec()).map_err(|e| r.read_err("surface/stress_zz", e))?;
+    let von_mises: Vec<f64> =
+        sf.von_mises.read_slice_1d::<f64, _>((k, ..)).map(|a| a.to_vec()).map_err(|e| r.read_err("surface/von_mises", e))?;
+    Ok(SurfaceStress {
+        particle,
+        point: to_vec2(&point),
+        normal: to_vec2(&normal),
+        stress: stress.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect(),
+        stress_zz,
+        von_mises,
+        linear: linear.iter().map(|&b| b != 0).collect(),
+    })
+}
+
 /// The history of `creep.h5`: the series names, the times (h) and one series per name
 /// (`values[j][i]` is series `j` at time `i`).
 #[allow(clippy::type_complexity)] // the signature the pipeline uses
@@ -318,7 +439,16 @@ pub fn read_history(path: &Path) -> Result<(Vec<String>, Vec<f64>, Vec<Vec<f64>>
 
 /// Writes one output frame (time and fields of every particle; atomic). The frames of a
 /// running march live in `frames/`; `creep.h5` is assembled from them when the march ends.
-pub fn write_frame(path: &Path, meta: &FileMeta, time_h: f64, f: &Fields, c: &CreepStrains, fields: &[Field]) -> Result<()> {
+/// The boundary stresses (`surface`, when not empty) go to `/surface` as in `preload.h5`.
+pub fn write_frame(
+    path: &Path,
+    meta: &FileMeta,
+    time_h: f64,
+    f: &Fields,
+    c: &CreepStrains,
+    surface: &SurfaceStress,
+    fields: &[Field],
+) -> Result<()> {
     check_stage(path, meta, STAGE_FRAME)?;
     let cols = columns_for(fields, true);
     column_rows(path, &cols, f, c, None)?;
@@ -331,8 +461,15 @@ pub fn write_frame(path: &Path, meta: &FileMeta, time_h: f64, f: &Fields, c: &Cr
         for col in &cols {
             put_ds(&g, col.name, col.get(f, c).flat(), col.tail(), col.unit)?;
         }
+        put_surface(file, surface)?;
         Ok(())
     })
+}
+
+/// The boundary stresses of an output frame (`/surface`; empty when it has none).
+pub fn read_frame_surface(path: &Path) -> Result<SurfaceStress> {
+    let (r, _) = H5In::open(path, STAGE_FRAME, false)?;
+    read_surface_group(&r)
 }
 
 /// The number of particles of an output frame (`/fields` attribute `n_particles`; frames

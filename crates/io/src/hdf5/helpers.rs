@@ -17,6 +17,7 @@ use super::{
 use crate::error::{Error, Result};
 use mpscreep_core::fields::{Column, CreepStrains, Fields};
 use mpscreep_core::math::{Mat2, Vec2};
+use mpscreep_core::recovery::SurfaceStress;
 
 /// Target size of one chunk (bytes).
 pub(super) const CHUNK_BYTES: usize = 1 << 20;
@@ -405,4 +406,55 @@ pub(super) fn all_groups(g: &Group, out: &mut Vec<Group>) -> ::hdf5::Result<()> 
         all_groups(&sub, out)?;
     }
     Ok(())
+}
+
+/// Writes the boundary stresses as the group `/surface` of `file` (nothing when there are
+/// none): `particle` [S], `point` [S, 2], `normal` [S, 2], `stress` [S, 3], `stress_zz` [S],
+/// `von_mises` [S], `linear` [S] (u8). The layout of `preload.h5` and of the output frames.
+pub(super) fn put_surface(file: &File, surface: &SurfaceStress) -> ::hdf5::Result<()> {
+    if surface.is_empty() {
+        return Ok(());
+    }
+    let g = file.create_group("surface")?;
+    put_ds(&g, "particle", &surface.particle, &[], "1")?;
+    put_ds(&g, "point", surface.point.as_flattened(), &[2], "m")?;
+    put_ds(&g, "normal", surface.normal.as_flattened(), &[2], "1")?;
+    put_ds(&g, "stress", surface.stress.as_flattened(), &[3], "MPa")?;
+    put_ds(&g, "stress_zz", &surface.stress_zz, &[], "MPa")?;
+    put_ds(&g, "von_mises", &surface.von_mises, &[], "MPa")?;
+    let linear: Vec<u8> = surface.linear.iter().map(|&b| b as u8).collect();
+    put_ds(&g, "linear", &linear, &[], "1")?;
+    Ok(())
+}
+
+/// Reads the group `/surface` written by [`put_surface`] (empty when the file has none).
+pub(super) fn read_surface_group(r: &H5In) -> Result<SurfaceStress> {
+    if !r.file.link_exists("surface") {
+        return Ok(SurfaceStress::default());
+    }
+    let (n, particle) = r.read::<u32>("surface/particle", &[])?;
+    let (np, point) = r.read::<f64>("surface/point", &[2])?;
+    let (nn, normal) = r.read::<f64>("surface/normal", &[2])?;
+    let (ns, stress) = r.read::<f64>("surface/stress", &[3])?;
+    let (nz, stress_zz) = r.read::<f64>("surface/stress_zz", &[])?;
+    let (nv, von_mises) = r.read::<f64>("surface/von_mises", &[])?;
+    let (nl, linear) = r.read::<u8>("surface/linear", &[])?;
+    r.rows_match(&[
+        ("surface/particle", n),
+        ("surface/point", np),
+        ("surface/normal", nn),
+        ("surface/stress", ns),
+        ("surface/stress_zz", nz),
+        ("surface/von_mises", nv),
+        ("surface/linear", nl),
+    ])?;
+    Ok(SurfaceStress {
+        particle,
+        point: to_vec2(&point),
+        normal: to_vec2(&normal),
+        stress: stress.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect(),
+        stress_zz,
+        von_mises,
+        linear: linear.iter().map(|&b| b != 0).collect(),
+    })
 }

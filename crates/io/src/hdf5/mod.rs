@@ -42,7 +42,10 @@ use ::hdf5::File;
 
 use crate::error::{Error, Result};
 
-pub use creep::{frame_particles, history_unit, read_creep_frame, read_creep_times, read_frame, read_history, write_frame, CreepWriter};
+pub use creep::{
+    frame_particles, history_unit, read_creep_frame, read_creep_surface, read_creep_times, read_frame, read_frame_surface, read_history,
+    write_frame, CreepWriter,
+};
 pub(crate) use helpers::put_meta;
 pub use helpers::read_meta;
 pub use inspect::inspect;

@@ -39,17 +39,7 @@ pub fn write_preload(
         put_f64(&s, "solve_seconds", stats.solve_seconds)?;
         put_u64(&s, "iterations", stats.iterations)?;
         put_f64(&s, "residual", stats.residual)?;
-        if !surface.is_empty() {
-            let g = file.create_group("surface")?;
-            put_ds(&g, "particle", &surface.particle, &[], "1")?;
-            put_ds(&g, "point", surface.point.as_flattened(), &[2], "m")?;
-            put_ds(&g, "normal", surface.normal.as_flattened(), &[2], "1")?;
-            put_ds(&g, "stress", surface.stress.as_flattened(), &[3], "MPa")?;
-            put_ds(&g, "stress_zz", &surface.stress_zz, &[], "MPa")?;
-            put_ds(&g, "von_mises", &surface.von_mises, &[], "MPa")?;
-            let linear: Vec<u8> = surface.linear.iter().map(|&b| b as u8).collect();
-            put_ds(&g, "linear", &linear, &[], "1")?;
-        }
+        put_surface(file, surface)?;
         Ok(())
     })
 }
@@ -57,34 +47,7 @@ pub fn write_preload(
 /// Reads the boundary stresses of `preload.h5` (`/surface`; empty when it has none).
 pub fn read_surface(path: &Path) -> Result<SurfaceStress> {
     let (r, _) = H5In::open(path, STAGE_PRELOAD, false)?;
-    if !r.file.link_exists("surface") {
-        return Ok(SurfaceStress::default());
-    }
-    let (n, particle) = r.read::<u32>("surface/particle", &[])?;
-    let (np, point) = r.read::<f64>("surface/point", &[2])?;
-    let (nn, normal) = r.read::<f64>("surface/normal", &[2])?;
-    let (ns, stress) = r.read::<f64>("surface/stress", &[3])?;
-    let (nz, stress_zz) = r.read::<f64>("surface/stress_zz", &[])?;
-    let (nv, von_mises) = r.read::<f64>("surface/von_mises", &[])?;
-    let (nl, linear) = r.read::<u8>("surface/linear", &[])?;
-    r.rows_match(&[
-        ("surface/particle", n),
-        ("surface/point", np),
-        ("surface/normal", nn),
-        ("surface/stress", ns),
-        ("surface/stress_zz", nz),
-        ("surface/von_mises", nv),
-        ("surface/linear", nl),
-    ])?;
-    Ok(SurfaceStress {
-        particle,
-        point: to_vec2(&point),
-        normal: to_vec2(&normal),
-        stress: stress.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect(),
-        stress_zz,
-        von_mises,
-        linear: linear.iter().map(|&b| b != 0).collect(),
-    })
+    read_surface_group(&r)
 }
 
 /// Reads `preload.h5`: the fields (empty Vecs for those not written), the solver statistics
