@@ -396,9 +396,16 @@ impl Scene {
             }
         }
         if names.len() > 32 {
+            // Name the first entry past the limit (a boundary condition when the scene has no
+            // more groups than fit), not `particles.groups` whatever the file holds (issue 16).
+            let (b, g) = (names.len() - particles.groups.len(), particles.groups.len());
             return Err(ctx.err_at(
-                "particles.groups",
-                format!("at most 32 boundary conditions and particle groups together (a 32-bit mask), got {}", names.len()),
+                &names[32].1,
+                format!(
+                    "at most 32 boundary conditions and particle groups together (a 32-bit mask), got {} ({b} boundary conditions, \
+                     {g} groups)",
+                    names.len()
+                ),
             ));
         }
         let output = output::validate(&ctx.key("output"), raw.output.as_ref(), file, &boundary, &particles, &loading)?;

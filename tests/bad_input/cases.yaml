@@ -167,6 +167,10 @@
   command: check
   exit: 2
   message: "particles.boundary_layers: expected a whole number from 0 to 4 (layers), got 5"
+- file: too_many_conditions.yaml
+  command: check
+  exit: 2
+  message: "boundary[32].name: at most 32 boundary conditions and particle groups together (a 32-bit mask), got 33 (33 boundary conditions, 0 groups)"
 - file: consistent_on_layers.yaml
   command: check
   exit: 2
