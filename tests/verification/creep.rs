@@ -459,3 +459,36 @@ fn paper_cases_to_ten_thousand_hours() {
         }
     }
 }
+
+/// Issue 13 acceptance, "equilibrium does not drift": on a plate with a hole (quarter model,
+/// 304H at 650 °C, remote 88.263 MPa, 1000 h) the scheme accepted there (`variational` on
+/// boundary-conforming particles) keeps the body's mean σ_xx, which the tractions fix, within
+/// 1e-8 relative of its initial value at every accepted step, and that value is the closed form
+/// (1/A) ∮ x t_x ds = t W² / (W² − πa²/4) (1e-9: the clipped cells sum to the exact area and
+/// the uniform traction is integrated exactly).
+#[test]
+fn issue13_creep_at_a_hole_keeps_equilibrium() {
+    let (w, a, t) = (0.04, 0.01, 88.263);
+    let yaml = format!(
+        "version: 1\ngeometry: {{rectangle: {{min: [0, 0], max: [{w}, {w}]}}, holes: [{{circle: {{center: [0, 0], radius: {a}}}}}]}}\n\
+         particles: {{spacing: 0.002, boundary_layers: 1}}\nkernel: {{scheme: variational}}\n\
+         material: {{plane: stress, E: 144199, nu: 0.3, temperature: 650, creep: {{law: ornl-304h}}}}\n\
+         boundary:\n  - {{name: l, edge: {{segment: [[0, {a}], [0, {w}]]}}, symmetry: true}}\n\
+         \x20 - {{name: b, edge: {{segment: [[{a}, 0], [{w}, 0]]}}, symmetry: true}}\n  - {{name: r, edge: right, traction: [{t}, 0]}}\n\
+         loading:\n{CREEP}\noutput: {{times: [1000], history: {{region: body, axis: x}}}}\n"
+    );
+    let (obs, summary) = run(&yaml).expect("march");
+    let (times, mean) = obs.series("stress_axial_mean").expect("series");
+    assert_eq!(*times.last().unwrap(), 1000.0);
+    let exact = t * w * w / (w * w - std::f64::consts::PI * a * a / 4.0);
+    let drift = mean.iter().map(|m| (m - mean[0]).abs()).fold(0.0f64, f64::max) / mean[0].abs();
+    println!(
+        "hole, variational, a/l0 = 5: mean σ_xx {:.6} MPa at 0 h (closed form {exact:.6}), largest drift {drift:.2e} over {} steps",
+        mean[0], summary.accepted
+    );
+    assert!(((mean[0] - exact) / exact).abs() < 1e-9, "mean {:.9} vs {exact:.9}", mean[0]);
+    assert!(drift <= 1e-8, "drift {drift:.2e}");
+    // The creep strain grew: the march did run (the peak creep strain is far above elastic).
+    let (_, ceq) = obs.series("strain_creep_eq_max").expect("series");
+    assert!(*ceq.last().unwrap() > 1e-3, "creep strain {:e}", ceq.last().unwrap());
+}
