@@ -143,6 +143,11 @@ fn run(cli: Cli) -> anyhow::Result<u8> {
             drive(&scene, opts, quiet)
         }
         Command::Resume { dir, mut set, stop_at: sa, threads: t, quiet } => {
+            // A directory another run holds is refused first, whatever state it is in (the
+            // pipeline then takes the lock for the whole run).
+            if dir.join(pipeline::lock::LOCK_FILE).is_file() {
+                drop(pipeline::lock::lock_run_dir(&dir)?);
+            }
             // The scene of the march in progress (or of the finished march, for extensions),
             // else the directory's scene (a run stopped before its creep stage).
             let in_progress = dir.join("restart").join("scene.yaml");

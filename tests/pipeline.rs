@@ -1155,3 +1155,59 @@ fn issue6_jittered_collocation_scene_is_warned_about() {
         assert_eq!(o.stderr.contains("warning: particles.jitter"), warned, "--quiet {scheme} jitter {jitter}:\n{}", o.describe());
     }
 }
+
+/// Issue 15, item 2: one run per directory. While a run holds its directory, a second `run`
+/// (of another scene) or `resume` into it exits 2 at once, naming the holder's pid, and
+/// leaves the directory alone; once the holder is killed (SIGKILL: the kernel drops the
+/// lock), the next run proceeds and its results verify.
+#[test]
+fn issue15_second_run_on_a_busy_directory_is_refused() {
+    let tmp = TempDir::new("lock");
+    let dir = tmp.join("run");
+    let scene = manifest().join(SMALL_SCENE);
+    // A run long enough to be caught holding the lock.
+    let mut holder = Command::new(BIN)
+        .arg("run")
+        .arg(&scene)
+        .args(["--out", dir.to_str().unwrap(), "--threads", "1", "--quiet", "--set", "particles.spacing=0.001"])
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let lock = dir.join(".mpscreep.lock");
+    let pid = holder.id();
+    let mut held = false;
+    for _ in 0..600 {
+        if fs::read_to_string(&lock).is_ok_and(|s| s.contains(&format!("pid {pid},"))) {
+            held = true;
+            break;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(10));
+    }
+    assert!(held, "the first run did not take the lock within 6 s");
+    let other = tmp.join("other.yaml");
+    fs::write(&other, fs::read_to_string(&scene).unwrap()).unwrap();
+    for args in [
+        vec!["run".to_string(), other.display().to_string(), "--out".into(), dir.display().to_string(), "--threads".into(), "1".into()],
+        vec!["resume".to_string(), dir.display().to_string()],
+    ] {
+        let started = std::time::Instant::now();
+        let o = mpscreep(&args, &manifest());
+        if holder.try_wait().unwrap().is_some() {
+            eprintln!("the first run ended before the second was refused: the case is not conclusive");
+            return;
+        }
+        assert_eq!(o.code, Some(2), "{}", o.describe());
+        assert!(o.stderr.contains("in use by another mpscreep run") && o.stderr.contains(&format!("pid {pid},")), "{}", o.describe());
+        assert!(started.elapsed().as_secs_f64() < 5.0, "the refusal waited");
+    }
+    holder.kill().unwrap();
+    holder.wait().unwrap();
+    let o = mpscreep(
+        &["run", scene.to_str().unwrap(), "--out", dir.to_str().unwrap(), "--threads", "1", "--quiet", "--set", "particles.spacing=0.005"],
+        &manifest(),
+    );
+    assert_eq!(o.code, Some(0), "{}", o.describe());
+    let o = mpscreep(&["verify", dir.to_str().unwrap()], &manifest());
+    assert_eq!(o.code, Some(0), "{}", o.describe());
+}

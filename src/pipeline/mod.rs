@@ -26,6 +26,7 @@ use mpscreep_core::particles::ParticleSet;
 use mpscreep_io::hdf5::{self as h5, FileMeta};
 
 pub mod creep;
+pub mod lock;
 pub mod verify;
 
 pub use creep::StopRequest;
@@ -307,6 +308,8 @@ pub fn run(scene: &Scene, opts: &Options, log: &mut (dyn FnMut(&str) + Send)) ->
     let dir = scene.output.dir.clone();
     refuse_overwriting_the_scene(scene, &dir)?;
     std::fs::create_dir_all(&dir).map_err(|e| Error::io(&dir, format!("cannot create the run directory: {e}")))?;
+    // One run per directory, for the whole pipeline (issue 15): a second run exits at once.
+    let _lock = lock::lock_run_dir(&dir)?;
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(opts.threads.max(1))
         .build()
