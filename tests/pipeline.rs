@@ -1211,3 +1211,49 @@ fn issue15_second_run_on_a_busy_directory_is_refused() {
     let o = mpscreep(&["verify", dir.to_str().unwrap()], &manifest());
     assert_eq!(o.code, Some(0), "{}", o.describe());
 }
+
+/// Issue 15, item 4: `resume` works at any moment, also before the preload exists. A run
+/// killed (SIGKILL) as soon as it has stored its scene (before or during generate) and one
+/// stopped after generate (`--until generate`, as a SIGTERM between stages leaves it) both
+/// resume to a complete, verified run, exit 0.
+#[test]
+fn issue15_resume_before_the_preload_exists() {
+    let tmp = TempDir::new("early-resume");
+    let scene = manifest().join(SMALL_SCENE);
+    let mut args = vec!["run".to_string(), scene.display().to_string(), "--threads".into(), "1".into(), "--quiet".into()];
+    args.extend(SMALL.iter().map(|s| s.to_string()));
+    // Killed right after it stored the scene of the run.
+    let dir = tmp.join("killed");
+    let mut a = args.clone();
+    a.extend(["--out".into(), dir.display().to_string()]);
+    let mut child = Command::new(BIN).args(&a).stdout(std::process::Stdio::null()).stderr(std::process::Stdio::null()).spawn().unwrap();
+    let stored = dir.join("restart").join("scene.yaml");
+    for _ in 0..5000 {
+        if stored.exists() || child.try_wait().unwrap().is_some() {
+            break;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(1));
+    }
+    let _ = child.kill();
+    child.wait().unwrap();
+    assert!(stored.exists(), "the run did not store its scene before its first stage");
+    let o = mpscreep(&["resume", &dir.display().to_string(), "--quiet", "--threads", "1"], &manifest());
+    assert_eq!(o.code, Some(0), "{}", o.describe());
+    assert!(dir.join("creep.h5").exists());
+    assert_eq!(mpscreep(&["verify", &dir.display().to_string()], &manifest()).code, Some(0));
+    // Stopped after generate: no neighbors.h5 or preload.h5 yet.
+    let dir = tmp.join("until");
+    let mut a = args.clone();
+    a.extend(["--out".into(), dir.display().to_string(), "--until".into(), "generate".into()]);
+    let o = mpscreep(&a, &manifest());
+    assert_eq!(o.code, Some(0), "{}", o.describe());
+    assert!(!dir.join("preload.h5").exists());
+    let o = mpscreep(&["resume", &dir.display().to_string(), "--quiet", "--threads", "1"], &manifest());
+    assert_eq!(o.code, Some(0), "{}", o.describe());
+    assert!(dir.join("preload.h5").exists() && dir.join("creep.h5").exists());
+    assert_eq!(mpscreep(&["verify", &dir.display().to_string()], &manifest()).code, Some(0));
+    // A resume whose --set changes a finished stage is a new run, not a continuation.
+    let o = mpscreep(&["resume", &dir.display().to_string(), "--set", "particles.spacing=0.004"], &manifest());
+    assert_eq!(o.code, Some(2), "{}", o.describe());
+    assert!(o.stderr.contains("cannot resume"), "{}", o.describe());
+}

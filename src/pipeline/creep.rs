@@ -54,7 +54,7 @@ pub struct StopRequest {
 fn frames_dir(dir: &Path) -> PathBuf {
     dir.join("frames")
 }
-fn restart_dir(dir: &Path) -> PathBuf {
+pub(super) fn restart_dir(dir: &Path) -> PathBuf {
     dir.join("restart")
 }
 fn frame_path(dir: &Path, k: usize) -> PathBuf {

@@ -336,6 +336,12 @@ fn run_in_pool(scene: &Scene, dir: &Path, opts: &Options, log: &mut (dyn FnMut(&
     // A killed run may have left temporaries (of any file: stages, frames, checkpoints,
     // results.vtkhdf); they are never read, and removed here.
     creep::remove_stale_temporaries(dir);
+    // The scene of the run in progress, for `resume` at any moment (issue 15): before the
+    // first stage, so that a run killed in any stage can be resumed. (The march rewrites it;
+    // scene.yaml in the directory itself follows only when a stage has finished.)
+    let restart = creep::restart_dir(dir);
+    std::fs::create_dir_all(&restart).map_err(|e| Error::io(&restart, format!("cannot create the restart directory: {e}")))?;
+    write_scene_file(&restart, &yaml)?;
 
     for stage in Stage::ALL {
         if stage > last {
@@ -364,7 +370,10 @@ fn run_in_pool(scene: &Scene, dir: &Path, opts: &Options, log: &mut (dyn FnMut(&
                 continue;
             }
         };
-        if opts.resume && stage != Stage::Creep {
+        // `resume` runs a stage that a killed run did not finish (its file is missing, or an
+        // upstream stage had to run), never one whose inputs changed (a `--set` that alters
+        // it): that is a new run.
+        if opts.resume && stage != Stage::Creep && file.exists() && ran.is_none() {
             return Err(Error::Input(format!(
                 "{}: cannot resume: {} must be rerun ({reason}){}; use `mpscreep run` to rerun it",
                 dir.display(),
