@@ -50,6 +50,10 @@ pub enum Command {
         /// run that `mpscreep resume` continues (for batch jobs with time limits).
         #[arg(long, value_name = "HOURS")]
         stop_at: Option<f64>,
+        /// Run even when the preload's estimated peak memory (`mpscreep check`) exceeds the memory
+        /// this machine has available (the estimate is a model, within about 30 %).
+        #[arg(long)]
+        no_memory_check: bool,
     },
     /// Continue an interrupted or stopped run from its newest checkpoint, with the scene stored
     /// in the run directory; with `--set` changes of the schedule, extend a finished run.
@@ -68,6 +72,10 @@ pub enum Command {
         /// No progress bars and no stage lines (errors and warnings are still printed, to stderr).
         #[arg(long, short)]
         quiet: bool,
+        /// Run even when the preload's estimated peak memory (`mpscreep check`) exceeds the memory
+        /// this machine has available (the estimate is a model, within about 30 %).
+        #[arg(long)]
+        no_memory_check: bool,
     },
     /// Check a run directory for archiving: schema, checksums, hash chain, completeness.
     Verify {

@@ -127,7 +127,7 @@ fn gather_python(given: Option<std::path::PathBuf>) -> anyhow::Result<std::path:
 
 fn run(cli: Cli) -> anyhow::Result<u8> {
     match cli.command {
-        Command::Run { scene, out, until, force, threads: t, quiet, mut set, stop_at: sa } => {
+        Command::Run { scene, out, until, force, threads: t, quiet, mut set, stop_at: sa, no_memory_check } => {
             if let Some(dir) = out {
                 set.push(format!("output.dir={}", serde_yaml::to_string(&dir.display().to_string())?.trim()));
             }
@@ -139,10 +139,11 @@ fn run(cli: Cli) -> anyhow::Result<u8> {
                 progress: !quiet && std::io::stderr().is_terminal(),
                 stop: StopRequest { at_hours: stop_at(sa)?, flag: Some(stop_flag()) },
                 resume: false,
+                memory_check: !no_memory_check,
             };
             drive(&scene, opts, quiet)
         }
-        Command::Resume { dir, mut set, stop_at: sa, threads: t, quiet } => {
+        Command::Resume { dir, mut set, stop_at: sa, threads: t, quiet, no_memory_check } => {
             // A directory another run holds is refused first, whatever state it is in (the
             // pipeline then takes the lock for the whole run).
             if dir.join(pipeline::lock::LOCK_FILE).is_file() {
@@ -168,6 +169,7 @@ fn run(cli: Cli) -> anyhow::Result<u8> {
                 progress: !quiet && std::io::stderr().is_terminal(),
                 stop: StopRequest { at_hours: stop_at(sa)?, flag: Some(stop_flag()) },
                 resume: true,
+                memory_check: !no_memory_check,
             };
             drive(&scene, opts, quiet)
         }

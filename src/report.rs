@@ -102,6 +102,11 @@ fn estimate_with(scene: &Scene) -> Result<(Estimate, mpscreep_core::particles::P
     let p = generate::generate(scene)?;
     mpscreep_core::system::DofMap::check_support(&p)?;
     let t = neighbors::build(&p, &scene.kernel)?;
+    Ok((estimate_of(scene, &p), p, t))
+}
+
+/// The size estimate of a scene's run from its particles.
+pub fn estimate_of(scene: &Scene, p: &mpscreep_core::particles::ParticleSet) -> Estimate {
     let (free, fixed, mirror) = p.counts();
     let rollers = (0..p.len()).filter(|&i| p.kind[i] == Kind::Free && p.roller[i] != [0.0, 0.0]).count();
     let dofs = 2 * free - rollers;
@@ -127,8 +132,17 @@ fn estimate_with(scene: &Scene) -> Result<(Estimate, mpscreep_core::particles::P
         mpscreep_core::schemes::info(scene.kernel.scheme).reduction == mpscreep_core::schemes::Reduction::Galerkin,
     );
     let memory_mib = memory_model(solver, dofs, matrix_bytes, p.len());
-    let e = Estimate { particles: p.len(), free, fixed, mirror, rollers, dofs, nnz, matrix_bytes, solver, memory_mib };
-    Ok((e, p, t))
+    Estimate { particles: p.len(), free, fixed, mirror, rollers, dofs, nnz, matrix_bytes, solver, memory_mib }
+}
+
+/// The memory this machine has available (MiB): `MemAvailable` + `SwapFree` of
+/// /proc/meminfo, or `None` where that cannot be read.
+pub fn available_memory_mib() -> Option<f64> {
+    let text = std::fs::read_to_string("/proc/meminfo").ok()?;
+    let kib = |key: &str| -> Option<f64> {
+        text.lines().find_map(|l| l.strip_prefix(key)).and_then(|v| v.trim().trim_end_matches("kB").trim().parse::<f64>().ok())
+    };
+    Some((kib("MemAvailable:")? + kib("SwapFree:").unwrap_or(0.0)) / 1024.0)
 }
 
 /// The size estimate of a scene (the numbers of `mpscreep check`), with model errors named

@@ -1257,3 +1257,51 @@ fn issue15_resume_before_the_preload_exists() {
     assert_eq!(o.code, Some(2), "{}", o.describe());
     assert!(o.stderr.contains("cannot resume"), "{}", o.describe());
 }
+
+/// Issue 15, item 5: a scene whose preload cannot fit is refused with exit 2 before the
+/// factorisation (not an allocation failure with exit 134 minutes later): the paper's plate at
+/// 0.1 mm, 10⁶ unknowns, an LU estimated at about 120 GiB. The message gives the estimate, the
+/// available memory and what to do. (Skipped on a machine with more than 200 GiB available,
+/// where the factorisation might fit.)
+#[test]
+fn issue15_preload_that_does_not_fit_is_refused() {
+    let meminfo = fs::read_to_string("/proc/meminfo").unwrap_or_default();
+    let kib = |key: &str| {
+        meminfo.lines().find_map(|l| l.strip_prefix(key)).and_then(|v| v.trim().trim_end_matches("kB").trim().parse::<f64>().ok())
+    };
+    let Some(avail) = kib("MemAvailable:") else {
+        eprintln!("no /proc/meminfo: the memory check is not made here");
+        return;
+    };
+    if (avail + kib("SwapFree:").unwrap_or(0.0)) / 1048576.0 > 200.0 {
+        eprintln!("more than 200 GiB available: the case is not run");
+        return;
+    }
+    let tmp = TempDir::new("memory");
+    let dir = tmp.join("run");
+    let started = std::time::Instant::now();
+    let o = mpscreep(
+        &[
+            "run",
+            manifest().join("configs/creep_plate_650C.yaml").to_str().unwrap(),
+            "--out",
+            dir.to_str().unwrap(),
+            "--set",
+            "particles.spacing=0.0001",
+            "--quiet",
+        ],
+        &manifest(),
+    );
+    assert_eq!(o.code, Some(2), "{}", o.describe());
+    assert!(
+        o.stderr.contains("the preload needs about")
+            && o.stderr.contains("GiB available")
+            && o.stderr.contains("solver.linear: iterative")
+            && o.stderr.contains("--no-memory-check"),
+        "{}",
+        o.describe()
+    );
+    assert!(!o.stderr.contains("panicked") && !o.stderr.contains("memory allocation"), "{}", o.describe());
+    assert!(!dir.join("preload.h5").exists());
+    println!("refused after {:.1} s", started.elapsed().as_secs_f64());
+}

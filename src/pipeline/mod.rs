@@ -79,11 +79,13 @@ pub struct Options {
     pub stop: StopRequest,
     /// `mpscreep resume`: every stage before `creep` must be up to date (no rerun).
     pub resume: bool,
+    /// Refuse a factorisation whose estimated peak memory exceeds the memory available.
+    pub memory_check: bool,
 }
 
 impl Default for Options {
     fn default() -> Self {
-        Options { force: false, until: None, threads: 1, progress: false, stop: StopRequest::default(), resume: false }
+        Options { force: false, until: None, threads: 1, progress: false, stop: StopRequest::default(), resume: false, memory_check: true }
     }
 }
 
@@ -303,6 +305,30 @@ fn other_build(meta: &h5::FileMeta) -> String {
     }
 }
 
+/// Refuses a factorisation that would not fit: the preload's estimated peak memory
+/// ([`crate::report::estimate_of`]) against the memory this machine has available (Linux:
+/// `MemAvailable` + `SwapFree` of /proc/meminfo; no check where that cannot be read).
+fn check_memory(scene: &Scene, p: &ParticleSet, opts: &Options) -> Result<()> {
+    if !opts.memory_check {
+        return Ok(());
+    }
+    let Some(available) = crate::report::available_memory_mib() else { return Ok(()) };
+    let e = crate::report::estimate_of(scene, p);
+    if e.memory_mib > available {
+        return Err(Error::Input(format!(
+            "the preload needs about {:.1} GiB ({} unknowns, solver {}; the estimate of `mpscreep check`), and this machine has \
+             {:.1} GiB available: use solver.linear: iterative (about {:.1} GiB with AMG), a coarser particles.spacing or a \
+             larger machine, or run with --no-memory-check",
+            e.memory_mib / 1024.0,
+            e.dofs,
+            e.solver,
+            available / 1024.0,
+            crate::report::memory_model("cg+amg", e.dofs, e.matrix_bytes, e.particles) / 1024.0
+        )));
+    }
+    Ok(())
+}
+
 /// Runs the pipeline of a scene into its output directory. `log` receives one line per stage.
 pub fn run(scene: &Scene, opts: &Options, log: &mut (dyn FnMut(&str) + Send)) -> Result<Vec<StageReport>> {
     let dir = scene.output.dir.clone();
@@ -426,6 +452,7 @@ fn run_in_pool(scene: &Scene, dir: &Path, opts: &Options, log: &mut (dyn FnMut(&
             Stage::Preload => {
                 let p = particles.as_ref().expect("loaded above");
                 let t = table.as_ref().expect("loaded above");
+                check_memory(scene, p, opts)?;
                 let (out, f) = preload::preload_keeping(scene, p, t, par)?;
                 if scene.material.creep.is_some() && opts.until != Some(Stage::Preload) {
                     factored = Some(f);
@@ -486,6 +513,9 @@ fn run_in_pool(scene: &Scene, dir: &Path, opts: &Options, log: &mut (dyn FnMut(&
                             format!("extended the finished run from its final checkpoint at t = {} h; ", show_number(*time))
                         }
                     };
+                if factored.is_none() {
+                    check_memory(scene, p, opts)?;
+                }
                 let out = creep::run_creep(scene, dir, p, t, par, opts.progress, &start, &opts.stop, factored.take())?;
                 if let Some(hours) = out.stopped {
                     let seconds = t0.elapsed().as_secs_f64();
