@@ -49,3 +49,15 @@ def polar(s, x):
 def bore_idx(m):
     r = np.hypot(m.xall[:m.nb, 0], m.xall[:m.nb, 1])
     return np.nonzero(np.abs(r - m.geo.a) < 1e-7 * m.l0)[0]
+
+def lame_interpolant(m, p, a=1.0, b=2.0):
+    """The exact plane-strain Lame displacement u_r = A r + B/r of the tube (sigma_rr(a) = -p,
+    sigma_rr(b) = 0) at the body particles, reduced to the model's unknowns (least squares
+    through its roller map): (particle displacements, reduced vector)."""
+    L, mu = m.el.lam, m.el.mu
+    X = m.xall[:m.nb]; r = np.hypot(*X.T)
+    M = np.array([[2 * (L + mu), -2 * mu / a ** 2], [2 * (L + mu), -2 * mu / b ** 2]])
+    A_, B_ = np.linalg.solve(M, [-p, 0])
+    ur = A_ * r + B_ / r
+    U = np.c_[ur * X[:, 0] / r, ur * X[:, 1] / r]
+    return U, np.linalg.lstsq(m.P.toarray(), U.ravel(), rcond=None)[0]

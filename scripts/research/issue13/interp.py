@@ -6,15 +6,8 @@ var = sys.argv[1]; wk=float(sys.argv[2])
 for nw in [int(v) for v in sys.argv[3:]]:
     m, f, p = tube_model(nw, var, wk=wk)
     print(m.sbp_info)
-    el = m.el; L, mu = el.lam, el.mu
-    a, b = 1.0, 2.0
     X = m.xall[:m.nb]; r = np.hypot(*X.T)
-    # Lame plane strain: u_r = A r + B/r
-    # sigma_rr = 2(L+mu)A - 2 mu B / r^2 ; sigma_rr(a) = -p, sigma_rr(b) = 0
-    M = np.array([[2*(L+mu), -2*mu/a**2],[2*(L+mu), -2*mu/b**2]]); A_, B_ = np.linalg.solve(M, [-p, 0])
-    ur = A_*r + B_/r
-    U = np.c_[ur*X[:,0]/r, ur*X[:,1]/r]
-    xe = np.linalg.lstsq(m.P.toarray(), U.ravel(), rcond=None)[0]
+    U, xe = lame_interpolant(m, p)
     (s, szz) = m.stress(xe, np.zeros((m.nb, 3)))
     srr, stt = polar(s, X); lr, lt = lame(r, 1, 2, p); ib = bore_idx(m)
     x = m.solve(f); (s2, _) = m.stress(x, np.zeros((m.nb, 3))); srr2, stt2 = polar(s2, X)

@@ -398,26 +398,15 @@ pub fn read_creep_surface(path: &Path, k: usize) -> Result<SurfaceStress> {
         return Err(r.input(format!("output {k} does not exist: the file holds {} outputs", l.k)));
     }
     let Some(sf) = l.surface else { return Ok(SurfaceStress::default()) };
-    let (_, particle) = r.read::<u32>("surface/particle", &[])?;
-    let (np, point) = r.read::<f64>("surface/point", &[2])?;
-    let (nn, normal) = r.read::<f64>("surface/normal", &[2])?;
-    let (nl, linear) = r.read::<u8>("surface/linear", &[])?;
-    r.rows_match(&[("surface/particle", sf.s), ("surface/point", np), ("surface/normal", nn), ("surface/linear", nl)])?;
+    let points = SurfacePoints::read(&r)?;
+    r.rows_match(&[("surface/particle", points.len()), ("surface/stress", sf.s)])?;
     let stress: Vec<f64> =
         sf.stress.read_slice_2d::<f64, _>((k, .., ..)).map(|a| a.iter().copied().collect()).map_err(|e| r.read_err("surface/stress", e))?;
     let stress_zz: Vec<f64> =
         sf.stress_zz.read_slice_1d::<f64, _>((k, ..)).map(|a| a.to_vec()).map_err(|e| r.read_err("surface/stress_zz", e))?;
     let von_mises: Vec<f64> =
         sf.von_mises.read_slice_1d::<f64, _>((k, ..)).map(|a| a.to_vec()).map_err(|e| r.read_err("surface/von_mises", e))?;
-    Ok(SurfaceStress {
-        particle,
-        point: to_vec2(&point),
-        normal: to_vec2(&normal),
-        stress: stress.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect(),
-        stress_zz,
-        von_mises,
-        linear: linear.iter().map(|&b| b != 0).collect(),
-    })
+    Ok(points.with_values(&stress, stress_zz, von_mises))
 }
 
 /// The history of `creep.h5`: the series names, the times (h) and one series per name

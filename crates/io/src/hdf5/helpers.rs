@@ -427,34 +427,53 @@ pub(super) fn put_surface(file: &File, surface: &SurfaceStress) -> ::hdf5::Resul
     Ok(())
 }
 
+/// The static part of `/surface`: the S foot points (particle, point, normal, linear), their
+/// row counts checked against one another.
+pub(super) struct SurfacePoints {
+    particle: Vec<u32>,
+    point: Vec<Vec2>,
+    normal: Vec<Vec2>,
+    linear: Vec<bool>,
+}
+
+impl SurfacePoints {
+    pub(super) fn read(r: &H5In) -> Result<SurfacePoints> {
+        let (n, particle) = r.read::<u32>("surface/particle", &[])?;
+        let (np, point) = r.read::<f64>("surface/point", &[2])?;
+        let (nn, normal) = r.read::<f64>("surface/normal", &[2])?;
+        let (nl, linear) = r.read::<u8>("surface/linear", &[])?;
+        r.rows_match(&[("surface/particle", n), ("surface/point", np), ("surface/normal", nn), ("surface/linear", nl)])?;
+        Ok(SurfacePoints { particle, point: to_vec2(&point), normal: to_vec2(&normal), linear: linear.iter().map(|&b| b != 0).collect() })
+    }
+
+    pub(super) fn len(&self) -> usize {
+        self.particle.len()
+    }
+
+    /// The boundary stresses at these points: `stress` [S·3], `stress_zz` and `von_mises` [S]
+    /// (their lengths checked by the caller).
+    pub(super) fn with_values(self, stress: &[f64], stress_zz: Vec<f64>, von_mises: Vec<f64>) -> SurfaceStress {
+        SurfaceStress {
+            particle: self.particle,
+            point: self.point,
+            normal: self.normal,
+            stress: stress.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect(),
+            stress_zz,
+            von_mises,
+            linear: self.linear,
+        }
+    }
+}
+
 /// Reads the group `/surface` written by [`put_surface`] (empty when the file has none).
 pub(super) fn read_surface_group(r: &H5In) -> Result<SurfaceStress> {
     if !r.file.link_exists("surface") {
         return Ok(SurfaceStress::default());
     }
-    let (n, particle) = r.read::<u32>("surface/particle", &[])?;
-    let (np, point) = r.read::<f64>("surface/point", &[2])?;
-    let (nn, normal) = r.read::<f64>("surface/normal", &[2])?;
+    let points = SurfacePoints::read(r)?;
     let (ns, stress) = r.read::<f64>("surface/stress", &[3])?;
     let (nz, stress_zz) = r.read::<f64>("surface/stress_zz", &[])?;
     let (nv, von_mises) = r.read::<f64>("surface/von_mises", &[])?;
-    let (nl, linear) = r.read::<u8>("surface/linear", &[])?;
-    r.rows_match(&[
-        ("surface/particle", n),
-        ("surface/point", np),
-        ("surface/normal", nn),
-        ("surface/stress", ns),
-        ("surface/stress_zz", nz),
-        ("surface/von_mises", nv),
-        ("surface/linear", nl),
-    ])?;
-    Ok(SurfaceStress {
-        particle,
-        point: to_vec2(&point),
-        normal: to_vec2(&normal),
-        stress: stress.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect(),
-        stress_zz,
-        von_mises,
-        linear: linear.iter().map(|&b| b != 0).collect(),
-    })
+    r.rows_match(&[("surface/particle", points.len()), ("surface/stress", ns), ("surface/stress_zz", nz), ("surface/von_mises", nv)])?;
+    Ok(points.with_values(&stress, stress_zz, von_mises))
 }
