@@ -7,7 +7,9 @@
 # output goes to a log file that is shown (its last lines) only when the install fails.
 #
 # What it checks, in order:
-#   1. the system HDF5 library (pkg-config --exists hdf5); else apt-get install libhdf5-dev pkg-config
+#   1. the system HDF5 library (pkg-config --exists hdf5); else apt-get install libhdf5-dev pkg-config;
+#      SuiteSparse's UMFPACK and KLU (their headers and libumfpack.so / libklu.so, which the
+#      default feature `suitesparse` of mpscreep-core links); else apt-get install libsuitesparse-dev
 #   2. EGL with Mesa's software renderer, for VTK/pyvista off-screen rendering;
 #      else apt-get install libegl1 libegl-mesa0 libgl1-mesa-dri
 #   3. the Rust toolchain (cargo): only checked, rustup is not run from here
@@ -99,6 +101,33 @@ mps_ensure_hdf5() {
         libhdf5-dev pkg-config
     pkg-config --exists hdf5 ||
         mps_die "libhdf5-dev is installed but 'pkg-config --exists hdf5' still fails"
+}
+
+# The sparse LU of the non-symmetric systems (crates/core/src/suitesparse.rs, the default
+# feature `suitesparse`) links libumfpack and libklu. Debian's SuiteSparse 5 ships no
+# pkg-config file, so the check is the headers and the linker's libraries.
+mps_suitesparse_present() {
+    local inc lib
+    for inc in /usr/include/suitesparse /usr/include /usr/local/include/suitesparse /usr/local/include; do
+        [ -f "$inc/umfpack.h" ] && [ -f "$inc/klu.h" ] && break
+        inc=""
+    done
+    [ -n "$inc" ] || return 1
+    for lib in umfpack klu; do
+        if command -v ldconfig >/dev/null 2>&1; then
+            ldconfig -p 2>/dev/null | grep -q "lib$lib\.so " && continue
+        fi
+        compgen -G "/usr/lib/*/lib$lib.so" >/dev/null || compgen -G "/usr/lib/lib$lib.so" >/dev/null ||
+            compgen -G "/usr/local/lib/lib$lib.so" >/dev/null || return 1
+    done
+}
+
+mps_ensure_suitesparse() {
+    mps_suitesparse_present && return 0
+    mps_apt_install "(UMFPACK from SuiteSparse, the sparse LU of mpscreep's default feature 'suitesparse')" \
+        libsuitesparse-dev
+    mps_suitesparse_present ||
+        mps_die "libsuitesparse-dev is installed but umfpack.h/klu.h or libumfpack.so/libklu.so are still not found"
 }
 
 mps_ensure_egl() {
@@ -199,6 +228,7 @@ mps_ensure_venv_vtk93() {
 # Everything the two commands need.
 mps_setup() {
     mps_ensure_hdf5
+    mps_ensure_suitesparse
     mps_ensure_egl
     mps_ensure_cargo
     mps_ensure_venv

@@ -25,3 +25,6 @@ mod report;
 
 #[path = "unit/amg.rs"]
 mod amg;
+
+#[path = "unit/sparse_lu.rs"]
+mod sparse_lu;

@@ -656,7 +656,7 @@ impl Amg {
             b = bc;
         }
         let coarse_a = current.as_ref().unwrap_or(a);
-        let coarse = Factorization::lu(coarse_a, faer::Par::Seq)
+        let coarse = Factorization::lu_faer(coarse_a, faer::Par::Seq)
             .map_err(|e| SolveFailure(format!("AMG coarsest level ({} unknowns): {}", coarse_a.n, e.0)))?;
         Ok(Amg { levels, coarse, sweeps: params.sweeps.max(1), n: a.n, sizes, nnzs, transfer_nnz })
     }

@@ -1,8 +1,12 @@
-//! Sparse linear algebra: a CSR matrix, faer's sparse LU and Cholesky (symbolic analysis and
+//! Sparse linear algebra: a CSR matrix, sparse LU (UMFPACK from SuiteSparse with the default
+//! feature `suitesparse`, faer's otherwise) and faer's sparse Cholesky (symbolic analysis and
 //! numeric factorisation once, then back-substitutions), and preconditioned Krylov solvers for
 //! very large systems. Parallelism is passed in ([`faer::Par`]), never global.
 
 use serde::Serialize;
+
+#[cfg(feature = "suitesparse")]
+pub mod suitesparse;
 
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::sparse::linalg::cholesky::{self, CholeskySymbolicParams, SymbolicCholesky, SymmetricOrdering};
@@ -116,8 +120,16 @@ pub(crate) fn transpose_parts(nrows: usize, ncols: usize, row_ptr: &[usize], col
 pub struct SolveFailure(pub String);
 
 enum Factor {
-    Lu { symbolic: SymbolicLu<u32>, numeric: NumericLu<u32, f64> },
-    Llt { symbolic: SymbolicCholesky<u32>, values: Vec<f64> },
+    Lu {
+        symbolic: SymbolicLu<u32>,
+        numeric: NumericLu<u32, f64>,
+    },
+    #[cfg(feature = "suitesparse")]
+    Umfpack(suitesparse::Umfpack),
+    Llt {
+        symbolic: SymbolicCholesky<u32>,
+        values: Vec<f64>,
+    },
 }
 
 /// A factorised matrix: every [`Factorization::solve`] is one back-substitution.
@@ -134,8 +146,38 @@ impl std::fmt::Debug for Factorization {
 }
 
 impl Factorization {
-    /// Sparse LU of a general matrix (COLAMD ordering, partial pivoting).
+    /// Sparse LU of a general matrix, the direct solver of the non-symmetric systems.
+    ///
+    /// With the feature `suitesparse` (default): UMFPACK with its default strategy (for these
+    /// matrices, whose pattern is symmetric: AMD on A + Aᵀ, threshold partial pivoting,
+    /// factors copied out for a sequential solve), on the `lsmps` systems 1.1–1.9× less
+    /// factorisation CPU time and 1.5–2.2× less peak memory than faer's LU at 10⁴–10⁵
+    /// particles (docs/benchmarks.md, "Sparse LU"; the back-substitution is not faster). The
+    /// BLAS is set to one thread, so it runs sequentially and `par` is unused. Without the
+    /// feature: [`Factorization::lu_faer`].
+    #[cfg(feature = "suitesparse")]
+    pub fn lu(a: &Csr, _par: Par) -> Result<Self, SolveFailure> {
+        let f = suitesparse::Umfpack::new(a, suitesparse::UmfpackStrategy::Auto)?;
+        Ok(Factorization { factor: Factor::Umfpack(f), n: a.n, par: Par::Seq })
+    }
+
+    /// Sparse LU of a general matrix, the direct solver of the non-symmetric systems: faer's
+    /// LU ([`Factorization::lu_faer`]), the pure-Rust build (feature `suitesparse` off).
+    #[cfg(not(feature = "suitesparse"))]
     pub fn lu(a: &Csr, par: Par) -> Result<Self, SolveFailure> {
+        Self::lu_faer(a, par)
+    }
+
+    /// Which library factorises in [`Factorization::lu`]: `"umfpack"` or `"faer"`.
+    pub const LU_BACKEND: &'static str = if cfg!(feature = "suitesparse") { "umfpack" } else { "faer" };
+
+    /// faer's sparse LU of a general matrix (COLAMD ordering, partial pivoting): the pure-Rust
+    /// LU, used by [`Factorization::lu`] without the feature `suitesparse` and by the AMG's
+    /// coarsest level (a small matrix, where it is fast enough).
+    pub fn lu_faer(a: &Csr, par: Par) -> Result<Self, SolveFailure> {
+        if a.row_ptr.len() != a.n + 1 || a.row_ptr[a.n] != a.nnz() || a.col.iter().any(|&c| c as usize >= a.n) {
+            return Err(SolveFailure("malformed CSR matrix".into()));
+        }
         let csc = a.transpose(); // CSR of Aᵀ = CSC of A
         let col_ptr: Vec<u32> = csc.row_ptr.iter().map(|&v| v as u32).collect();
         if csc.nnz() > u32::MAX as usize {
@@ -183,27 +225,60 @@ impl Factorization {
         Ok(Factorization { factor: Factor::Llt { symbolic, values }, n: a.n, par })
     }
 
+    /// `"lu"` or `"cholesky"` (whichever library factorised: see [`Factorization::backend`]).
     pub fn method(&self) -> &'static str {
         match self.factor {
             Factor::Lu { .. } => "lu",
+            #[cfg(feature = "suitesparse")]
+            Factor::Umfpack(_) => "lu",
             Factor::Llt { .. } => "cholesky",
         }
     }
 
-    /// Solves A x = b in place (b becomes x).
+    /// The library that factorised: `"faer"` or `"umfpack"`.
+    pub fn backend(&self) -> &'static str {
+        match self.factor {
+            Factor::Lu { .. } | Factor::Llt { .. } => "faer",
+            #[cfg(feature = "suitesparse")]
+            Factor::Umfpack(_) => "umfpack",
+        }
+    }
+
+    /// Solves A x = b in place (b becomes x). Should the back-substitution fail (it cannot
+    /// with a factorisation made here, but UMFPACK reports errors such as running out of
+    /// memory), b is filled with NaN, which every residual check refuses; use
+    /// [`Factorization::try_solve_in_place`] for the error itself.
     pub fn solve_in_place(&self, b: &mut [f64]) {
+        if self.try_solve_in_place(b).is_err() {
+            b.iter_mut().for_each(|v| *v = f64::NAN);
+        }
+    }
+
+    /// Solves A x = b in place (b becomes x); an error when b has the wrong length or the
+    /// library reports a failure.
+    pub fn try_solve_in_place(&self, b: &mut [f64]) -> Result<(), SolveFailure> {
         let n = self.n;
-        let rhs = MatMut::from_column_major_slice_mut(b, n, 1);
+        if b.len() != n {
+            return Err(SolveFailure(format!("right-hand side of length {} for {n} unknowns", b.len())));
+        }
         match &self.factor {
             Factor::Lu { symbolic, numeric } => {
+                let rhs = MatMut::from_column_major_slice_mut(b, n, 1);
                 let mut buf = MemBuffer::new(symbolic.solve_in_place_scratch::<f64>(1, self.par));
                 lu::LuRef::new_unchecked(symbolic, numeric).solve_in_place_with_conj(Conj::No, rhs, self.par, MemStack::new(&mut buf));
             }
             Factor::Llt { symbolic, values } => {
+                let rhs = MatMut::from_column_major_slice_mut(b, n, 1);
                 let mut buf = MemBuffer::new(symbolic.solve_in_place_scratch::<f64>(1, self.par));
                 cholesky::LltRef::new(symbolic, values).solve_in_place_with_conj(Conj::No, rhs, self.par, MemStack::new(&mut buf));
             }
+            #[cfg(feature = "suitesparse")]
+            Factor::Umfpack(f) => {
+                let rhs = b.to_vec();
+                f.solve(&rhs, b)?;
+            }
         }
+        Ok(())
     }
 }
 
@@ -500,7 +575,8 @@ pub fn cg<M: Preconditioner + ?Sized>(
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Hash)]
 #[serde(rename_all = "lowercase")]
 pub enum LinearMethod {
-    /// Sparse LU (`paper`, `consistent`) or sparse Cholesky (`variational`), faer.
+    /// Sparse LU (`paper`, `consistent`, `lsmps`: UMFPACK with the feature `suitesparse`, else
+    /// faer) or sparse Cholesky (`variational`, faer).
     Direct,
     /// Preconditioned Krylov iteration: CG (`variational`, symmetric) or BiCGSTAB (the
     /// collocation schemes), preconditioned by [`PreconditionerKind`].

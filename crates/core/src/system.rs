@@ -539,7 +539,11 @@ impl<'a> ElasticSystem<'a> {
         let (x, iterations, residual) = match &self.solver {
             Solver::Direct(f) => {
                 let mut x = rhs.to_vec();
-                f.solve_in_place(&mut x);
+                f.try_solve_in_place(&mut x).map_err(|e| Error::Solver {
+                    stage: "linear solve",
+                    method: self.stats.method.clone(),
+                    message: e.0,
+                })?;
                 let residual = relative_residual(&self.k, &x, rhs);
                 (x, 0, residual)
             }
