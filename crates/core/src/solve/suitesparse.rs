@@ -5,8 +5,10 @@
 //! Why: the non-symmetric systems of the collocation schemes (`lsmps`, `consistent`, `paper`)
 //! factor 10–15× slower with faer's sparse LU than the symmetric ones with its Cholesky;
 //! UMFPACK (multifrontal, BLAS-3 on its frontal matrices, AMD on A + Aᵀ for a matrix whose
-//! pattern is symmetric, as these are) is much faster and smaller on them (docs/benchmarks.md,
-//! "Sparse LU"). KLU is bound too, for the comparison only.
+//! pattern is symmetric, as these are) needed 1.1–1.9× less CPU time and 1.5–2.3× less peak
+//! memory than faer's LU on the lsmps matrices of 10⁴ and 10⁵ particles (docs/benchmarks.md,
+//! "Sparse LU"): better, not the order of magnitude hoped for. KLU is bound too, for the
+//! comparison only (4–6× slower than UMFPACK there).
 //!
 //! The 64-bit-index versions (`umfpack_dl_*`, `klu_l_*`) are used, so that neither the
 //! matrix nor the factors overflow a 32-bit index.
@@ -19,8 +21,8 @@
 //! `OPENBLAS_NUM_THREADS` says. KLU calls no BLAS.
 //!
 //! Thread safety: an [`Umfpack`] holds plain vectors (the factors copied out of UMFPACK) and
-//! is shared between threads like any value. KLU's solve writes into a workspace
-//! of its numeric object, so [`Klu`] is `Send` but not `Sync`.
+//! is shared between threads like any value. KLU's solve writes into a workspace of its
+//! numeric object, so [`Klu`] is `Send` but not `Sync` and its solve takes `&mut self`.
 
 use std::ffi::c_void;
 use std::os::raw::c_double;
@@ -300,6 +302,8 @@ impl Umfpack {
         if status != UMFPACK_OK {
             return Err(SolveFailure(format!("UMFPACK symbolic analysis failed: {}", umfpack_status(status))));
         }
+        // The numeric factorisation is where UMFPACK calls the BLAS.
+        blas_single_thread();
         // SAFETY: as above; the symbolic object was made by umfpack_dl_symbolic of this pattern.
         let status = unsafe {
             umfpack_dl_numeric(
