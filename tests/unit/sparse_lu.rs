@@ -86,13 +86,15 @@ fn singular_or_non_finite_matrices_are_errors() {
         // matrix: its solve is then not a solution, which the residual check of
         // ElasticSystem::solve_rhs reports as a typed error.
         Ok(f) => {
-            assert!(!cfg!(feature = "suitesparse"), "UMFPACK accepted a singular matrix");
+            if cfg!(feature = "suitesparse") {
+                panic!("UMFPACK accepted a singular matrix");
+            }
             let b = vec![1.0, 2.0, 3.0];
             let mut x = b.clone();
             f.solve_in_place(&mut x);
             let r = relative_residual(&equal_rows, &x, &b);
             eprintln!("equal rows (faer): accepted, relative residual of a solve {r:e}");
-            assert!(!(r <= 1e-8), "a singular matrix solved to residual {r:e}");
+            assert!(r.is_nan() || r > 1e-8, "a singular matrix solved to residual {r:e}");
         }
     }
     let nan = csr(2, &[(0, 0, 1.0), (1, 1, f64::NAN), (0, 1, 0.5)]);
