@@ -317,8 +317,8 @@ fn check_memory(scene: &Scene, p: &ParticleSet, opts: &Options) -> Result<()> {
     if e.memory_mib > available {
         return Err(Error::Input(format!(
             "the preload needs about {:.1} GiB ({} unknowns, solver {}; the estimate of `mpscreep check`), and this machine has \
-             {:.1} GiB available: use solver.linear: iterative (about {:.1} GiB with AMG), a coarser particles.spacing or a \
-             larger machine, or run with --no-memory-check",
+             {:.1} GiB available: use solver.linear: iterative (about {:.1} GiB with AMG), solver.lu: umfpack (an LU of about \
+             half the memory), a coarser particles.spacing or a larger machine, or run with --no-memory-check",
             e.memory_mib / 1024.0,
             e.dofs,
             e.solver,

@@ -204,6 +204,10 @@
   command: check
   exit: 2
   message: "particles.lattice: expected `square` or `hex`, got \"triangle\""
+- file: solver_lu_unknown.yaml
+  command: check
+  exit: 2
+  message: "solver.lu: expected `faer` or `umfpack`, got \"umfpac\""
 - file: solver_preconditioner_unknown.yaml
   command: check
   exit: 2

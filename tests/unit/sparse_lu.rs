@@ -177,3 +177,25 @@ fn umfpack_bits_do_not_depend_on_the_blas_threads() {
     eprintln!("1 BLAS thread: {one}; 2 BLAS threads: {two}");
     assert_eq!(one, two, "UMFPACK's solution depends on the number of BLAS threads");
 }
+
+/// `solver.lu` (issue 13, item 3): faer is the default (its back-substitution is the faster
+/// one for a creep march), and both libraries give the same preload to round-off.
+#[test]
+fn solver_lu_default_is_faer_and_both_agree() {
+    use mpscreep_core::solve::LuLibrary;
+    let base = crate::common::block_yaml("lsmps", "square", 12, 10, 2.5, 0.0, 5, 3.1) + "  - {name: t, edge: right, traction: [50, 10]}\n";
+    let m = crate::common::model(&base);
+    assert_eq!(m.scene.solver.lu, LuLibrary::Faer);
+    assert!(!m.scene.to_yaml().contains("lu:"), "the default is left out of the resolved scene (input hashes unchanged)");
+    if !cfg!(feature = "suitesparse") {
+        return;
+    }
+    let faer = m.system(None).solve().u;
+    let um = crate::common::model(&(base.clone() + "solver: {lu: umfpack}\n"));
+    assert_eq!(um.scene.solver.lu, LuLibrary::Umfpack);
+    assert!(um.scene.to_yaml().contains("lu: umfpack"));
+    let umf = um.system(None).solve().u;
+    let scale = faer.iter().map(|u| u[0].abs().max(u[1].abs())).fold(0.0f64, f64::max);
+    let diff = faer.iter().zip(&umf).map(|(a, b)| (a[0] - b[0]).abs().max((a[1] - b[1]).abs())).fold(0.0f64, f64::max);
+    assert!(scale > 0.0 && diff <= 1e-9 * scale, "faer and UMFPACK differ by {diff:e} of {scale:e}");
+}

@@ -168,6 +168,16 @@ impl Factorization {
         Self::lu_faer(a, par)
     }
 
+    /// Sparse LU with the library `solver.lu` names: faer's ([`Factorization::lu_faer`]) or
+    /// UMFPACK ([`Factorization::lu`] with the feature `suitesparse`; an error without it).
+    pub fn lu_with(a: &Csr, par: Par, library: LuLibrary) -> Result<Self, SolveFailure> {
+        match library {
+            LuLibrary::Faer => Self::lu_faer(a, par),
+            LuLibrary::Umfpack if cfg!(feature = "suitesparse") => Self::lu(a, par),
+            LuLibrary::Umfpack => Err(SolveFailure("this build has no UMFPACK (cargo feature `suitesparse` off)".into())),
+        }
+    }
+
     /// Which library factorises in [`Factorization::lu`]: `"umfpack"` or `"faer"`.
     pub const LU_BACKEND: &'static str = if cfg!(feature = "suitesparse") { "umfpack" } else { "faer" };
 
@@ -594,10 +604,33 @@ pub enum PreconditionerKind {
     Ilu0,
 }
 
+/// The library of the sparse LU of the non-symmetric systems (`solver.lu`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Hash, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum LuLibrary {
+    /// faer's LU (the default): its back-substitution is the faster one, and a creep march is
+    /// mostly back-substitutions (the paper's plate: 13.2 s against 16.2 s with UMFPACK).
+    #[default]
+    Faer,
+    /// UMFPACK (SuiteSparse, feature `suitesparse`): 1.1–1.9× less factorisation CPU time and
+    /// 1.5–2.3× less peak memory (docs/benchmarks.md, "Sparse LU"), for large preloads.
+    Umfpack,
+}
+
+impl LuLibrary {
+    pub fn is_default(&self) -> bool {
+        *self == LuLibrary::default()
+    }
+}
+
 /// Validated `solver` section.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct SolverSpec {
     pub linear: LinearMethod,
+    /// The library of the direct LU; default `faer`. Left out of the resolved scene at its
+    /// default, so that the stage input hashes of existing scenes do not change.
+    #[serde(skip_serializing_if = "LuLibrary::is_default")]
+    pub lu: LuLibrary,
     /// Preconditioner of `iterative`; default `amg`.
     pub preconditioner: PreconditionerKind,
     /// Largest accepted relative residual ‖K U − f‖ / ‖f‖ of a solve, in (0, 1e-2]; default 1e-8.

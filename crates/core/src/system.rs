@@ -476,7 +476,9 @@ impl<'a> ElasticSystem<'a> {
                 LinearMethod::Direct if symmetric => {
                     (Solver::Direct(Factorization::cholesky(&k, par).map_err(|e| method_err("cholesky", e))?), "cholesky")
                 }
-                LinearMethod::Direct => (Solver::Direct(Factorization::lu(&k, par).map_err(|e| method_err("lu", e))?), "lu"),
+                LinearMethod::Direct => {
+                    (Solver::Direct(Factorization::lu_with(&k, par, solver.lu).map_err(|e| method_err("lu", e))?), "lu")
+                }
                 LinearMethod::Iterative => {
                     let pre = match solver.preconditioner {
                         PreconditionerKind::Ilu0 => Precond::Ilu0(Ilu0::new(&k).map_err(|e| method_err(wanted, e))?),
