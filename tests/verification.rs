@@ -13,3 +13,6 @@ mod creep;
 
 #[path = "verification/lsmps.rs"]
 mod lsmps;
+
+#[path = "verification/sdirk.rs"]
+mod sdirk;

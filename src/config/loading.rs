@@ -159,7 +159,13 @@ pub fn validate(
         Some("euler") => Integrator::Euler,
         Some("implicit") => Integrator::Implicit,
         Some("heun") => Integrator::Heun,
-        Some(o) => return Err(tc.err_at("integrator", format!("expected `euler`, `exponential`, `heun` or `implicit`, got {o:?}"))),
+        Some("trbdf2") => Integrator::TrBdf2,
+        Some("sdirk2") => Integrator::Sdirk2,
+        Some(o) => {
+            return Err(
+                tc.err_at("integrator", format!("expected `euler`, `exponential`, `heun`, `implicit`, `trbdf2` or `sdirk2`, got {o:?}"))
+            )
+        }
     };
     let tolerance = tc.number("tolerance", t.tolerance, Some(1e-4), 0.0, 0.1, true, false, "")?;
     let creep_ratio = tc.number("creep_ratio", t.creep_ratio, Some(0.1), 0.0, 10.0, true, false, "")?;

@@ -449,9 +449,10 @@ pub fn run_creep(
         pb.finish_and_clear();
     }
     let line = format!(
-        "{} accepted steps, {} rejected, {} solves, {} h simulated (steps {:.3e} to {:.3e} h), max creep ratio {:.3}, {} output times, {:.2} s wall",
+        "{} accepted steps, {} rejected ({}), {} solves, {} h simulated (steps {:.3e} to {:.3e} h), max creep ratio {:.3}, {} output times, {:.2} s wall",
         summary.accepted,
         summary.rejected,
+        summary.rejections.describe(),
         summary.solves,
         crate::config::show_number(summary.hours),
         summary.min_step,

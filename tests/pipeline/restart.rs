@@ -426,3 +426,32 @@ fn dataset_len(path: &Path, name: &str) -> usize {
     let f = hdf5::File::open(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
     f.dataset(name).unwrap_or_else(|e| panic!("{}: {name}: {e}", path.display())).shape()[0]
 }
+
+/// Issue 14: with the implicit `trbdf2` and `sdirk2` integrators, a run stopped at 37 h and
+/// resumed equals the uninterrupted run bit for bit, and 1 and 2 threads give identical files.
+#[test]
+fn issue14_dirk_restart_and_threads_are_bit_identical() {
+    for integrator in ["trbdf2", "sdirk2"] {
+        let tmp = TempDir::new(&format!("issue14-{integrator}"));
+        let with = |dir: &Path, threads: &str| {
+            let mut args = creep_args(dir, "0.005", "200", TIMES, "7");
+            args.extend(["--set".into(), format!("time.integrator={integrator}"), "--threads".into(), threads.into()]);
+            args
+        };
+        let a = tmp.join("a");
+        ok(mpscreep(&with(&a, "1"), &manifest()));
+        let b = tmp.join("b");
+        let mut args = with(&b, "1");
+        args.extend(["--stop-at".into(), "37".into()]);
+        ok(mpscreep(&args, &manifest()));
+        assert!(!b.join("creep.h5").exists(), "{integrator}: stopped");
+        let bs = b.display().to_string();
+        let o = ok(mpscreep(&["resume", &bs, "--threads", "2"], &manifest()));
+        assert!(o.stdout.contains("continued from the checkpoint"), "{}", o.describe());
+        assert_same_creep(&a, &b, &format!("{integrator}: stop at 37 h (1 thread), resume (2 threads)"));
+        let c = tmp.join("c");
+        ok(mpscreep(&with(&c, "2"), &manifest()));
+        assert_same_datasets(&a.join("creep.h5"), &c.join("creep.h5"), &format!("{integrator}: threads 1 vs 2"));
+        assert!(fs::read(a.join("history.csv")).unwrap() == fs::read(c.join("history.csv")).unwrap(), "{integrator}: history.csv");
+    }
+}

@@ -45,6 +45,14 @@ pub enum Integrator {
     /// updates at the start stress and at the stress the exponential predictor gives at the
     /// step's end (the trapezoidal rule along the stress path; second order, two solves per step).
     Heun,
+    /// TR-BDF2 (the trapezoidal rule to γh, then BDF2; γ = 2 − √2) as an ESDIRK: L-stable,
+    /// second order, with an embedded third-order estimate; each implicit stage solved like
+    /// `implicit` (crates/core/src/march/sdirk.rs).
+    #[serde(rename = "trbdf2")]
+    TrBdf2,
+    /// Alexander's two-stage SDIRK2 (γ = 1 − 1/√2): L-stable, second order, with an embedded
+    /// first-order estimate (crates/core/src/march/sdirk.rs).
+    Sdirk2,
 }
 
 impl Integrator {
@@ -52,7 +60,7 @@ impl Integrator {
     /// control uses.
     pub fn error_order(self) -> f64 {
         match self {
-            Integrator::Heun => 3.0,
+            Integrator::Heun | Integrator::TrBdf2 => 3.0,
             _ => 2.0,
         }
     }
@@ -109,6 +117,16 @@ pub struct CreepModel {
     pub law: Arc<dyn CreepLaw>,
     pub hardening: Hardening,
     pub elastic: Elastic,
+}
+
+/// The solution of a local implicit update, to start a nearby one
+/// ([`CreepModel::implicit_local_from`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LocalStart {
+    /// The unknowns $[\sigma_{xx}, \sigma_{yy}, \sigma_{xy}, \sigma_{zz}]$ (MPa) and $E\,\Delta\bar\varepsilon$ (MPa).
+    pub y: [f64; 5],
+    /// The last finite-difference Jacobian of the residual (MPa per MPa), when one was computed.
+    pub jacobian: Option<[[f64; 5]; 5]>,
 }
 
 /// Why a local update failed.
@@ -262,6 +280,23 @@ impl CreepModel {
     /// (finite-difference Jacobian, backtracking). Unknowns: σ_xx, σ_yy, σ_xy, σ_zz (plane strain)
     /// and the equivalent increment (strain hardening).
     pub fn implicit_local(&self, s: &UnitState, eps: Sym2, t_end: f64, dt: f64) -> Result<([Sym2; 3], Sym2, f64), LocalFailure> {
+        self.implicit_local_from(s, eps, t_end, dt, None).map(|(d, l)| (d, [l.y[0], l.y[1], l.y[2]], l.y[3]))
+    }
+
+    /// [`CreepModel::implicit_local`] from the solution `start` of a nearby solve (the last
+    /// equilibrium iteration's at this particle): its unknowns start the iteration and its
+    /// Jacobian the chord method (a full step with it while the residual at least halves, a
+    /// fresh finite-difference Jacobian otherwise). `None`, or a start whose residual is not
+    /// finite: Newton from the elastic trial stress, as `implicit_local`. Returns the unit
+    /// increments and the solution (the next call's start).
+    pub fn implicit_local_from(
+        &self,
+        s: &UnitState,
+        eps: Sym2,
+        t_end: f64,
+        dt: f64,
+        start: Option<&LocalStart>,
+    ) -> Result<([Sym2; 3], LocalStart), LocalFailure> {
         let el = &self.elastic;
         let ec = s.total();
         let (trial, szz_trial) = el.stress(eps, ec);
@@ -278,26 +313,60 @@ impl CreepModel {
         let norm = |r: &[f64; 5]| r.iter().map(|v| v * v).sum::<f64>().sqrt();
         let scale_s = (trial[0].abs() + trial[1].abs() + trial[2].abs() + szz_trial.abs()).max(1e-12 * e_mod);
         let mut y = [trial[0], trial[1], trial[2], szz_trial, 0.0];
-        let (mut r, mut d) = resid(&y)?;
+        let (mut r, mut d) = match start.map(|st| resid(&st.y)) {
+            Some(Ok((r0, d0))) if r0.iter().all(|v| v.is_finite()) => {
+                y = start.expect("matched").y;
+                (r0, d0)
+            }
+            _ => resid(&y)?,
+        };
+        // With a start, the chord method first: the start's Jacobian (or the last one) while
+        // a full step at least halves the residual, a fresh Jacobian and the line search
+        // otherwise. Without one, Newton with a fresh Jacobian at every iterate.
+        let chord = start.is_some();
+        let mut jac: Option<[[f64; 5]; 5]> = start.and_then(|st| st.jacobian);
+        let mut fresh = false;
         for _ in 0..60 {
             let rn = norm(&r);
             if rn <= 1e-11 * scale_s {
-                return Ok((d, [y[0], y[1], y[2]], y[3]));
+                return Ok((d, LocalStart { y, jacobian: jac }));
             }
-            // Finite-difference Jacobian.
-            let mut j = [[0.0; 5]; 5];
-            for c in 0..5 {
-                let h = 1e-7 * (y[c].abs() + 1e-3 * scale_s);
-                let mut yp = y;
-                yp[c] += h;
-                let (rp, _) = resid(&yp)?;
-                for row in 0..5 {
-                    j[row][c] = (rp[row] - r[row]) / h;
+            let j = match jac {
+                Some(j) if chord => j,
+                _ => {
+                    // Finite-difference Jacobian.
+                    let mut j = [[0.0; 5]; 5];
+                    for c in 0..5 {
+                        let h = 1e-7 * (y[c].abs() + 1e-3 * scale_s);
+                        let mut yp = y;
+                        yp[c] += h;
+                        let (rp, _) = resid(&yp)?;
+                        for row in 0..5 {
+                            j[row][c] = (rp[row] - r[row]) / h;
+                        }
+                    }
+                    fresh = true;
+                    jac = Some(j);
+                    j
                 }
-            }
+            };
             let Some(step) = solve5(j, r) else {
                 return Err(LocalFailure("singular local Jacobian in the implicit creep update".into()));
             };
+            if chord && !fresh {
+                let mut yn = y;
+                for c in 0..5 {
+                    yn[c] -= step[c];
+                }
+                match resid(&yn) {
+                    Ok((rn2, dn)) if norm(&rn2) <= 0.5 * rn => {
+                        (y, r, d) = (yn, rn2, dn);
+                    }
+                    _ => jac = None,
+                }
+                continue;
+            }
+            fresh = false;
             let mut alpha = 1.0;
             let mut accepted = false;
             for _ in 0..30 {

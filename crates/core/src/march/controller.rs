@@ -24,7 +24,18 @@ pub(super) enum Verdict {
     /// Accept the step; try `next` hours next, and remember `error` for the PI control.
     Accept { next: f64, error: f64 },
     /// Reject the step and try again with `next` hours.
-    Reject { next: f64 },
+    Reject { next: f64, reason: Rejection },
+}
+
+/// Why the controller rejected an attempted step whose numerics succeeded.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Rejection {
+    /// The error estimate exceeds `time.tolerance` (or is not finite).
+    Error,
+    /// The creep ratio exceeds `time.creep_ratio`.
+    CreepRatio,
+    /// The state failed the march's checks (non-finite values, a stress above the law's range).
+    State,
 }
 
 /// The step controller of a march.
@@ -54,7 +65,16 @@ impl Controller<'_> {
     /// march's checks (asked only when the estimates accept the step); `landed`: the step
     /// was cut to land on an event.
     pub fn judge(&self, st: &MarchState, err: f64, ratio: f64, valid: impl FnOnce() -> bool, dt: f64, landed: bool) -> Verdict {
-        let ok = err <= 1.0 && ratio <= self.time.creep_ratio && valid();
+        let reason = if !(err <= 1.0) {
+            Some(Rejection::Error)
+        } else if !(ratio <= self.time.creep_ratio) {
+            Some(Rejection::CreepRatio)
+        } else if !valid() {
+            Some(Rejection::State)
+        } else {
+            None
+        };
+        let ok = reason.is_none();
         let k = self.time.integrator.error_order();
         let factor_err = if err > 0.0 {
             if ok && !st.after_rejection {
@@ -69,9 +89,9 @@ impl Controller<'_> {
         };
         let factor_ratio = if ratio > 0.0 { 0.9 * self.time.creep_ratio / ratio } else { 4.0 };
         let factor = factor_err.min(factor_ratio);
-        if !ok {
+        if let Some(reason) = reason {
             let next = if !(err.is_finite() && ratio.is_finite()) { dt * 0.1 } else { dt * factor.clamp(0.1, 0.5) };
-            return Verdict::Reject { next };
+            return Verdict::Reject { next, reason };
         }
         // Hairer & Wanner's safeguard: a step right after a rejection does not grow.
         let grown = dt * factor.clamp(0.2, if st.after_rejection { 1.0 } else { 2.0 });
@@ -138,7 +158,7 @@ mod tests {
     /// safety factor 0.9), for both error orders.
     #[test]
     fn pi_control_at_the_tolerance_keeps_the_step() {
-        for integ in [Integrator::Exponential, Integrator::Heun] {
+        for integ in [Integrator::Exponential, Integrator::Heun, Integrator::TrBdf2, Integrator::Sdirk2] {
             let t = spec(integ);
             let c = Controller { time: &t };
             match c.judge(&state(1.0, false, 1.0), 1.0, 0.0, || true, 1.0, false) {
@@ -157,12 +177,24 @@ mod tests {
     fn rejection_shrinks_by_the_error_order() {
         let t = spec(Integrator::Exponential);
         let c = Controller { time: &t };
-        assert_eq!(c.judge(&state(1.0, false, 1.0), 16.0, 0.0, || true, 1.0, false), Verdict::Reject { next: 0.9 / 4.0 });
-        assert_eq!(c.judge(&state(1.0, false, 1.0), f64::NAN, 0.0, || true, 1.0, false), Verdict::Reject { next: 0.1 });
+        assert_eq!(
+            c.judge(&state(1.0, false, 1.0), 16.0, 0.0, || true, 1.0, false),
+            Verdict::Reject { next: 0.9 / 4.0, reason: Rejection::Error }
+        );
+        assert_eq!(
+            c.judge(&state(1.0, false, 1.0), f64::NAN, 0.0, || true, 1.0, false),
+            Verdict::Reject { next: 0.1, reason: Rejection::Error }
+        );
         // A creep ratio above its limit rejects a step of small error.
-        assert!(matches!(c.judge(&state(1.0, false, 1.0), 1e-3, 0.2, || true, 1.0, false), Verdict::Reject { .. }));
+        assert!(matches!(
+            c.judge(&state(1.0, false, 1.0), 1e-3, 0.2, || true, 1.0, false),
+            Verdict::Reject { reason: Rejection::CreepRatio, .. }
+        ));
         // An invalid state rejects whatever the estimate.
-        assert!(matches!(c.judge(&state(1.0, false, 1.0), 1e-3, 0.0, || false, 1.0, false), Verdict::Reject { .. }));
+        assert!(matches!(
+            c.judge(&state(1.0, false, 1.0), 1e-3, 0.0, || false, 1.0, false),
+            Verdict::Reject { reason: Rejection::State, .. }
+        ));
     }
 
     /// After a rejection the step does not grow; a landed step keeps the proposal.

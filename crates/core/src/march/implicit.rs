@@ -29,16 +29,10 @@ impl March<'_> {
         let t = st.time;
         let dt = t_new - t;
         let fail = |m: String| Error::Numerics { stage: "creep", message: m, time_h: t, step: st.accepted };
-        let mut x = st.x.clone();
-        let mut lambda = lambda_new;
-        let mut history_x: Vec<Vec<f64>> = Vec::new();
-        let mut history_f: Vec<Vec<f64>> = Vec::new();
-        let norm = |v: &[f64]| v.iter().map(|a| a * a).sum::<f64>().sqrt();
         let mut units = st.units.clone();
-        let mut converged = false;
-        for _iter in 0..self.time.max_iterations {
+        let solved = self.fixed_point(st.x.clone(), |x| {
             // Local updates at the strains of x.
-            let u = self.sys.dofs.expand(&x, dir_new);
+            let u = self.sys.dofs.expand(x, dir_new);
             let g = self.sys.gradients(&u);
             let upd: Vec<std::result::Result<[Sym2; 3], String>> = self
                 .own
@@ -51,14 +45,77 @@ impl March<'_> {
                 units[p] = st.units[p].plus(d);
             }
             self.mirror_units(&mut units);
-            let (gx, lam) = self.equilibrium(&units, lambda_new, dir_new, held, Some(&x))?;
-            lambda = lam;
+            self.equilibrium(&units, lambda_new, dir_new, held, Some(x))
+        })?;
+        let Some((x, lambda, _)) = solved else {
+            return Err(fail(format!(
+                "the implicit step of {dt:.4e} h did not reach equilibrium in time.max_iterations = {} iterations (time.iteration_tolerance = {:.1e})",
+                self.time.max_iterations, self.time.iteration_tolerance
+            )));
+        };
+        let f_new = self.fields(&x, dir_new, &units);
+        let scale = self.strain_scale(fields);
+        let (mut err, mut ratio) = (0.0f64, 0.0f64);
+        for &p in &self.own {
+            let d_be = [
+                math::sub3(units[p].e[0], st.units[p].e[0]),
+                math::sub3(units[p].e[1], st.units[p].e[1]),
+                math::sub3(units[p].e[2], st.units[p].e[2]),
+            ];
+            // The stiff unit dynamics (backward Euler against the exact update at the end
+            // stress) plus the stress variation over the step (exact updates at the end and
+            // at the start stress).
+            let end = self.model.increment(Integrator::Exponential, &st.units[p], f_new.stress[p], f_new.stress_zz[p], t, dt);
+            let start = self.model.increment(Integrator::Exponential, &st.units[p], fields.stress[p], fields.stress_zz[p], t, dt);
+            let e = match (end, start) {
+                (Ok(a), Ok(b)) => {
+                    let (be, ea, eb) = (sum3(&d_be), sum3(&a), sum3(&b));
+                    equivalent_strain(math::sub3(be, ea)) + 0.5 * equivalent_strain(math::sub3(ea, eb))
+                }
+                _ => f64::INFINITY,
+            };
+            err = err.max(e);
+            ratio = ratio.max(creep_ratio(equivalent_strain(sum3(&d_be)), f_new.von_mises[p], self.model.elastic.e, scale));
+        }
+        Ok(Trial {
+            end_params: None,
+            units,
+            x,
+            lambda,
+            dirichlet: dir_new,
+            fields: f_new,
+            err: err / (self.time.tolerance * scale),
+            ratio,
+            gain: 0.0,
+        })
+    }
+}
+
+impl March<'_> {
+    /// The global equilibrium of an implicit step or stage as the fixed point
+    /// $\mathbf{x} = G(\mathbf{x})$, with $G$ the equilibrium at constant (factored elastic)
+    /// stiffness of the creep state that the local updates give at the strains of
+    /// $\mathbf{x}$ (`map`, returning $G(\mathbf{x})$ and the traction factor). Anderson
+    /// acceleration of depth 5; one back-substitution per iteration. Stops when
+    /// $\lVert G(\mathbf{x}_k) - \mathbf{x}_k\rVert \le$ `time.iteration_tolerance`
+    /// $\lVert G(\mathbf{x}_k)\rVert$ and returns $(G(\mathbf{x}_k), \lambda, k)$ (the state
+    /// `map` last computed belongs to that $\mathbf{x}_k$); `None` after
+    /// `time.max_iterations` iterations without convergence.
+    pub(super) fn fixed_point(
+        &self,
+        x0: Vec<f64>,
+        mut map: impl FnMut(&[f64]) -> Result<(Vec<f64>, f64)>,
+    ) -> Result<Option<(Vec<f64>, f64, u64)>> {
+        let mut x = x0;
+        let mut history_x: Vec<Vec<f64>> = Vec::new();
+        let mut history_f: Vec<Vec<f64>> = Vec::new();
+        let norm = |v: &[f64]| v.iter().map(|a| a * a).sum::<f64>().sqrt();
+        for iter in 0..self.time.max_iterations {
+            let (gx, lambda) = map(&x)?;
             let f: Vec<f64> = gx.iter().zip(&x).map(|(a, b)| a - b).collect();
             let fnorm = norm(&f);
             if fnorm <= self.time.iteration_tolerance * norm(&gx).max(1e-300) {
-                x = gx;
-                converged = true;
-                break;
+                return Ok(Some((gx, lambda, iter + 1)));
             }
             // Anderson acceleration (depth 5) on the fixed point x ↦ g(x).
             history_x.push(x.clone());
@@ -101,47 +158,7 @@ impl March<'_> {
             }
             x = next;
         }
-        if !converged {
-            return Err(fail(format!(
-                "the implicit step of {dt:.4e} h did not reach equilibrium in time.max_iterations = {} iterations (time.iteration_tolerance = {:.1e})",
-                self.time.max_iterations, self.time.iteration_tolerance
-            )));
-        }
-        let f_new = self.fields(&x, dir_new, &units);
-        let scale = self.strain_scale(fields);
-        let (mut err, mut ratio) = (0.0f64, 0.0f64);
-        for &p in &self.own {
-            let d_be = [
-                math::sub3(units[p].e[0], st.units[p].e[0]),
-                math::sub3(units[p].e[1], st.units[p].e[1]),
-                math::sub3(units[p].e[2], st.units[p].e[2]),
-            ];
-            // The stiff unit dynamics (backward Euler against the exact update at the end
-            // stress) plus the stress variation over the step (exact updates at the end and
-            // at the start stress).
-            let end = self.model.increment(Integrator::Exponential, &st.units[p], f_new.stress[p], f_new.stress_zz[p], t, dt);
-            let start = self.model.increment(Integrator::Exponential, &st.units[p], fields.stress[p], fields.stress_zz[p], t, dt);
-            let e = match (end, start) {
-                (Ok(a), Ok(b)) => {
-                    let (be, ea, eb) = (sum3(&d_be), sum3(&a), sum3(&b));
-                    equivalent_strain(math::sub3(be, ea)) + 0.5 * equivalent_strain(math::sub3(ea, eb))
-                }
-                _ => f64::INFINITY,
-            };
-            err = err.max(e);
-            ratio = ratio.max(creep_ratio(equivalent_strain(sum3(&d_be)), f_new.von_mises[p], self.model.elastic.e, scale));
-        }
-        Ok(Trial {
-            end_params: None,
-            units,
-            x,
-            lambda,
-            dirichlet: dir_new,
-            fields: f_new,
-            err: err / (self.time.tolerance * scale),
-            ratio,
-            gain: 0.0,
-        })
+        Ok(None)
     }
 }
 

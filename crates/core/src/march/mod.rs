@@ -27,7 +27,9 @@ mod controller;
 mod explicit;
 mod heun;
 mod implicit;
+mod sdirk;
 
+pub use controller::Rejection;
 use controller::{Controller, Verdict};
 
 use serde::Serialize;
@@ -189,6 +191,10 @@ pub trait Observer {
     fn history(&mut self, time: f64, values: &[f64]) -> Result<(), Self::Error>;
     fn checkpoint(&mut self, state: &MarchState, reason: CheckpointReason) -> Result<(), Self::Error>;
     fn progress(&mut self, time: f64, end: f64, state: &MarchState);
+    /// A rejected attempt at `time` (h) of `step` hours, and why: the controller's
+    /// [`Rejection`], or (`failure`) the message of a failed solve (a local update without a
+    /// solution, an equilibrium iteration that did not converge). The march retries smaller.
+    fn rejected(&mut self, _time: f64, _step: f64, _reason: Option<Rejection>, _failure: Option<&str>) {}
     /// Whether the march should stop after this accepted step (a checkpoint is written first).
     fn stop_requested(&mut self, _state: &MarchState) -> bool {
         false
@@ -210,6 +216,34 @@ pub struct CreepSummary {
     pub solves: u64,
     /// Whether the march stopped on request before the end of the schedule.
     pub stopped: bool,
+    /// The rejections of this run by reason.
+    pub rejections: Rejections,
+}
+
+/// The rejected attempts of a run, by reason.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Rejections {
+    /// The error estimate above the tolerance.
+    pub error: u64,
+    /// The creep ratio above `time.creep_ratio`.
+    pub creep_ratio: u64,
+    /// A state that failed the march's checks.
+    pub state: u64,
+    /// A failed solve (local Newton, equilibrium iteration, a local update without a solution).
+    pub failed: u64,
+    /// The message of the last failed solve.
+    pub last_failure: Option<String>,
+}
+
+impl Rejections {
+    /// One line: the counts by reason and the last failure's message.
+    pub fn describe(&self) -> String {
+        let mut s = format!("error {}, creep ratio {}, state {}, failed solve {}", self.error, self.creep_ratio, self.state, self.failed);
+        if let Some(m) = &self.last_failure {
+            s.push_str(&format!(" (last: {m})"));
+        }
+        s
+    }
 }
 
 /// What the march reads besides the problem: the schedule, the time section and what it
@@ -494,6 +528,9 @@ impl<'a> March<'a> {
         if integ == Integrator::Implicit {
             return self.attempt_implicit(st, fields, lambda_new, dir_new, held, t_new);
         }
+        if let Some(tab) = sdirk::Tableau::of(integ) {
+            return self.attempt_dirk(&tab, st, fields, phase, held, lambda_new, t_new);
+        }
         self.explicit(st, fields, start, t_new, held, lambda_new, dir_new)
     }
 
@@ -550,6 +587,7 @@ impl<'a> March<'a> {
         let (mut min_step, mut max_step) = (f64::INFINITY, 0.0f64);
         let solves0 = self.sys.solve_count();
         let mut stopped = false;
+        let mut rejections = Rejections::default();
         let eps_t = 1e-12 * self.end.max(1.0);
         let control = Controller { time: &self.time };
         while st.phase < self.phases.len() {
@@ -605,6 +643,13 @@ impl<'a> March<'a> {
             let trial = match trial {
                 Ok(tr) => tr,
                 Err(e) if !self.time.fixed_step && matches!(e, Error::Numerics { .. }) => {
+                    let message = match &e {
+                        Error::Numerics { message, .. } => message.clone(),
+                        _ => unreachable!("matched above"),
+                    };
+                    obs.rejected(st.time, dt, None, Some(&message));
+                    rejections.failed += 1;
+                    rejections.last_failure = Some(message);
                     st.rejected += 1;
                     st.after_rejection = true;
                     st.step = control.after_failure(dt);
@@ -637,7 +682,13 @@ impl<'a> March<'a> {
                         st.last_error = error;
                         st.step = next;
                     }
-                    Verdict::Reject { next } => {
+                    Verdict::Reject { next, reason } => {
+                        obs.rejected(st.time, dt, Some(reason), None);
+                        match reason {
+                            Rejection::Error => rejections.error += 1,
+                            Rejection::CreepRatio => rejections.creep_ratio += 1,
+                            Rejection::State => rejections.state += 1,
+                        }
                         st.rejected += 1;
                         st.after_rejection = true;
                         st.step = next;
@@ -707,6 +758,7 @@ impl<'a> March<'a> {
             max_step,
             solves: self.sys.solve_count() - solves0,
             stopped,
+            rejections,
         })
     }
 }
@@ -724,6 +776,8 @@ pub struct MemoryObserver {
     pub checkpoints: Vec<(MarchState, CheckpointReason)>,
     /// Keep the march states of checkpoints (memory heavy for big runs).
     pub keep_checkpoints: bool,
+    /// The rejected attempts: time (h), step (h), the controller's reason or the failure's message.
+    pub rejected: Vec<(f64, f64, Option<Rejection>, Option<String>)>,
 }
 
 impl MemoryObserver {
@@ -756,4 +810,7 @@ impl Observer for MemoryObserver {
         Ok(())
     }
     fn progress(&mut self, _time: f64, _end: f64, _state: &MarchState) {}
+    fn rejected(&mut self, time: f64, step: f64, reason: Option<Rejection>, failure: Option<&str>) {
+        self.rejected.push((time, step, reason, failure.map(str::to_string)));
+    }
 }
