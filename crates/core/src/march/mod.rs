@@ -10,12 +10,15 @@
 //!
 //! **Integrators and step control** are apart, as MOOSE keeps its `TimeIntegrator` and
 //! `TimeStepper`: each integrator (one file: [`explicit`] for `euler` and `exponential`,
-//! [`heun`], [`implicit`]) attempts a step and reports its error estimate and creep ratio;
+//! [`heun`], [`implicit`], [`sdirk`] for `trbdf2` and `sdirk2`) attempts a step and reports its error estimate and creep ratio;
 //! the step controller ([`controller`]) accepts or rejects it and sizes the next one. The
 //! estimate compares the step's increment with the one the end-of-step stress (and state)
 //! would give: Heun against Euler for `euler`, the frozen-stress update at the end stress for
 //! `exponential`, forward against backward Euler for `implicit`; `heun` (second order, two
-//! solves per step) compares the corrector at the predicted and at the corrected end stress.
+//! solves per step) compares the corrector at the predicted and at the corrected end stress;
+//! `trbdf2` and `sdirk2` use their embedded Runge–Kutta companions. A rejected attempt is
+//! reported to the observer with its reason ([`Rejection`] or the failed solve's message) and
+//! counted by reason in [`CreepSummary::rejections`].
 //! Steps land exactly on output times, segment ends and checkpoint times. NaN/Inf, a stress above the law's
 //! range, an unstable fixed explicit step or a collapsing step stop the run with a diagnosis;
 //! nothing is written from a rejected or failed step.
