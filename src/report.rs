@@ -71,12 +71,15 @@ pub struct Estimate {
 }
 
 /// Peak memory of a preload (MiB) for `dofs` unknowns, a matrix of `matrix_bytes` and
-/// `particles` particles. Sparse direct factors of these 2-D stencils fill faster than the
+/// `particles` particles (`solver` a method name of [`Estimate::solver`], or `lu-umfpack` for
+/// the LU of `solver.lu: umfpack`). Sparse direct factors of these 2-D stencils fill faster than the
 /// matrix: the model is a power law in the unknowns fitted to peak-RSS measurements of the
 /// creep plate on the square lattice (docs/benchmarks/2026-12-15/targets.txt: 19 800 and
 /// 198 000 unknowns), $M = M_0\,(n/19\,800)^{b}$ with $M_0 = 630$ MiB, $b = 1.34$ for the LU
 /// (`paper`, `consistent`, `lsmps`; an over-estimate for the one-ring `lsmps` stencil) and
-/// $M_0 = 145$ MiB, $b = 1.14$ for the Cholesky (`variational`); the iterative solver holds the
+/// $M_0 = 145$ MiB, $b = 1.14$ for the Cholesky (`variational`); $M_0 = 312$ MiB, $b = 1.19$
+/// for UMFPACK's LU (through its peaks of 315 MiB and 4.89 GiB on the lsmps matrices of
+/// 20 016 and 200 374 unknowns, docs/benchmarks.md, "Sparse LU"); the iterative solver holds the
 /// matrix, its ILU(0) of the same pattern and a few vectors (626 MB measured at 198 000).
 /// With the AMG preconditioner (`cg+amg`, `bicgstab+amg`) the peak is the matrix, the
 /// assembly's row buffers or the hierarchy's setup (the filtered matrix, A P, the coarse
@@ -89,6 +92,7 @@ pub fn memory_model(solver: &str, dofs: usize, matrix_bytes: f64, particles: usi
     let vectors = dofs as f64 * 8.0 * 10.0 / 1048576.0;
     let solve = match solver {
         "lu" => 630.0 * n.powf(1.34),
+        "lu-umfpack" => 312.0 * n.powf(1.19),
         "cholesky" => 145.0 * n.powf(1.14),
         "cg+amg" | "bicgstab+amg" => 1.95 * matrix_bytes / 1048576.0 + vectors,
         _ => 2.0 * matrix_bytes / 1048576.0 + vectors,
@@ -131,7 +135,8 @@ pub fn estimate_of(scene: &Scene, p: &mpscreep_core::particles::ParticleSet) -> 
         scene.solver.preconditioner,
         mpscreep_core::schemes::info(scene.kernel.scheme).reduction == mpscreep_core::schemes::Reduction::Galerkin,
     );
-    let memory_mib = memory_model(solver, dofs, matrix_bytes, p.len());
+    let model = if solver == "lu" && scene.solver.lu == mpscreep_core::solve::LuLibrary::Umfpack { "lu-umfpack" } else { solver };
+    let memory_mib = memory_model(model, dofs, matrix_bytes, p.len());
     Estimate { particles: p.len(), free, fixed, mirror, rollers, dofs, nnz, matrix_bytes, solver, memory_mib }
 }
 
@@ -188,8 +193,9 @@ fn check_inner(scene: &Scene) -> Result<String> {
     let _ = writeln!(s, "matrix: about {nnz} non-zeros ({:.1} MiB)", k_bytes / 1048576.0);
     let _ = writeln!(
         s,
-        "memory: about {memory_mib:.0} MiB at the peak of the preload ({}; a model fitted to measurements, docs/benchmarks.md)",
-        e.solver
+        "memory: about {memory_mib:.0} MiB at the peak of the preload ({}{}; a model fitted to measurements, docs/benchmarks.md)",
+        e.solver,
+        if e.solver == "lu" && scene.solver.lu == mpscreep_core::solve::LuLibrary::Umfpack { ", umfpack" } else { "" }
     );
     if scene.solver.linear == crate::config::LinearMethod::Direct {
         // The alternative for a model whose factor is large: AMG (its preload is also far
