@@ -170,7 +170,9 @@ fn snapshot(dir: &Path) -> BTreeMap<String, (Vec<u8>, SystemTime)> {
     let mut m = BTreeMap::new();
     for e in fs::read_dir(dir).unwrap_or_else(|e| panic!("cannot list {}: {e}", dir.display())) {
         let e = e.unwrap();
-        if e.file_type().unwrap().is_file() {
+        // The run directory's lock file names the last run that held it (issue 15): every
+        // run rewrites it, and it is no result.
+        if e.file_type().unwrap().is_file() && e.file_name() != ".mpscreep.lock" {
             let p = e.path();
             let bytes = fs::read(&p).unwrap();
             let mtime = e.metadata().unwrap().modified().unwrap();

@@ -122,7 +122,7 @@ fn issue7_conforming_particles_tile_the_body() {
                 };
                 let scene = parse_scene(&format!(
                     "version: 1\ngeometry: {yaml}\nparticles: {{spacing: {l0}, lattice: {lattice}, boundary_layers: {layers}}}\n\
-                     material: {{plane: stress, E: 200000, nu: 0.3, thickness: 0.002}}\n{boundary}"
+                     kernel: {{scheme: variational}}\nmaterial: {{plane: stress, E: 200000, nu: 0.3, thickness: 0.002}}\n{boundary}"
                 ))
                 .expect("scene");
                 let p = generate(&scene).unwrap_or_else(|e| panic!("{name} {lattice} {layers}: {e}"));
@@ -183,7 +183,8 @@ fn issue7_conforming_particles_tile_the_body() {
 /// still covered, and layer counts outside 0–4 are refused with the key named.
 #[test]
 fn issue7_boundary_layers_key_is_validated() {
-    let base = "version: 1\ngeometry: {rectangle: {min: [0, 0], max: [0.01, 0.01]}}\nmaterial: {plane: stress, E: 200000, nu: 0.3}\n";
+    let base = "version: 1\ngeometry: {rectangle: {min: [0, 0], max: [0.01, 0.01]}}\nmaterial: {plane: stress, E: 200000, nu: 0.3}\n\
+                kernel: {scheme: variational}\n";
     for bad in ["5", "-1"] {
         let e = parse_scene(&format!("{base}particles: {{spacing: 0.001, boundary_layers: {bad}}}\n")).expect_err("refused");
         let msg = e.to_string();
@@ -201,7 +202,7 @@ fn issue7_boundary_layers_key_is_validated() {
 #[test]
 fn issue7_conforming_particles_keep_the_minimum_distance_in_a_slot() {
     let yaml = "version: 1\ngeometry: {rectangle: {min: [0, 0], max: [0.02, 0.02]}, holes: [{rectangle: {min: [0.01, 0.005], max: [0.0103, 0.03]}}]}\n\
-                particles: {spacing: 0.001, boundary_layers: 2}\nmaterial: {plane: stress, E: 200000, nu: 0.3}\n\
+                particles: {spacing: 0.001, boundary_layers: 2}\nkernel: {scheme: variational}\nmaterial: {plane: stress, E: 200000, nu: 0.3}\n\
                 boundary:\n  - {name: clamp, edge: bottom, clamp: true}\n";
     let scene = parse_scene(yaml).expect("scene");
     let p = generate(&scene).expect("generate");
