@@ -364,7 +364,7 @@ def read_history_csv(path) -> dict:
 # What `mpscreep run` writes into a run directory (README, docs/file-format.md): the files and
 # the directories of checkpoints. No script replaces any of them.
 RUN_FILES = ("scene.yaml", "particles.h5", "neighbors.h5", "preload.h5", "creep.h5",
-             "history.csv", "results.vtkhdf")
+             "history.csv", "results.vtkhdf", ".mpscreep.lock")
 RUN_SUBDIRS = ("restart", "frames")
 
 
