@@ -303,6 +303,20 @@ fn c4_integrators_converge_at_first_order() {
     }
 }
 
+/// The error at 10 h of the relaxation of the symmetric plate (600 °C, from 104 MPa,
+/// E = 148 919 MPa, the unit model) marched at fixed steps `dt` (h) with `integrator`,
+/// against the independent ODE reference ([`relaxation_reference`]).
+pub(crate) fn fixed_step_relaxation_error(integrator: &str, dt: f64) -> f64 {
+    let (e, s0, t_end) = (148919.0, 104.0, 10.0);
+    let law = law(600.0, Hardening::Units);
+    let want = relaxation_reference(law.as_ref(), Hardening::Units, e, s0, &[t_end])[0];
+    let schedule = "  - load: {factor: 1.0}\n  - hold: {duration: 10.0, control: displacement}";
+    let time = format!("{{integrator: {integrator}, fixed_step: true, first_step: {dt}, max_step: {dt}}}");
+    let yaml = plate(0.01, "symmetric", 600.0, e, s0, schedule, &time, "units").replace("  times: [1, 10, 100, 1000]", "  times: [10]");
+    let (obs, _) = run(&yaml).expect("march");
+    (obs.at("stress_axial_mean", t_end).expect("end") - want).abs()
+}
+
 /// C4 for `heun` (issue 6: fewer steps at equal accuracy): the same relaxation at fixed steps;
 /// the error at 10 h falls like Δt² (second order), and is below the first-order
 /// `exponential` error at every step size. Automatic steps at the default tolerance reach the
@@ -311,15 +325,7 @@ fn c4_integrators_converge_at_first_order() {
 fn issue6_heun_converges_at_second_order() {
     let (e, s0) = (148919.0, 104.0);
     let law = law(600.0, Hardening::Units);
-    let t_end = 10.0;
-    let want = relaxation_reference(law.as_ref(), Hardening::Units, e, s0, &[t_end])[0];
-    let schedule = "  - load: {factor: 1.0}\n  - hold: {duration: 10.0, control: displacement}";
-    let error_at = |integrator: &str, dt: f64| -> f64 {
-        let time = format!("{{integrator: {integrator}, fixed_step: true, first_step: {dt}, max_step: {dt}}}");
-        let yaml = plate(0.01, "symmetric", 600.0, e, s0, schedule, &time, "units").replace("  times: [1, 10, 100, 1000]", "  times: [10]");
-        let (obs, _) = run(&yaml).expect("march");
-        (obs.at("stress_axial_mean", t_end).expect("end") - want).abs()
-    };
+    let error_at = fixed_step_relaxation_error;
     let steps = [0.5, 0.25, 0.125];
     let errors: Vec<f64> = steps.iter().map(|&dt| error_at("heun", dt)).collect();
     let orders: Vec<f64> = errors.windows(2).map(|w| (w[0] / w[1]).log2()).collect();

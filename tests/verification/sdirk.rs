@@ -18,17 +18,7 @@ const INTEGRATORS: [&str; 2] = ["trbdf2", "sdirk2"];
 /// below `implicit`'s (first order) at every step.
 #[test]
 fn issue14_dirk_converges_at_second_order() {
-    let (e, s0) = (148919.0, 104.0);
-    let law = law(600.0, Hardening::Units);
-    let t_end = 10.0;
-    let want = relaxation_reference(law.as_ref(), Hardening::Units, e, s0, &[t_end])[0];
-    let schedule = "  - load: {factor: 1.0}\n  - hold: {duration: 10.0, control: displacement}";
-    let error_at = |integrator: &str, dt: f64| -> f64 {
-        let time = format!("{{integrator: {integrator}, fixed_step: true, first_step: {dt}, max_step: {dt}}}");
-        let yaml = plate(0.01, "symmetric", 600.0, e, s0, schedule, &time, "units").replace("  times: [1, 10, 100, 1000]", "  times: [10]");
-        let (obs, _) = run(&yaml).expect("march");
-        (obs.at("stress_axial_mean", t_end).expect("end") - want).abs()
-    };
+    let error_at = crate::creep::fixed_step_relaxation_error;
     let steps = [1.0, 0.5, 0.25];
     for integrator in INTEGRATORS {
         let errors: Vec<f64> = steps.iter().map(|&dt| error_at(integrator, dt)).collect();
