@@ -424,6 +424,8 @@ pub fn run_creep(
             (march.adopt(st), rows, first_row)
         }
     };
+    // A fresh march cleared restart/ of the program's files, the scene the pipeline stored
+    // before its first stage included: store it again (read by `resume`).
     super::write_scene_file(&restart_dir(dir), &yaml)?;
     let bar = progress.then(|| {
         let pb = indicatif::ProgressBar::new(1_000_000);

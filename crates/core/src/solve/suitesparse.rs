@@ -369,18 +369,7 @@ impl Umfpack {
             return Err(SolveFailure(format!("UMFPACK: could not copy L: {}", umfpack_status(status))));
         }
         // L by rows without its unit diagonal (the last entry of each row).
-        let (mut l_ptr, mut l_col, mut l_val) =
-            (Vec::with_capacity(a.n + 1), Vec::with_capacity(lj.len() - a.n), Vec::with_capacity(lj.len() - a.n));
-        l_ptr.push(0);
-        for i in 0..a.n {
-            for k in lp[i] as usize..lp[i + 1] as usize {
-                if lj[k] as usize != i {
-                    l_col.push(lj[k] as u32);
-                    l_val.push(lx[k]);
-                }
-            }
-            l_ptr.push(l_col.len());
-        }
+        let (l_ptr, l_col, l_val) = without_diagonal(a.n, &lp, &lj, &lx);
         drop((lp, lj, lx));
         let (mut up, mut ui, mut ux, mut dx) =
             (vec![0 as Long; a.n + 1], vec![0 as Long; unz as usize], vec![0.0; unz as usize], vec![0.0; a.n]);
@@ -405,17 +394,8 @@ impl Umfpack {
             return Err(SolveFailure(format!("UMFPACK: could not copy U: {}", umfpack_status(status))));
         }
         drop(obj);
-        let (mut u_ptr, mut u_row, mut u_val) = (Vec::with_capacity(a.n + 1), Vec::with_capacity(ui.len()), Vec::with_capacity(ui.len()));
-        u_ptr.push(0);
-        for j in 0..a.n {
-            for k in up[j] as usize..up[j + 1] as usize {
-                if ui[k] as usize != j {
-                    u_row.push(ui[k] as u32);
-                    u_val.push(ux[k]);
-                }
-            }
-            u_ptr.push(u_row.len());
-        }
+        // U by columns without its diagonal (kept apart in `dx`).
+        let (u_ptr, u_row, u_val) = without_diagonal(a.n, &up, &ui, &ux);
         drop((up, ui, ux));
         if let Some(k) = dx.iter().position(|d| *d == 0.0 || !d.is_finite()) {
             return Err(SolveFailure(format!("numeric LU (UMFPACK): the matrix is singular (pivot {k} is {})", dx[k])));
@@ -574,4 +554,22 @@ impl Drop for Klu {
             }
         }
     }
+}
+
+/// A compressed factor of UMFPACK (rows of L or columns of U: `ptr` [n + 1], 64-bit `idx`,
+/// `val`) without its diagonal entries, with 32-bit indices.
+fn without_diagonal(n: usize, ptr: &[Long], idx: &[Long], val: &[f64]) -> (Vec<usize>, Vec<u32>, Vec<f64>) {
+    let off = idx.len().saturating_sub(n);
+    let (mut p, mut ix, mut v) = (Vec::with_capacity(n + 1), Vec::with_capacity(off), Vec::with_capacity(off));
+    p.push(0);
+    for i in 0..n {
+        for k in ptr[i] as usize..ptr[i + 1] as usize {
+            if idx[k] as usize != i {
+                ix.push(idx[k] as u32);
+                v.push(val[k]);
+            }
+        }
+        p.push(ix.len());
+    }
+    (p, ix, v)
 }
