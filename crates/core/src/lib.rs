@@ -40,6 +40,7 @@
 
 pub mod amg;
 pub mod boundary;
+pub mod cells;
 pub mod conforming;
 pub mod error;
 pub mod fields;
