@@ -82,12 +82,12 @@ pub struct EdgePoint {
 /// Volume and edge quadrature of every body particle's clipped cell.
 #[derive(Debug, Clone, Default)]
 pub struct Cells {
-    /// Volume points of particle i: qx[q_start[i]..q_start[i+1]] (len = particles.len()+1; empty ranges for non-body particles).
+    /// Volume points of particle i: `qx[q_start[i]..q_start[i+1]]` (len = `particles.len() + 1`; empty ranges for non-body particles).
     pub q_start: Vec<usize>,
     pub qx: Vec<Vec2>,
     /// Area weights (m², thickness NOT included), signed (fan triangles may be negative).
     pub qw: Vec<f64>,
-    /// Edge points of particle i: edges[e_start[i]..e_start[i+1]].
+    /// Edge points of particle i: `edges[e_start[i]..e_start[i+1]]`.
     pub e_start: Vec<usize>,
     pub edges: Vec<EdgePoint>,
 }
