@@ -16,3 +16,6 @@ mod lsmps;
 
 #[path = "verification/sdirk.rs"]
 mod sdirk;
+
+#[path = "verification/lifted.rs"]
+mod lifted;

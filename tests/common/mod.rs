@@ -19,7 +19,7 @@ use std::path::Path;
 
 use mpscreep::config::{PlaneMode, Scene};
 use mpscreep::stages::{generate, neighbors};
-use mpscreep_core::boundary::{edge_forces, loaded_edges, prescribed_displacements, traction_forces, LoadedEdge};
+use mpscreep_core::boundary::{edge_forces, loaded_edges, prescribed_displacements, LoadedEdge};
 use mpscreep_core::material::elastic::Elastic;
 use mpscreep_core::math::Vec2;
 use mpscreep_core::neighbors::NeighborTable;
@@ -88,7 +88,7 @@ impl Model {
         let scheme = self.scheme();
         let edges = loaded_edges(self.scene.problem().body(), &self.particles, &self.table, scheme.traction_rule())?;
         let forces = edge_forces(self.scene.problem().body(), &edges);
-        let traction = traction_forces(&self.particles, &edges, &forces);
+        let traction = mpscreep_core::preload::particle_loads(scheme.as_ref(), &self.particles, &edges, &forces);
         let prescribed: Vec<Vec2> = match ghost {
             None => prescribed_displacements(&self.scene.boundary, &self.particles),
             Some(f) => (0..self.particles.len())

@@ -92,6 +92,9 @@ pub enum SchemeKind {
     /// Least squares on a quadratic Taylor basis (Tamai & Koshizuka 2014): strong-form
     /// Navier rows, traction rows on free and loaded surfaces; second order.
     Lsmps,
+    /// Symmetric Galerkin on the clipped Voronoi cells with the lifted gradient of the
+    /// quadratic fit: second order and symmetric (issue 13).
+    Lifted,
 }
 
 impl SchemeKind {
@@ -101,13 +104,15 @@ impl SchemeKind {
             SchemeKind::Consistent => "consistent",
             SchemeKind::Variational => "variational",
             SchemeKind::Lsmps => "lsmps",
+            SchemeKind::Lifted => "lifted",
         }
     }
 
     /// Every scheme, in the order of the documentation.
-    pub const ALL: [SchemeKind; 4] = [SchemeKind::Paper, SchemeKind::Consistent, SchemeKind::Variational, SchemeKind::Lsmps];
+    pub const ALL: [SchemeKind; 5] =
+        [SchemeKind::Paper, SchemeKind::Consistent, SchemeKind::Variational, SchemeKind::Lsmps, SchemeKind::Lifted];
 
-    /// The scheme of a name (`paper`, `consistent`, `variational`, `lsmps`).
+    /// The scheme of a name (`paper`, `consistent`, `variational`, `lsmps`, `lifted`).
     pub fn from_name(name: &str) -> Option<SchemeKind> {
         SchemeKind::ALL.into_iter().find(|s| s.name() == name)
     }

@@ -66,11 +66,25 @@ pub fn system_with<'a>(
     let scheme = schemes::build(problem.kernel.scheme, input)?;
     let edges = loaded_edges_with(body, particles, table, scheme.traction_rule(), &feet)?;
     let per_edge = edge_forces(body, &edges);
-    let traction = traction_forces(particles, &edges, &per_edge);
+    let traction = particle_loads(scheme.as_ref(), particles, &edges, &per_edge);
     let prescribed = prescribed_displacements(body.conditions, particles);
     let mut sys = ElasticSystem::with_factor(particles, table, scheme, elastic, &prescribed, traction, problem.solver, par, reuse)?;
     sys.surface = surface;
     Ok((sys, edges, per_edge))
+}
+
+/// The traction force on every particle at load factor 1 (MN): the scheme's own consistent
+/// loads ([`crate::schemes::Scheme::traction_forces`]) or the nodal loads of the loaded edges.
+pub fn particle_loads(
+    scheme: &dyn crate::schemes::Scheme,
+    particles: &ParticleSet,
+    edges: &[LoadedEdge],
+    per_edge: &[Vec<Vec2>],
+) -> Vec<Vec2> {
+    match scheme.traction_forces() {
+        Some(t) => t.to_vec(),
+        None => traction_forces(particles, edges, per_edge),
+    }
 }
 
 /// Solves the elastic preload at load factor `lambda` ([`preload_factor`] of the schedule).

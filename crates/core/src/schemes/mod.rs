@@ -16,9 +16,11 @@
 //! | `consistent` | [`consistent`] | collocation | deficit |
 //! | `variational` | [`variational`] | Galerkin (energy) | outer row |
 //! | `lsmps` | [`lsmps`] | collocation | traction rows |
+//! | `lifted` | [`lifted`] | Galerkin (sub-cell) | consistent loads |
 
 pub mod collocation;
 pub mod consistent;
+pub mod lifted;
 pub mod lsmps;
 pub mod paper;
 pub mod variational;
@@ -68,7 +70,7 @@ pub struct SchemeInfo {
 
 /// Every scheme, in the order of [`SchemeKind::ALL`]: the one place a new scheme is
 /// registered.
-pub const SCHEMES: [&SchemeInfo; 4] = [&paper::INFO, &consistent::INFO, &variational::INFO, &lsmps::INFO];
+pub const SCHEMES: [&SchemeInfo; 5] = [&paper::INFO, &consistent::INFO, &variational::INFO, &lsmps::INFO, &lifted::INFO];
 
 /// The static description of a scheme.
 pub fn info(kind: SchemeKind) -> &'static SchemeInfo {
@@ -85,6 +87,17 @@ pub struct SchemeInput<'a> {
     pub stabilization: f64,
     /// The foot points of every particle's traction row ([`surface_feet`]; read by `lsmps`).
     pub surface: Vec<Vec<Foot>>,
+    /// The body's shape, conditions and thickness (read by `lifted`, which builds its cells
+    /// and loads from them; `None` for the others).
+    pub body: Option<OwnedBody>,
+}
+
+/// A copy of the body ([`crate::boundary::Body`]) for the schemes that keep none of it.
+#[derive(Debug, Clone)]
+pub struct OwnedBody {
+    pub shape: crate::geometry::Shape,
+    pub conditions: Vec<crate::boundary::BoundaryCondition>,
+    pub thickness: f64,
 }
 
 impl<'a> SchemeInput<'a> {
@@ -107,6 +120,10 @@ impl<'a> SchemeInput<'a> {
             elastic: Elastic::from_material(problem.material),
             stabilization: problem.kernel.stabilization,
             surface,
+            body: (problem.kernel.scheme == SchemeKind::Lifted).then(|| {
+                let b = problem.body();
+                OwnedBody { shape: b.shape.clone(), conditions: b.conditions.to_vec(), thickness: b.thickness }
+            }),
         }
     }
 }
@@ -166,6 +183,11 @@ pub trait Scheme: Send + Sync {
     /// ∇U of every particle by the scheme's own gradient, when it has one (`None`: the
     /// corrected gradient of [`crate::operators`]); mirror particles are filled in by the caller.
     fn gradients(&self, _u: &[Vec2]) -> Option<Vec<Mat2>> {
+        None
+    }
+    /// The traction forces at load factor 1 (MN) by particle, when the scheme integrates its
+    /// own (consistent) loads; `None`: the nodal loads of [`crate::boundary::edge_forces`].
+    fn traction_forces(&self) -> Option<&[Vec2]> {
         None
     }
 }
