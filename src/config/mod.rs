@@ -454,17 +454,6 @@ impl Scene {
                  and lsmps for the elastic peak stress (a scene without material.creep)",
             ));
         }
-        // `lifted` keeps its strain linear inside each cell; a creep state per particle cannot
-        // follow it and the march drifts (scripts/research/issue13/subcell/REPORT2.md § 10):
-        // refused until the creep state lives at the cells' strain points.
-        if scene.kernel.scheme == SchemeKind::Lifted && scene.material.creep.is_some() {
-            return Err(ctx.err_at(
-                "kernel.scheme",
-                "`lifted` is elastic only for now: with one creep state per particle its creep march drifts (the creep \
-                 strain cannot follow the strain's variation inside a cell); remove material.creep, or use `variational` \
-                 with particles.boundary_layers for creep",
-            ));
-        }
         Ok(scene)
     }
 

@@ -383,13 +383,13 @@ pub fn run_creep(
             let first_row = ck.first_row;
             let st = ck.state.clone();
             let rows = checkpoint_history(dir, checkpoint, ck)?;
-            if st.units.len() != p.len() || st.x.len() != march.sys.dofs.ndof {
+            if st.units.len() != march.sys.point_count() || st.x.len() != march.sys.dofs.ndof {
                 return Err(Error::Input(format!(
-                    "{}: the checkpoint holds {} particles and {} unknowns, the scene has {} and {}",
+                    "{}: the checkpoint holds {} creep-state points and {} unknowns, the scene has {} and {}",
                     checkpoint.display(),
                     st.units.len(),
                     st.x.len(),
-                    p.len(),
+                    march.sys.point_count(),
                     march.sys.dofs.ndof
                 )));
             }

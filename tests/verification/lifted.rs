@@ -77,7 +77,9 @@ fn solve_with(m: &Model, ghost: Option<&dyn Fn(Vec2) -> Vec2>, extra: &[Vec2]) -
 /// Issue 13: the quadratic patch test is exact (plane stress): a quadratic field in
 /// equilibrium, carried by the clamp's ghosts and applied as tractions on the free boundary
 /// and the hole, is reproduced to round-off, on the lattice, on jittered particles and on
-/// boundary-conforming particles.
+/// boundary-conforming particles. (In plane strain the B-bar dilatation is constant in each
+/// cell, so a linear dilatation is not reproduced: there the quadratic fields converge at
+/// second order instead, `issue13_lifted_lame_tube_converges_at_second_order`.)
 #[test]
 fn issue13_lifted_quadratic_patch_test_is_exact() {
     let q = Quadratic::new(PlaneMode::Stress);
@@ -149,13 +151,18 @@ fn issue13_lifted_is_symmetric_and_a_compatible_creep_strain_gives_no_stress() {
             }
         }
         let ec = [1.0e-3, -4.0e-4, 0.0];
-        let n = m.particles.len();
+        // The creep state lives at the strain points (three per body particle).
+        let n = s.sys.point_count();
+        assert_eq!(n, 3 * m.body().len(), "three strain points per body particle");
         let sc = vec![s.sys.elastic.creep_stress(ec); n];
         let sol = s.sys.solve_rhs(&s.sys.creep_rhs(&sc), 1.0, None).expect("solve");
         let strains = CreepStrains { eps_c1: vec![ec; n], eps_c2: vec![[0.0; 3]; n], eps_c3: vec![[0.0; 3]; n] };
-        let f = s.sys.fields(sol.u, Some(&strains));
         let scale = s.sys.elastic.c_eps(ec).iter().fold(0.0f64, |a, v| a.max(v.abs()));
+        let at_points = s.sys.point_fields(sol.u.clone(), Some(&strains));
+        let worst_points = at_points.stress.iter().map(|t| t.iter().fold(0.0f64, |a, v| a.max(v.abs()))).fold(0.0, f64::max) / scale;
+        let f = s.sys.fields(sol.u, Some(&s.sys.particle_creep(&strains)));
         let worst = m.body().iter().map(|&p| f.stress[p].iter().fold(0.0f64, |a, v| a.max(v.abs()))).fold(0.0, f64::max) / scale;
+        assert!(worst_points <= 1e-9, "plane {plane}: C3 at the strain points {worst_points:.2e}");
         println!("lifted plane {plane}: |K - Kᵀ| / max|K| = {:.1e}; C3 max |stress| / |C:eps_c| = {worst:.1e}", asym / big);
         assert!(asym <= 1e-12 * big, "plane {plane}: asymmetry {:.2e}", asym / big);
         assert!(worst <= 1e-9, "plane {plane}: C3 {worst:.2e}");

@@ -599,6 +599,87 @@ impl<'a> ElasticSystem<'a> {
         g
     }
 
+    /// The number of points that carry the creep state: the scheme's strain points
+    /// ([`Scheme::strain_points`]), or the particles.
+    pub fn point_count(&self) -> usize {
+        self.scheme.strain_points().map_or(self.particles.len(), |p| p.len())
+    }
+
+    /// The particle a creep-state point belongs to, and the volume it stands for (m³).
+    pub fn point_owner(&self, q: usize) -> (usize, f64) {
+        match self.scheme.strain_points() {
+            None => (q, self.particles.volume[q]),
+            Some(p) => (p.owner[q] as usize, p.weight[q]),
+        }
+    }
+
+    /// Whether creep-state point q integrates creep: a body particle's point (mirrors carry
+    /// their partner's state, fixed particles none that matters).
+    pub fn point_is_body(&self, q: usize) -> bool {
+        match self.scheme.strain_points() {
+            None => self.particles.kind[q] == Kind::Free,
+            Some(_) => true,
+        }
+    }
+
+    /// The total strain at every creep-state point for displacements `u`.
+    pub fn point_strains(&self, u: &[Vec2]) -> Vec<Sym2> {
+        match self.scheme.strain_points() {
+            None => self.gradients(u).iter().map(math::sym).collect(),
+            Some(_) => self.scheme.point_strains(u),
+        }
+    }
+
+    /// The fields at the creep-state points (the particles' [`ElasticSystem::fields`] when the
+    /// state lives there): the strain, stress, σ_zz and von Mises stress from which the creep
+    /// rates are computed; `u` stays the particles' and R is zero at strain points.
+    pub fn point_fields(&self, u: Vec<Vec2>, creep: Option<&CreepStrains>) -> Fields {
+        if self.scheme.strain_points().is_none() {
+            return self.fields(u, creep);
+        }
+        let eps = self.scheme.point_strains(&u);
+        let n = eps.len();
+        let mut f = Fields {
+            u,
+            r: vec![0.0; n],
+            d: Vec::with_capacity(n),
+            strain: Vec::with_capacity(n),
+            stress: Vec::with_capacity(n),
+            stress_zz: Vec::with_capacity(n),
+            von_mises: Vec::with_capacity(n),
+        };
+        for (q, e) in eps.into_iter().enumerate() {
+            let ec = creep.map(|c| c.total(q)).unwrap_or([0.0; 3]);
+            let (s, szz) = self.elastic.stress(e, ec);
+            f.d.push(e[0] + e[1]);
+            f.strain.push(e);
+            f.stress.push(s);
+            f.stress_zz.push(szz);
+            f.von_mises.push(von_mises(s, szz));
+        }
+        f
+    }
+
+    /// Creep strains of the creep-state points carried to the particles (the same strains
+    /// when the state lives there): each cell's linear interpolation of its points' values at
+    /// the particle, mirrors from their partners.
+    pub fn particle_creep(&self, c: &CreepStrains) -> CreepStrains {
+        if self.scheme.strain_points().is_none() {
+            return c.clone();
+        }
+        let p = self.particles;
+        let carry = |v: &[Sym2]| {
+            let mut out = self.scheme.to_particles(v);
+            for i in 0..p.len() {
+                if p.kind[i] == Kind::Mirror {
+                    out[i] = math::sym_transform(&p.reflection[i], out[p.partner[i] as usize]);
+                }
+            }
+            out
+        };
+        CreepStrains { eps_c1: carry(&c.eps_c1), eps_c2: carry(&c.eps_c2), eps_c3: carry(&c.eps_c3) }
+    }
+
     /// All output fields for displacements `u` and creep strains `creep` (None: elastic).
     pub fn fields(&self, u: Vec<Vec2>, creep: Option<&CreepStrains>) -> Fields {
         let g = self.gradients(&u);

@@ -33,12 +33,12 @@ impl March<'_> {
         let solved = self.fixed_point(st.x.clone(), |x| {
             // Local updates at the strains of x.
             let u = self.sys.dofs.expand(x, dir_new);
-            let g = self.sys.gradients(&u);
+            let g = self.sys.point_strains(&u);
             let upd: Vec<std::result::Result<[Sym2; 3], String>> = self
                 .own
                 .par_iter()
                 .with_min_len(512)
-                .map(|&p| self.model.implicit_local(&st.units[p], math::sym(&g[p]), t_new, dt).map(|r| r.0).map_err(|e| e.0))
+                .map(|&p| self.model.implicit_local(&st.units[p], g[p], t_new, dt).map(|r| r.0).map_err(|e| e.0))
                 .collect();
             for (k, &p) in self.own.iter().enumerate() {
                 let d = upd[k].as_ref().map_err(|m| fail(format!("particle {p}: {m}")))?;

@@ -160,7 +160,8 @@ pub struct MarchState {
     /// The factor of the prescribed displacements (the load factor, frozen during a
     /// displacement hold).
     pub dirichlet_factor: f64,
-    /// Creep state of every particle (mirrors hold their partner's mirrored state).
+    /// Creep state of every creep-state point ([`ElasticSystem::point_count`]: the particles,
+    /// mirrors holding their partner's mirrored state, or the scheme's strain points).
     pub units: Vec<UnitState>,
     /// Current unknowns.
     pub x: Vec<f64>,
@@ -278,11 +279,13 @@ pub struct March<'a> {
     /// Reduced traction load (the functional of displacement holds) and K⁻¹ of it.
     f_trac: Vec<f64>,
     x1: Option<Vec<f64>>,
-    /// Body particles of the history region, and the axial component.
+    /// Creep-state points of the history region's body particles, and the axial component.
     region: Vec<usize>,
     axis: usize,
-    /// Non-mirror particles (those that integrate creep).
+    /// The creep-state points that integrate creep (all but the mirror particles').
     own: Vec<usize>,
+    /// The creep-state points of the body.
+    body: Vec<usize>,
     pub end: f64,
 }
 
@@ -351,9 +354,15 @@ impl<'a> March<'a> {
             Axis::Y => 1,
         };
         let bit = particles.group_bit(&march.history.region);
-        let region: Vec<usize> =
-            (0..particles.len()).filter(|&p| particles.kind[p] == Kind::Free && bit.is_none_or(|b| particles.groups[p] & b != 0)).collect();
-        let own = (0..particles.len()).filter(|&p| particles.kind[p] != Kind::Mirror).collect();
+        let points = sys.point_count();
+        let in_region = |p: usize| particles.kind[p] == Kind::Free && bit.is_none_or(|b| particles.groups[p] & b != 0);
+        let region: Vec<usize> = (0..points).filter(|&q| in_region(sys.point_owner(q).0)).collect();
+        let own = if sys.scheme.strain_points().is_some() {
+            (0..points).collect()
+        } else {
+            (0..points).filter(|&p| particles.kind[p] != Kind::Mirror).collect()
+        };
+        let body = (0..points).filter(|&q| sys.point_is_body(q)).collect();
         Ok(March {
             checkpoint_every: march.checkpoint_every,
             particles,
@@ -367,14 +376,14 @@ impl<'a> March<'a> {
             region,
             axis,
             own,
+            body,
             end,
         })
     }
 
-    /// The creep stress of every particle (mirrors carry their partner's mirrored tensor).
+    /// The creep stress of every creep-state point (mirrors carry their partner's mirrored tensor).
     fn creep_stress(&self, units: &[UnitState]) -> Vec<Sym2> {
-        let p = self.particles;
-        (0..p.len())
+        (0..units.len())
             .into_par_iter()
             .with_min_len(4096)
             .map(|i| {
@@ -384,9 +393,13 @@ impl<'a> March<'a> {
             .collect()
     }
 
-    /// Copies the mirrored state of every partner into its mirror particles.
+    /// Copies the mirrored state of every partner into its mirror particles (when the state
+    /// lives at the particles).
     fn mirror_units(&self, units: &mut [UnitState]) {
         let p = self.particles;
+        if units.len() != p.len() || self.sys.scheme.strain_points().is_some() {
+            return;
+        }
         for i in 0..p.len() {
             if p.kind[i] == Kind::Mirror {
                 let q = p.partner[i] as usize;
@@ -433,15 +446,32 @@ impl<'a> March<'a> {
         self.f_trac.iter().zip(x).map(|(a, b)| a * b).sum()
     }
 
-    /// Fields for unknowns x (prescribed displacements at factor `dirichlet`) with creep state `units`.
+    /// Fields at the creep-state points for unknowns x (prescribed displacements at factor
+    /// `dirichlet`) with creep state `units` ([`ElasticSystem::point_fields`]).
     fn fields(&self, x: &[f64], dirichlet: f64, units: &[UnitState]) -> Fields {
         let u = self.sys.dofs.expand(x, dirichlet);
-        let strains = CreepStrains {
-            eps_c1: units.iter().map(|s| s.e[0]).collect(),
-            eps_c2: units.iter().map(|s| s.e[1]).collect(),
-            eps_c3: units.iter().map(|s| s.e[2]).collect(),
-        };
-        self.sys.fields(u, Some(&strains))
+        self.sys.point_fields(u, Some(&Self::creep_strains(units)))
+    }
+
+    /// The particles' fields and creep strains of a state given by its point fields: the
+    /// same when the state lives at the particles (`None`), else the scheme's fields at the
+    /// particles with the points' creep strains carried there.
+    fn particle_view(&self, f: &Fields, units: &[UnitState]) -> Option<(Fields, CreepStrains)> {
+        self.sys.scheme.strain_points()?;
+        let creep = self.sys.particle_creep(&Self::creep_strains(units));
+        Some((self.sys.fields(f.u.clone(), Some(&creep)), creep))
+    }
+
+    /// Reports an output time to the observer: the particles' fields, creep strains and
+    /// boundary stresses.
+    fn output<O: Observer + ?Sized>(&self, obs: &mut O, time: f64, f: &Fields, units: &[UnitState]) -> Result<(), O::Error> {
+        match self.particle_view(f, units) {
+            None => {
+                let creep = Self::creep_strains(units);
+                obs.output(time, f, &creep, &self.surface_stress(f, |i| creep.total(i)))
+            }
+            Some((pf, creep)) => obs.output(time, &pf, &creep, &self.surface_stress(&pf, |i| creep.total(i))),
+        }
     }
 
     pub fn creep_strains(units: &[UnitState]) -> CreepStrains {
@@ -452,36 +482,47 @@ impl<'a> March<'a> {
         }
     }
 
-    /// The stresses on the free and loaded boundary of a state, at the foot points of the
-    /// surface particles (`mpscreep_core::recovery`, `SurfaceRecovery::creep_stress`).
-    pub fn surface_stress(&self, f: &Fields, units: &[UnitState]) -> SurfaceStress {
-        self.sys.surface.creep_stress(&self.model.elastic, &f.u, |i| units[i].total(), &f.stress, &f.stress_zz)
+    /// The stresses on the free and loaded boundary of a state (particle fields and creep
+    /// strains), at the foot points of the surface particles (`mpscreep_core::recovery`,
+    /// `SurfaceRecovery::creep_stress`).
+    pub fn surface_stress(&self, f: &Fields, eps_c: impl Fn(usize) -> Sym2 + Sync + Send) -> SurfaceStress {
+        self.sys.surface.creep_stress(&self.model.elastic, &f.u, eps_c, &f.stress, &f.stress_zz)
     }
 
-    /// The history values of a state.
+    /// The history values of a state (fields at the creep-state points): the means over the
+    /// region's points weighted by their volumes, the maxima over the body's particles.
     fn history_values(&self, f: &Fields, units: &[UnitState], lambda: f64, dt: f64) -> Vec<f64> {
         let a = self.axis;
         let comp = |s: &Sym2| s[a];
         let (mut v, mut ss, mut st, mut sc) = (0.0, 0.0, 0.0, 0.0);
-        for &p in &self.region {
-            let w = self.particles.volume[p];
+        for &q in &self.region {
+            let w = self.sys.point_owner(q).1;
             v += w;
-            ss += w * comp(&f.stress[p]);
-            st += w * comp(&f.strain[p]);
-            sc += w * comp(&units[p].total());
+            ss += w * comp(&f.stress[q]);
+            st += w * comp(&f.strain[q]);
+            sc += w * comp(&units[q].total());
         }
         let v = v.max(1e-300);
-        let body = || (0..self.particles.len()).filter(|&p| self.particles.kind[p] == Kind::Free);
-        let vm = body().map(|p| f.von_mises[p]).fold(0.0, f64::max);
-        let ceq = body().map(|p| equivalent_strain(units[p].total())).fold(0.0, f64::max);
-        let surface = self.surface_stress(f, units).peak_von_mises();
+        let view = self.particle_view(f, units);
+        let (vm, ceq, surface) = match &view {
+            None => {
+                let vm = self.body.iter().map(|&q| f.von_mises[q]).fold(0.0, f64::max);
+                let ceq = self.body.iter().map(|&q| equivalent_strain(units[q].total())).fold(0.0, f64::max);
+                (vm, ceq, self.surface_stress(f, |i| units[i].total()).peak_von_mises())
+            }
+            Some((pf, creep)) => {
+                let body = || (0..self.particles.len()).filter(|&p| self.particles.kind[p] == Kind::Free);
+                let vm = body().map(|p| pf.von_mises[p]).fold(0.0, f64::max);
+                let ceq = body().map(|p| equivalent_strain(creep.total(p))).fold(0.0, f64::max);
+                (vm, ceq, self.surface_stress(pf, |i| creep.total(i)).peak_von_mises())
+            }
+        };
         vec![lambda, ss / v, st / v, (st - sc) / v, sc / v, vm, ceq, dt, surface]
     }
 
     /// The initial state: the preload at t = 0 (jump of the first segment).
     pub fn initial_state(&self) -> Result<MarchState> {
-        let n = self.particles.len();
-        let units = vec![UnitState::default(); n];
+        let units = vec![UnitState::default(); self.sys.point_count()];
         let lambda = match self.phases.first().map(|p| p.kind) {
             Some(PhaseKind::Jump { to }) => to,
             _ => 0.0,
@@ -547,22 +588,32 @@ impl<'a> March<'a> {
 
     /// The strain scale of the error tolerance: the largest elastic strain σ_eq/E of the body.
     fn strain_scale(&self, f: &Fields) -> f64 {
-        let vm = (0..self.particles.len()).filter(|&p| self.particles.kind[p] == Kind::Free).map(|p| f.von_mises[p]).fold(0.0, f64::max);
+        let vm = self.body.iter().map(|&q| f.von_mises[q]).fold(0.0, f64::max);
         (vm / self.model.elastic.e).max(1e-12)
     }
 
     /// Checks a trial for non-finite values and stresses outside the law's range.
     fn check(&self, trial: &Trial, t: f64, step: u64) -> Result<()> {
         let limit = self.model.law.stress_limit();
-        for p in 0..self.particles.len() {
-            let vm = trial.fields.von_mises[p];
-            if !vm.is_finite() || trial.fields.u[p].iter().any(|v| !v.is_finite()) {
+        let at = |q: usize| self.particles.position[self.sys.point_owner(q).0];
+        for (p, u) in trial.fields.u.iter().enumerate() {
+            if u.iter().any(|v| !v.is_finite()) {
+                let x = self.particles.position[p];
                 return Err(Error::Numerics {
                     stage: "creep",
-                    message: format!(
-                        "non-finite displacement or stress at particle {p} ({:.6}, {:.6})",
-                        self.particles.position[p][0], self.particles.position[p][1]
-                    ),
+                    message: format!("non-finite displacement or stress at particle {p} ({:.6}, {:.6})", x[0], x[1]),
+                    time_h: t,
+                    step,
+                });
+            }
+        }
+        for q in 0..trial.fields.von_mises.len() {
+            let vm = trial.fields.von_mises[q];
+            let (p, x) = (self.sys.point_owner(q).0, at(q));
+            if !vm.is_finite() {
+                return Err(Error::Numerics {
+                    stage: "creep",
+                    message: format!("non-finite displacement or stress at particle {p} ({:.6}, {:.6})", x[0], x[1]),
                     time_h: t,
                     step,
                 });
@@ -572,8 +623,8 @@ impl<'a> March<'a> {
                     stage: "creep",
                     message: format!(
                         "von Mises stress {vm:.4} MPa at particle {p} ({:.6}, {:.6}) exceeds the range of the {} law ({limit:.4} MPa)",
-                        self.particles.position[p][0],
-                        self.particles.position[p][1],
+                        x[0],
+                        x[1],
                         self.model.law.name()
                     ),
                     time_h: t,
@@ -590,7 +641,7 @@ impl<'a> March<'a> {
         // The unit parameters at `fields`' stress, when the last accepted step computed them.
         let mut start_params: Option<Vec<Option<UnitParams>>> = None;
         if st.outputs == 0 && st.history_rows == 0 {
-            obs.output(0.0, &fields, &Self::creep_strains(&st.units), &self.surface_stress(&fields, &st.units))?;
+            self.output(obs, 0.0, &fields, &st.units)?;
             st.outputs = 1;
             obs.history(0.0, &self.history_values(&fields, &st.units, st.load_factor, 0.0))?;
             st.history_rows = 1;
@@ -736,7 +787,7 @@ impl<'a> March<'a> {
             st.history_rows += 1;
             if let Some(&to) = self.times.get(st.next_output) {
                 if (st.time - to).abs() <= eps_t {
-                    obs.output(st.time, &fields, &Self::creep_strains(&st.units), &self.surface_stress(&fields, &st.units))?;
+                    self.output(obs, st.time, &fields, &st.units)?;
                     st.outputs += 1;
                     st.next_output += 1;
                 }

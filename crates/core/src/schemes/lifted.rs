@@ -31,13 +31,20 @@
 //!    \mathbf f_I = b \int_{\Gamma_t} \Psi_I\, \bar{\mathbf t}\, ds, $$
 //! exact because the strain is linear in each cell: only the cells' moments up to degree 2 and
 //! the edge points of [`crate::cells`] enter. $K$ is symmetric positive definite (Cholesky).
-//! The creep pseudo-force of a creep stress $\sigma_{c,i}$ constant in each cell is
-//! $\mathbf g = \sum_i b \sum_k (\textstyle\int_{\Omega_i} p_k)\, E_k^\top \sigma_{c,i}$, consistent with $K$ (C3).
-//! A creep state per particle is not enough for this scheme in a creep march (its creep
-//! strain cannot follow the strain's variation inside a cell, and the march drifts: REPORT2
-//! § 10), so the march refuses it until the state lives at the cells' strain points.
+//!
+//! **Creep at strain points.** The creep state (creep strain, hardening variables) lives at
+//! three strain points per cell, $\mathbf x_q = \mathbf x_i + l_0(\boldsymbol\mu + \sqrt2\,L\,\mathbf e_q)$ with
+//! the cell's centroid $\boldsymbol\mu$ and covariance $L L^\top$ (in units of $l_0$), $\mathbf e_q$ three unit
+//! vectors 120° apart and weights $w_q = b|\Omega_i|/3$: a rule exact for the cell's moments up
+//! to degree 2, so $\sum_q w_q B(\mathbf x_q)^\top C B(\mathbf x_q) = K$ exactly. The creep pseudo-force
+//! $\mathbf g = \sum_q w_q B(\mathbf x_q)^\top \sigma_{c,q}$ is then consistent with $K$ (C3), and a
+//! creep strain that is linear in a cell is followed exactly. A state per particle is not
+//! enough: it cannot follow the strain's variation inside a cell, and the march drifts
+//! (REPORT2 § 6: +474 % with a constant, −282 % with a linear creep strain per particle, tube
+//! 10 across, n = 1, 200 τ). Particle fields are the linear interpolation of the three point
+//! values to $\mathbf x_i$.
 
-use super::{Reduction, RowAccumulator, Scheme, SchemeInfo, SchemeInput};
+use super::{Reduction, RowAccumulator, Scheme, SchemeInfo, SchemeInput, StrainPoints};
 use crate::boundary::{BoundaryKind, Selection, Traction, TractionRule};
 use crate::cells::{self, Across, Cells};
 use crate::error::{Error, Result};
@@ -83,12 +90,14 @@ struct CellOp {
     /// $\hat B_r = \sum_k L_{kr} E_k$ with $b M = L L^\top$, then $C \hat B_r$: [r][s][2m].
     bhat: Vec<f64>,
     cbhat: Vec<f64>,
-    /// $E_0$ (the strain at the particle): [s][2m]; and the gradient rows there
+    /// $E_k$: [k][s][2m]; and the gradient rows at the particle
     /// (∂x u_x, ∂y u_x, ∂x u_y, ∂y u_y): [4][2m].
-    e0: Vec<f64>,
+    emat: Vec<f64>,
     g0: Vec<f64>,
-    /// $b\int p_k\,dA$ times $E_k$ summed: the creep-force rows $\sum_k m_k E_k$: [s][2m].
-    emean: Vec<f64>,
+    /// The cell's three strain points: $\mathbf p$ there, and the weights $\alpha_q$ of the
+    /// linear interpolation of point values to the particle.
+    pts: [[f64; 3]; 3],
+    alpha: [f64; 3],
 }
 
 impl CellOp {
@@ -111,6 +120,9 @@ struct SurfacePoint {
 
 pub struct Lifted {
     cells: Vec<CellOp>,
+    /// The strain points: three per body particle's cell (`first_point[i]..first_point[i+1]`).
+    points: StrainPoints,
+    first_point: Vec<u32>,
     /// The edge points of the free and loaded boundary, and their shape rows.
     surface: Vec<SurfacePoint>,
     psi: Vec<(u32, f64)>,
@@ -201,13 +213,21 @@ impl Lifted {
         let built: Vec<Built> = (0..n)
             .into_par_iter()
             .with_min_len(64)
-            .map(|i| if particles.kind[i] == Kind::Free { ctx.cell(i) } else { Ok(Built::default()) })
+            .map(|i| if particles.kind[i] == Kind::Free { ctx.cell(i).and_then(|c| ctx.finish(i, c)) } else { Ok(Built::default()) })
             .collect::<Result<_>>()?;
         let mut traction = vec![[0.0; 2]; n];
         let mut touching: Vec<Vec<(u32, u32)>> = vec![Vec::new(); n];
         let mut ops = Vec::with_capacity(n);
         let (mut surface, mut psi) = (Vec::new(), Vec::new());
-        for (i, Built { op, loads, surface: pts }) in built.into_iter().enumerate() {
+        let mut points = StrainPoints::default();
+        let mut first_point = Vec::with_capacity(n + 1);
+        for (i, Built { op, loads, surface: pts, points: qs }) in built.into_iter().enumerate() {
+            first_point.push(points.owner.len() as u32);
+            for (xq, wq) in qs {
+                points.owner.push(i as u32);
+                points.position.push(xq);
+                points.weight.push(wq);
+            }
             for (p, f) in loads {
                 traction[p as usize] = math::add(traction[p as usize], f);
             }
@@ -222,7 +242,8 @@ impl Lifted {
             }
             ops.push(op);
         }
-        Ok(Lifted { cells: ops, surface, psi, touching, traction })
+        first_point.push(points.owner.len() as u32);
+        Ok(Lifted { cells: ops, points, first_point, surface, psi, touching, traction })
     }
 }
 
@@ -230,6 +251,19 @@ impl Lifted {
 #[derive(Default)]
 struct Built {
     op: CellOp,
+    loads: Vec<(u32, Vec2)>,
+    surface: Vec<(SurfacePoint, Vec<(u32, f64)>)>,
+    /// The strain points (position, weight m³).
+    points: Vec<(Vec2, f64)>,
+}
+
+/// A cell before its factors: its columns, strain rows $E_k$ [k][s][2m], the off-diagonal
+/// gradient rows at the particle (∂y u_x, ∂x u_y) [2][2m], its moments, loads and surface points.
+struct Stage1 {
+    cols: Vec<u32>,
+    emat: Vec<f64>,
+    goff: Vec<f64>,
+    mm: nalgebra::Matrix3<f64>,
     loads: Vec<(u32, Vec2)>,
     surface: Vec<(SurfacePoint, Vec<(u32, f64)>)>,
 }
@@ -324,7 +358,7 @@ impl Ctx<'_> {
     }
 
     /// The strain operator of cell i and its consistent traction forces.
-    fn cell(&self, i: usize) -> Result<Built> {
+    fn cell(&self, i: usize) -> Result<Stage1> {
         let p = self.particles;
         let x = &p.position;
         let h = p.spacing;
@@ -460,6 +494,23 @@ impl Ctx<'_> {
                 emat[ei(k, 2) + col] = dmat[at(0, 1, k) + col] + dmat[at(1, 0, k) + col];
             }
         }
+        let mut goff = vec![0.0; 2 * nd];
+        for col in 0..nd {
+            goff[col] = dmat[at(0, 1, 0) + col];
+            goff[nd + col] = dmat[at(1, 0, 0) + col];
+        }
+        Ok(Stage1 { cols, emat, goff, mm, loads, surface })
+    }
+
+    /// Completes cell i: in plane strain the B-bar dilatation (module docs), then the factors
+    /// of the stiffness and the strain points.
+    fn finish(&self, i: usize, c: Stage1) -> Result<Built> {
+        let p = self.particles;
+        let h = p.spacing;
+        let xi = p.position[i];
+        let Stage1 { cols, mut emat, goff, mm, loads, surface } = c;
+        let nd = 2 * cols.len();
+        let ei = |k: usize, s: usize| (k * 3 + s) * nd;
         if self.elastic.plane == PlaneMode::Strain {
             // B-bar: the in-plane trace replaced by its cell mean.
             let area = mm[(0, 0)];
@@ -505,22 +556,44 @@ impl Ctx<'_> {
                 }
             }
         }
-        let mom = [mm[(0, 0)] * b, mm[(0, 1)] * b, mm[(0, 2)] * b];
-        let mut emean = vec![0.0; 3 * nd];
-        for s in 0..3 {
-            for col in 0..nd {
-                emean[s * nd + col] = (0..3).map(|k| mom[k] * emat[ei(k, s) + col]).sum();
-            }
-        }
-        let e0 = emat[..3 * nd].to_vec();
         let mut g0 = vec![0.0; 4 * nd];
         for col in 0..nd {
             g0[col] = emat[ei(0, 0) + col];
-            g0[nd + col] = dmat[at(0, 1, 0) + col];
-            g0[2 * nd + col] = dmat[at(1, 0, 0) + col];
+            g0[nd + col] = goff[col];
+            g0[2 * nd + col] = goff[nd + col];
             g0[3 * nd + col] = emat[ei(0, 1) + col];
         }
-        Ok(Built { op: CellOp { cols, bhat, cbhat, e0, g0, emean }, loads, surface })
+        // Three strain points exact for the cell's moments up to degree 2: with the mean μ
+        // and covariance Σ = L Lᵀ of the cell (in p coordinates), z_q = μ + √2 L e_q, e_q three
+        // unit vectors 120° apart, weights b|Ω_i|/3 (Σ_q e_q = 0, Σ_q e_q e_qᵀ = 3/2 I).
+        let area = mm[(0, 0)];
+        let mu = [mm[(0, 1)] / area, mm[(0, 2)] / area];
+        let cov = nalgebra::Matrix2::new(
+            mm[(1, 1)] / area - mu[0] * mu[0],
+            mm[(1, 2)] / area - mu[0] * mu[1],
+            mm[(1, 2)] / area - mu[0] * mu[1],
+            mm[(2, 2)] / area - mu[1] * mu[1],
+        );
+        let lc = cov.cholesky().ok_or_else(|| {
+            Error::model("particles", format!("lifted: the cell of particle {i} at ({:.6}, {:.6}) is degenerate", xi[0], xi[1]))
+        })?;
+        let lc = lc.l();
+        let mut pts = [[0.0; 3]; 3];
+        let mut points = Vec::with_capacity(3);
+        for (q, pt) in pts.iter_mut().enumerate() {
+            let ang = std::f64::consts::FRAC_PI_2 + 2.0 * std::f64::consts::PI * q as f64 / 3.0;
+            let e = [std::f64::consts::SQRT_2 * ang.cos(), std::f64::consts::SQRT_2 * ang.sin()];
+            let z = [mu[0] + lc[(0, 0)] * e[0], mu[1] + lc[(1, 0)] * e[0] + lc[(1, 1)] * e[1]];
+            *pt = [1.0, z[0], z[1]];
+            points.push(([xi[0] + h * z[0], xi[1] + h * z[1]], b * area / 3.0));
+        }
+        let pmat = nalgebra::Matrix3::from_fn(|r, c| pts[r][c]);
+        let pinv = pmat.try_inverse().ok_or_else(|| {
+            Error::model("particles", format!("lifted: the cell of particle {i} at ({:.6}, {:.6}) is degenerate", xi[0], xi[1]))
+        })?;
+        // f(x_i) = c_0 with P c = f: α_q = (P⁻¹)_{0q}.
+        let alpha = [pinv[(0, 0)], pinv[(0, 1)], pinv[(0, 2)]];
+        Ok(Built { op: CellOp { cols, bhat, cbhat, emat, g0, pts, alpha }, loads, surface, points })
     }
 }
 
@@ -554,14 +627,6 @@ impl Lifted {
                     })
                     .collect()
             })
-            .collect()
-    }
-
-    /// The strain at every body particle (engineering shear), zero elsewhere.
-    pub fn particle_strain(&self, u: &[Vec2]) -> Vec<Sym2> {
-        self.at_particles(u, |op| (&op.e0, if op.cols.is_empty() { 0 } else { 3 }))
-            .into_iter()
-            .map(|v| if v.is_empty() { [0.0; 3] } else { [v[0], v[1], 0.5 * v[2]] })
             .collect()
     }
 }
@@ -600,18 +665,70 @@ impl Scheme for Lifted {
         acc.drain_into(out);
     }
 
+    /// $\mathbf g_p = \sum_q w_q B(\mathbf x_q)_p^\top \sigma_{c,q}$ over the strain points of the cells
+    /// that touch p (`sigma_c` by strain point).
     fn creep_force(&self, p: usize, sigma_c: &[Sym2]) -> Vec2 {
         let mut f = [0.0; 2];
         for &(c, k) in &self.touching[p] {
             let op = &self.cells[c as usize];
             let nd = 2 * op.m();
-            let s = sigma_c[c as usize];
-            for a in 0..2 {
-                let col = 2 * k as usize + a;
-                f[a] += op.emean[col] * s[0] + op.emean[nd + col] * s[1] + op.emean[2 * nd + col] * s[2];
+            let q0 = self.first_point[c as usize] as usize;
+            for (q, pq) in op.pts.iter().enumerate() {
+                let s = sigma_c[q0 + q];
+                let w = self.points.weight[q0 + q];
+                for a in 0..2 {
+                    let col = 2 * k as usize + a;
+                    for (kk, &pk) in pq.iter().enumerate() {
+                        let e = &op.emat[kk * 3 * nd..];
+                        f[a] += w * pk * (e[col] * s[0] + e[nd + col] * s[1] + e[2 * nd + col] * s[2]);
+                    }
+                }
             }
         }
         f
+    }
+
+    fn strain_points(&self) -> Option<&StrainPoints> {
+        Some(&self.points)
+    }
+
+    fn point_strains(&self, u: &[Vec2]) -> Vec<Sym2> {
+        let per: Vec<[Sym2; 3]> = self
+            .cells
+            .par_iter()
+            .with_min_len(256)
+            .filter(|op| !op.cols.is_empty())
+            .map(|op| {
+                let nd = 2 * op.m();
+                // E_k u for k = 0, 1, 2 (engineering shear).
+                let eu: [[f64; 3]; 3] = std::array::from_fn(|k| {
+                    std::array::from_fn(|s| {
+                        let row = &op.emat[(k * 3 + s) * nd..(k * 3 + s + 1) * nd];
+                        op.cols.iter().enumerate().map(|(l, &c)| row[2 * l] * u[c as usize][0] + row[2 * l + 1] * u[c as usize][1]).sum()
+                    })
+                });
+                std::array::from_fn(|q| {
+                    let p = op.pts[q];
+                    let e: [f64; 3] = std::array::from_fn(|s| p[0] * eu[0][s] + p[1] * eu[1][s] + p[2] * eu[2][s]);
+                    [e[0], e[1], 0.5 * e[2]]
+                })
+            })
+            .collect();
+        per.into_iter().flatten().collect()
+    }
+
+    fn to_particles(&self, v: &[Sym2]) -> Vec<Sym2> {
+        self.cells
+            .iter()
+            .enumerate()
+            .map(|(i, op)| {
+                if op.cols.is_empty() {
+                    return [0.0; 3];
+                }
+                let q0 = self.first_point[i] as usize;
+                std::array::from_fn(|s| (0..3).map(|q| op.alpha[q] * v[q0 + q][s]).sum())
+            })
+            .collect()
     }
 
     fn gradients(&self, u: &[Vec2]) -> Option<Vec<Mat2>> {

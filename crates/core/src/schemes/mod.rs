@@ -128,6 +128,25 @@ impl<'a> SchemeInput<'a> {
     }
 }
 
+/// The points that carry the creep state of a scheme whose strain varies inside a particle's
+/// cell ([`lifted`]): point q belongs to particle `owner[q]` and stands for the volume
+/// `weight[q]` (m³) of its cell. The other schemes carry it at the particles.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct StrainPoints {
+    pub owner: Vec<u32>,
+    pub position: Vec<Vec2>,
+    pub weight: Vec<f64>,
+}
+
+impl StrainPoints {
+    pub fn len(&self) -> usize {
+        self.owner.len()
+    }
+    pub fn is_empty(&self) -> bool {
+        self.owner.is_empty()
+    }
+}
+
 /// Accumulates 2×2 blocks by column particle for one row (a marker array, reused).
 #[derive(Debug, Default)]
 pub struct RowAccumulator {
@@ -178,8 +197,23 @@ pub trait Scheme: Send + Sync {
     /// The blocks $K_{pl}$ of row particle `p` into `out` (any column order, no duplicates).
     fn row(&self, p: usize, acc: &mut RowAccumulator, out: &mut Vec<(u32, Mat2)>);
     /// The creep pseudo-force on particle `p` (MN) for creep stresses `sigma_c` of every
-    /// particle (mirror particles carrying the mirrored tensor).
+    /// particle (mirror particles carrying the mirrored tensor), or of every strain point
+    /// when the scheme has them ([`Scheme::strain_points`]).
     fn creep_force(&self, p: usize, sigma_c: &[Sym2]) -> Vec2;
+    /// The points that carry the creep state, when they are not the particles.
+    fn strain_points(&self) -> Option<&StrainPoints> {
+        None
+    }
+    /// The total strain at every strain point for particle displacements `u` (schemes with
+    /// strain points only).
+    fn point_strains(&self, _u: &[Vec2]) -> Vec<Sym2> {
+        Vec::new()
+    }
+    /// Values at the strain points carried to their particles (zero at the others; schemes
+    /// with strain points only).
+    fn to_particles(&self, _v: &[Sym2]) -> Vec<Sym2> {
+        Vec::new()
+    }
     /// ∇U of every particle by the scheme's own gradient, when it has one (`None`: the
     /// corrected gradient of [`crate::operators`]); mirror particles are filled in by the caller.
     fn gradients(&self, _u: &[Vec2]) -> Option<Vec<Mat2>> {
