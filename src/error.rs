@@ -77,7 +77,7 @@ impl Error {
             Error::Core(C::Solver { .. } | C::Numerics { .. }) => 1,
             Error::Core(C::Interrupted(_)) => 130,
             Error::File(mpscreep_io::Error::Input(_)) => 2,
-            Error::File(mpscreep_io::Error::Io { .. }) => 1,
+            Error::File(mpscreep_io::Error::Io { .. } | mpscreep_io::Error::Untrusted { .. }) => 1,
         }
     }
 

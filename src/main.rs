@@ -160,6 +160,8 @@ fn run(cli: Cli) -> anyhow::Result<u8> {
                 ))
                 .into());
             }
+            // The stored scene must be the one the run's files record (issue 15).
+            pipeline::creep::check_stored_scene(&dir, &path)?;
             set.push(format!("output.dir={}", serde_yaml::to_string(&dir.display().to_string())?.trim()));
             let scene = load_scene(&path, &set)?;
             let opts = Options {

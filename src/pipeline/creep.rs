@@ -78,16 +78,94 @@ pub fn checkpoints(dir: &Path) -> Vec<PathBuf> {
     v
 }
 
-/// The newest readable checkpoint (an unreadable newer one is skipped and reported).
-pub fn newest_checkpoint(dir: &Path, log: &mut dyn FnMut(&str)) -> Option<(PathBuf, FileMeta, MarchState)> {
-    for path in checkpoints(dir) {
-        match h5::read_checkpoint(&path) {
-            Ok(ck) if ck.names.iter().map(String::as_str).eq(HISTORY_NAMES.iter().copied()) => return Some((path, ck.meta, ck.state)),
-            Ok(_) => log(&format!("ignored {} (other history series)", path.display())),
-            Err(e) => log(&format!("skipped an unreadable checkpoint ({e})")),
+/// Checks that a checkpoint can be trusted: its content digest and those of the history chunks
+/// it needs (rows 0..first_row); reads it.
+fn trusted_checkpoint(dir: &Path, path: &Path) -> Result<h5::Checkpoint> {
+    h5::check_digest(path)?;
+    let ck = h5::read_checkpoint(path)?;
+    for (from, _, chunk) in history_chunks(dir) {
+        if from < ck.first_row {
+            h5::check_digest(&chunk)?;
         }
     }
+    Ok(ck)
+}
+
+/// The newest checkpoint that can be trusted (a newer one that cannot, an unreadable one or
+/// one whose digest does not match, is skipped: `untrusted` receives why, `log` a note).
+fn newest_trusted(dir: &Path, log: &mut dyn FnMut(&str), untrusted: &mut dyn FnMut(&str)) -> Option<(PathBuf, h5::Checkpoint)> {
+    let mut skipped = false;
+    for path in checkpoints(dir) {
+        match trusted_checkpoint(dir, &path) {
+            Ok(ck) if ck.names.iter().map(String::as_str).eq(HISTORY_NAMES.iter().copied()) => {
+                if skipped {
+                    untrusted(&format!("falling back to the previous checkpoint {}", path.display()));
+                }
+                return Some((path, ck));
+            }
+            Ok(_) => log(&format!("ignored {} (other history series)", path.display())),
+            Err(e) => {
+                untrusted(&format!("skipped the restart checkpoint {}: {e}", path.display()));
+                log(&format!("skipped an untrusted checkpoint ({e})"));
+                skipped = true;
+            }
+        }
+    }
+    if skipped {
+        untrusted("no trusted restart checkpoint is left: the march starts from the preload");
+    }
     None
+}
+
+/// The newest checkpoint that can be trusted (an untrusted newer one is skipped and reported,
+/// on stderr too: the march falls back to the previous good checkpoint).
+pub fn newest_checkpoint(dir: &Path, log: &mut dyn FnMut(&str)) -> Option<(PathBuf, FileMeta, MarchState)> {
+    newest_trusted(dir, log, &mut |m| eprintln!("warning: {m}")).map(|(p, ck)| (p, ck.meta, ck.state))
+}
+
+/// Checks the stored scene `resume` is about to read (`restart/scene.yaml`, else `scene.yaml`)
+/// against the digests of it (`scene_yaml_sha256`) recorded in the directory's HDF5 files: the
+/// newest trusted checkpoint, the stage files, the frames. A scene that matches none of them
+/// while the directory holds results of a scene (its text altered after mpscreep wrote it) is
+/// refused ([`mpscreep_io::Error::Untrusted`], exit 1); with nothing recorded yet (a run killed
+/// before it wrote anything) it is used.
+pub fn check_stored_scene(dir: &Path, scene: &Path) -> Result<()> {
+    let Ok(bytes) = std::fs::read(scene) else { return Ok(()) };
+    let digest = h5::digest::sha256_hex(&bytes);
+    let mut candidates: Vec<PathBuf> = Vec::new();
+    if let Some((p, _)) = newest_trusted(dir, &mut |_| {}, &mut |_| {}) {
+        candidates.push(p);
+    }
+    candidates.extend(Stage::ALL.iter().map(|s| dir.join(s.file())).filter(|p| p.exists()));
+    if let Ok(rd) = std::fs::read_dir(frames_dir(dir)) {
+        let mut frames: Vec<PathBuf> = rd.flatten().map(|e| e.path()).filter(|p| is_own_file(p)).collect();
+        frames.sort();
+        candidates.extend(frames.into_iter().take(1));
+    }
+    let mut recorded = Vec::new();
+    for p in &candidates {
+        if h5::check_digest(p).is_err() {
+            continue;
+        }
+        if let Ok(Some(d)) = h5::recorded_text_digests(p).map(|t| t.scene_yaml) {
+            if d == digest {
+                return Ok(());
+            }
+            recorded.push(p.display().to_string());
+        }
+    }
+    if recorded.is_empty() {
+        return Ok(());
+    }
+    Err(Error::File(mpscreep_io::Error::Untrusted {
+        path: scene.to_path_buf(),
+        objects: Vec::new(),
+        message: format!(
+            "differs from the scene recorded (scene_yaml_sha256) in {}: it was changed after mpscreep wrote it; \
+             restore it, give changes with `mpscreep resume --set`, or run the scene again",
+            recorded.join(", ")
+        ),
+    }))
 }
 
 /// Rows per history chunk: a checkpoint holds the history rows since the last chunk, and when
@@ -284,6 +362,8 @@ struct Files<'a> {
     /// History rows held by chunk files (`CHUNK_ROWS`).
     chunked: usize,
     next_frame: usize,
+    /// The SHA-256 of history.csv as the rows so far make it (recorded by every checkpoint).
+    csv: mpscreep_io::text::HistoryCsvDigest,
     bar: Option<indicatif::ProgressBar>,
     stop: &'a StopRequest,
     /// The checkpoint this run started from (kept until a newer one exists).
@@ -315,8 +395,22 @@ impl Observer for Files<'_> {
             )?;
             self.chunked = m;
         }
+        if self.csv.rows() > m {
+            self.csv = mpscreep_io::text::HistoryCsvDigest::new(&self.names);
+        }
+        for (t, v) in &self.history[self.csv.rows()..m] {
+            self.csv.push(*t, v);
+        }
         let path = restart_dir(self.dir).join(format!("checkpoint-{m:012}.h5"));
-        h5::write_checkpoint(&path, &self.checkpoint_meta, st, &self.names, self.chunked, &self.history[self.chunked..m])?;
+        h5::write_checkpoint(
+            &path,
+            &self.checkpoint_meta,
+            st,
+            &self.names,
+            self.chunked,
+            &self.history[self.chunked..m],
+            &self.csv.hex(),
+        )?;
         // Keep the two newest.
         for old in checkpoints(self.dir).into_iter().skip(2) {
             let _ = std::fs::remove_file(old);
@@ -379,7 +473,7 @@ pub fn run_creep(
             (march.initial_state()?, Vec::new(), 0)
         }
         Start::Continue { checkpoint, .. } | Start::Extend { checkpoint, .. } => {
-            let ck = h5::read_checkpoint(checkpoint)?;
+            let ck = trusted_checkpoint(dir, checkpoint)?;
             let first_row = ck.first_row;
             let st = ck.state.clone();
             let rows = checkpoint_history(dir, checkpoint, ck)?;
@@ -396,10 +490,11 @@ pub fn run_creep(
             // A finished run's frames live in creep.h5: take them back into frames/.
             let creep_h5 = dir.join(Stage::Creep.file());
             if matches!(start, Start::Extend { .. }) && creep_h5.exists() {
-                let (times, _) = h5::read_creep_times(&creep_h5)?;
+                let reader = h5::CreepReader::open_trusted(&creep_h5)?;
+                let (times, _) = reader.times()?;
                 for k in 0..times.len().min(st.outputs) {
-                    let (time, f, c) = h5::read_creep_frame(&creep_h5, k)?;
-                    let surface = h5::read_creep_surface(&creep_h5, k)?;
+                    let (time, f, c) = reader.frame(k)?;
+                    let surface = reader.surface(k)?;
                     h5::write_frame(&frame_path(dir, k), &frame_meta, time, &f, &c, &surface, &scene.output.fields)?;
                 }
                 std::fs::remove_file(&creep_h5).map_err(|e| Error::io(&creep_h5, e))?;
@@ -420,6 +515,8 @@ pub fn run_creep(
                         frames_dir(dir).display()
                     )));
                 }
+                // A frame that cannot be trusted is never assembled into creep.h5 (exit 1).
+                h5::check_digest(&frame_path(dir, k))?;
             }
             (march.adopt(st), rows, first_row)
         }
@@ -444,6 +541,7 @@ pub fn run_creep(
         history,
         chunked,
         next_frame,
+        csv: mpscreep_io::text::HistoryCsvDigest::new(&HISTORY_NAMES),
         bar,
         stop,
         last_checkpoint: None,
@@ -478,23 +576,25 @@ pub fn assemble(scene: &Scene, dir: &Path, hash: &str, yaml: &str, outputs: usiz
     let names: Vec<String> = HISTORY_NAMES.iter().map(|s| s.to_string()).collect();
     let meta = file_meta(Stage::Creep, hash, yaml);
     mpscreep_io::atomic::write_with(&dir.join(Stage::Creep.file()), |tmp| -> Result<()> {
-        {
-            let n = h5::frame_particles(&frame_path(dir, 0))?;
-            let first_surface = h5::read_frame_surface(&frame_path(dir, 0))?;
-            let mut w = h5::CreepWriter::create(tmp, &meta, n, &scene.output.fields, &names, &first_surface)?;
-            for k in 0..outputs {
-                let (_, time, f, c) = h5::read_frame(&frame_path(dir, k))?;
-                let surface = if k == 0 { first_surface.clone() } else { h5::read_frame_surface(&frame_path(dir, k))? };
-                w.append_output(time, &f, &c, &surface)?;
-            }
-            for (time, v) in history {
-                w.append_history(*time, v)?;
-            }
-            w.flush()?;
+        // Every frame is trusted (its content digest matches) before it is used.
+        let mut first = Some(h5::read_trusted_frame(&frame_path(dir, 0))?);
+        let (n, first_surface) = first.as_ref().map(|f| (f.n_particles, f.surface.clone())).unwrap_or_default();
+        let mut w = h5::CreepWriter::create(tmp, &meta, n, &scene.output.fields, &names, &first_surface)?;
+        for k in 0..outputs {
+            let frame = match first.take() {
+                Some(f) => f,
+                None => h5::read_trusted_frame(&frame_path(dir, k))?,
+            };
+            w.append_output(frame.time, &frame.fields, &frame.creep, &frame.surface)?;
+        }
+        for (time, v) in history {
+            w.append_history(*time, v)?;
         }
         // history.csv first: creep.h5 under its name marks the stage complete (a crash between
         // the two leaves no creep.h5, and the rerun assembles again from the final checkpoint).
-        super::write_history_csv(&dir.join("history.csv"), &HISTORY_NAMES, history)
+        // creep.h5 records its digest, then its own content digest last.
+        let csv = super::write_history_csv(&dir.join("history.csv"), &HISTORY_NAMES, history)?;
+        Ok(w.seal(Some((&csv, history.len())))?)
     })?;
     tidy_finished(dir);
     Ok(())

@@ -269,22 +269,47 @@ pub fn faer_par(_threads: usize) -> faer::Par {
     faer::Par::Seq
 }
 
-/// Why a stage must run (`Err`), or the metadata of its current checkpoint (`Ok`).
-fn rerun_reason(path: &Path, hash: &str, force: bool, upstream_ran: Option<Stage>) -> std::result::Result<h5::FileMeta, String> {
+/// Why a stage must run.
+struct Rerun {
+    reason: String,
+    /// The file is there but cannot be trusted (its content digest does not match, or it has
+    /// none): it is rerun like a missing one, also by `resume`.
+    untrusted: Option<mpscreep_io::Error>,
+}
+
+impl From<String> for Rerun {
+    fn from(reason: String) -> Self {
+        Rerun { reason, untrusted: None }
+    }
+}
+
+/// Why a stage must run (`Err`), or the metadata of its current checkpoint (`Ok`). The file's
+/// content digest is checked first: a file that cannot be trusted is never skipped.
+fn rerun_reason(path: &Path, hash: &str, force: bool, upstream_ran: Option<Stage>) -> std::result::Result<h5::FileMeta, Rerun> {
     if force {
-        return Err("--force".into());
+        return Err(String::from("--force").into());
     }
     if let Some(up) = upstream_ran {
-        return Err(format!("{} ran before it", up.name()));
+        return Err(format!("{} ran before it", up.name()).into());
     }
     if !path.exists() {
-        return Err(format!("no {}", path.file_name().and_then(|s| s.to_str()).unwrap_or("file")));
+        return Err(format!("no {}", path.file_name().and_then(|s| s.to_str()).unwrap_or("file")).into());
     }
-    match h5::read_meta(path) {
-        Err(e) => Err(format!("the existing file is unusable ({e})")),
-        Ok(meta) if meta.inputs_hash != hash => Err("its inputs changed".into()),
-        Ok(meta) => Ok(meta),
+    let meta = match h5::read_meta(path) {
+        Err(e) => return Err(format!("the existing file is unusable ({e})").into()),
+        Ok(meta) => meta,
+    };
+    match h5::check_digest(path) {
+        Err(e @ mpscreep_io::Error::Untrusted { .. }) => {
+            return Err(Rerun { reason: format!("the existing file is untrusted ({e})"), untrusted: Some(e) })
+        }
+        Err(e) => return Err(format!("the existing file is unusable ({e})").into()),
+        Ok(_) => {}
     }
+    if meta.inputs_hash != hash {
+        return Err(String::from("its inputs changed").into());
+    }
+    Ok(meta)
 }
 
 /// For a skipped stage: a note when its file was written by another build of mpscreep (the
@@ -378,8 +403,17 @@ fn run_in_pool(scene: &Scene, dir: &Path, opts: &Options, log: &mut (dyn FnMut(&
         if opts.stop.flag.as_ref().is_some_and(|f| f.load(std::sync::atomic::Ordering::Relaxed)) {
             return Err(Error::interrupted(format!("stopped before the {} stage", stage.name())));
         }
-        let reason = match rerun_reason(&file, &hashes[k], opts.force, ran) {
-            Err(reason) => reason,
+        let (reason, untrusted) = match rerun_reason(&file, &hashes[k], opts.force, ran) {
+            Err(Rerun { untrusted: Some(e), .. }) if stage == Stage::Creep => {
+                // The results themselves: never used, never silently recomputed (exit 1).
+                return Err(Error::File(e));
+            }
+            Err(Rerun { reason, untrusted }) => {
+                if let Some(e) = &untrusted {
+                    eprintln!("warning: {e}; the {} stage is rerun", stage.name());
+                }
+                (reason, untrusted.is_some())
+            }
             Ok(meta) => {
                 let line = format!(
                     "{}: skipped, {} is up to date (inputs {}){}",
@@ -399,7 +433,7 @@ fn run_in_pool(scene: &Scene, dir: &Path, opts: &Options, log: &mut (dyn FnMut(&
         // `resume` runs a stage that a killed run did not finish (its file is missing, or an
         // upstream stage had to run), never one whose inputs changed (a `--set` that alters
         // it): that is a new run.
-        if opts.resume && stage != Stage::Creep && file.exists() && ran.is_none() {
+        if opts.resume && stage != Stage::Creep && file.exists() && ran.is_none() && !untrusted {
             return Err(Error::Input(format!(
                 "{}: cannot resume: {} must be rerun ({reason}){}; use `mpscreep run` to rerun it",
                 dir.display(),
@@ -571,10 +605,13 @@ pub const RESULTS_FILE: &str = "results.vtkhdf";
 /// for an elastic scene, from `preload.h5` (one step at t = 0). Returns the number of steps.
 fn write_results(target: &Path, meta: &h5::FileMeta, p: &ParticleSet, source: &Path, creep: bool) -> Result<usize> {
     if creep {
-        let (times, _) = h5::read_creep_times(source)?;
+        // Trusted: checked when the stage was skipped (`rerun_reason`), or written by this run;
+        // the reader checks the digest once more.
+        let reader = h5::CreepReader::open(source)?;
+        let (times, _) = reader.times()?;
         mpscreep_io::vtkhdf::write_results(target, meta, p, times.len(), &mut |k| {
-            let (t, f, c) = h5::read_creep_frame(source, k)?;
-            Ok((t, f, c, h5::read_creep_surface(source, k)?))
+            let (t, f, c) = reader.frame(k)?;
+            Ok((t, f, c, reader.surface(k)?))
         })?;
         Ok(times.len())
     } else {
@@ -589,23 +626,12 @@ fn write_results(target: &Path, meta: &h5::FileMeta, p: &ParticleSet, source: &P
     }
 }
 
-/// Writes history rows as CSV (atomically).
-pub fn write_history_csv(path: &Path, names: &[&str], rows: &[(f64, Vec<f64>)]) -> Result<()> {
-    use std::fmt::Write as _;
-    let mut s = String::from("time_h");
-    for n in names {
-        s.push(',');
-        s.push_str(n);
-    }
-    s.push('\n');
-    for (t, v) in rows {
-        let _ = write!(s, "{t:.17e}");
-        for x in v {
-            let _ = write!(s, ",{x:.17e}");
-        }
-        s.push('\n');
-    }
-    Ok(mpscreep_io::atomic::write_file(path, s)?)
+/// Writes history rows as CSV (atomically; the text of [`mpscreep_io::text::history_csv_text`]).
+/// Returns the SHA-256 of what it wrote (recorded in creep.h5).
+pub fn write_history_csv(path: &Path, names: &[&str], rows: &[(f64, Vec<f64>)]) -> Result<String> {
+    let text = mpscreep_io::text::history_csv_text(names, rows);
+    mpscreep_io::atomic::write_file(path, &text)?;
+    Ok(h5::digest::sha256_hex(text.as_bytes()))
 }
 
 /// The keys whose values differ between the scene stored in `file` and `yaml` (for messages).
@@ -658,7 +684,7 @@ fn diff_values(path: &str, a: &serde_yaml::Value, b: &serde_yaml::Value, out: &m
 }
 
 /// The first line of every `scene.yaml` that mpscreep writes.
-pub(crate) const SCENE_HEADER: &str = "# The resolved scene of this run (all defaults filled in), written by mpscreep.";
+pub(crate) use mpscreep_io::text::SCENE_HEADER;
 
 /// Refuses a run directory whose `scene.yaml` is the user's own scene file (`run P/scene.yaml
 /// --out P`): the run would replace it with the resolved scene, comments and layout lost. A
@@ -683,6 +709,5 @@ fn refuse_overwriting_the_scene(scene: &Scene, dir: &Path) -> Result<()> {
 
 /// Writes the resolved scene (`scene.yaml`) into the run directory, atomically.
 pub fn write_scene_file(dir: &Path, yaml: &str) -> Result<()> {
-    let text = format!("{SCENE_HEADER}\n{yaml}");
-    Ok(mpscreep_io::atomic::write_file(&dir.join("scene.yaml"), text)?)
+    Ok(mpscreep_io::atomic::write_file(&dir.join("scene.yaml"), mpscreep_io::text::scene_file_text(yaml))?)
 }

@@ -13,6 +13,12 @@ pub enum Error {
     /// A checkpoint or result file could not be read or written (exit code 1).
     #[error("{}: {message}", path.display())]
     Io { path: PathBuf, message: String },
+
+    /// A file of ours whose content does not match its recorded SHA-256 digest, or that has no
+    /// digest where one is required (exit code 1): never used. `objects` names the datasets and
+    /// attributes that differ (`/state/x`, `attribute `time` of /state`), empty without a digest.
+    #[error("{}: {message}", path.display())]
+    Untrusted { path: PathBuf, objects: Vec<String>, message: String },
 }
 
 impl Error {

@@ -9,6 +9,7 @@
 pub mod atomic;
 pub mod error;
 pub mod hdf5;
+pub mod text;
 pub mod vtkhdf;
 
 pub use error::{Error, Result};

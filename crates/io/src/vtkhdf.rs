@@ -36,7 +36,7 @@ use std::path::Path;
 use ::hdf5::Group;
 use ndarray::ArrayView2;
 
-use super::hdf5::{atomic_write, put_meta, FileMeta, STAGE_RESULTS};
+use super::hdf5::{atomic_write_undigested, put_meta, FileMeta, STAGE_RESULTS};
 use crate::error::{Error, Result};
 use mpscreep_core::fields::{CreepStrains, Fields, COLUMNS};
 use mpscreep_core::particles::{Kind, ParticleSet};
@@ -72,7 +72,7 @@ pub fn write_results(
         return Err(Error::io(path, "no body particle or no step to write"));
     }
     let mut failure: Option<Error> = None;
-    let written = atomic_write(path, |file| {
+    let written = atomic_write_undigested(path, |file| {
         put_meta(file, meta, STAGE_RESULTS)?;
         let g = file.create_group("VTKHDF")?;
         g.new_attr::<i64>().shape([2]).create("Version")?.write_raw(&VERSION)?;

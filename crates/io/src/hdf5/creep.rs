@@ -199,8 +199,10 @@ impl CreepWriter {
 
     /// Reopens `creep.h5` for appending (resume): keeps the existing complete rows (those
     /// counted by `/time` and `/history/time`) and drops any partial row after them.
+    /// The file is unsealed (its content digest removed) until [`CreepWriter::seal`].
     pub fn open_append(path: &Path) -> Result<Self> {
         let (r, _) = H5In::open(path, STAGE_CREEP, true)?;
+        super::digest::unseal(&r.file).map_err(|e| Error::io(path, format!("cannot remove the content digest: {e}")))?;
         let l = creep_layout(&r)?;
         let cols: Vec<&Column> = l.columns.iter().map(|(c, _)| *c).collect();
         let mut w = CreepWriter {
@@ -326,6 +328,22 @@ impl CreepWriter {
         Ok(())
     }
 
+    /// Seals the file: records `history_csv` (the SHA-256 of history.csv and the rows it
+    /// holds, root attributes `history_csv_sha256` and `history_csv_rows`) when given, then the
+    /// content digest last, and closes the file. A file appended to and never sealed has no
+    /// digest (the pipeline does not trust it).
+    pub fn seal(mut self, history_csv: Option<(&str, usize)>) -> Result<()> {
+        let res = (|| -> ::hdf5::Result<()> {
+            if let Some((digest, rows)) = history_csv {
+                put_str(&self.file, HISTORY_CSV_DIGEST, digest)?;
+                put_u64(&self.file, HISTORY_CSV_ROWS, rows as u64)?;
+            }
+            super::digest::seal(&self.file)
+        })();
+        res.map_err(|e| self.err("cannot write the content digest", e))?;
+        self.flush()
+    }
+
     /// Flushes the file to the storage medium.
     pub fn flush(&mut self) -> Result<()> {
         self.file.flush().map_err(|e| self.err("cannot flush", e))
@@ -357,73 +375,121 @@ pub(super) fn append_1d(ds: &Dataset, at: usize, v: f64) -> ::hdf5::Result<()> {
     ds.write_slice(&[v], at..at + 1)
 }
 
+/// A `creep.h5` open for reading: its digest checked once (on open), then any output read
+/// without checking it again (`results.vtkhdf` reads every output).
+pub struct CreepReader {
+    r: H5In,
+    l: CreepLayout,
+}
+
+impl CreepReader {
+    /// Opens `creep.h5`, checks its stage, layout and content digest (when it has one).
+    pub fn open(path: &Path) -> Result<Self> {
+        let (r, _) = H5In::open(path, STAGE_CREEP, false)?;
+        let l = creep_layout(&r)?;
+        Ok(CreepReader { r, l })
+    }
+
+    /// [`CreepReader::open`] requiring the digest: a file without one is
+    /// [`Error::Untrusted`](crate::Error::Untrusted) too.
+    pub fn open_trusted(path: &Path) -> Result<Self> {
+        let (r, _) = H5In::open_trusted(path, STAGE_CREEP)?;
+        let l = creep_layout(&r)?;
+        Ok(CreepReader { r, l })
+    }
+
+    /// The output times `/time` and the history times `/history/time` (h).
+    pub fn times(&self) -> Result<(Vec<f64>, Vec<f64>)> {
+        let t = self.r.read_all(&self.l.time, "time")?;
+        let h = self.r.read_all(&self.l.history_time, "history/time")?;
+        Ok((t, h))
+    }
+
+    fn output(&self, k: usize) -> Result<()> {
+        if k >= self.l.k {
+            return Err(self.r.input(format!("output {k} does not exist: the file holds {} outputs", self.l.k)));
+        }
+        Ok(())
+    }
+
+    /// Output `k`: its time (h), fields and creep strains (empty Vecs for the fields the file
+    /// does not hold).
+    pub fn frame(&self, k: usize) -> Result<(f64, Fields, CreepStrains)> {
+        let (r, l) = (&self.r, &self.l);
+        self.output(k)?;
+        let t = l.time.read_slice_1d::<f64, _>(k..k + 1).map_err(|e| r.read_err("time", e))?;
+        let time = t.iter().copied().next().unwrap_or(f64::NAN);
+        let mut f = Fields::default();
+        let mut c = CreepStrains::default();
+        for (col, ds) in &l.columns {
+            let v: Vec<f64> = if col.tail().is_empty() {
+                ds.read_slice_1d::<f64, _>((k, ..)).map(|a| a.iter().copied().collect())
+            } else {
+                ds.read_slice_2d::<f64, _>((k, .., ..)).map(|a| a.iter().copied().collect())
+            }
+            .map_err(|e| r.read_err(&format!("fields/{}", col.name), e))?;
+            col.set(&mut f, &mut c, v);
+        }
+        Ok((time, f, c))
+    }
+
+    /// The boundary stresses of output `k` (empty when the file has none).
+    pub fn surface(&self, k: usize) -> Result<SurfaceStress> {
+        let r = &self.r;
+        self.output(k)?;
+        let Some(sf) = &self.l.surface else { return Ok(SurfaceStress::default()) };
+        let points = SurfacePoints::read(r)?;
+        r.rows_match(&[("surface/particle", points.len()), ("surface/stress", sf.s)])?;
+        let stress: Vec<f64> = sf
+            .stress
+            .read_slice_2d::<f64, _>((k, .., ..))
+            .map(|a| a.iter().copied().collect())
+            .map_err(|e| r.read_err("surface/stress", e))?;
+        let stress_zz: Vec<f64> =
+            sf.stress_zz.read_slice_1d::<f64, _>((k, ..)).map(|a| a.to_vec()).map_err(|e| r.read_err("surface/stress_zz", e))?;
+        let von_mises: Vec<f64> =
+            sf.von_mises.read_slice_1d::<f64, _>((k, ..)).map(|a| a.to_vec()).map_err(|e| r.read_err("surface/von_mises", e))?;
+        Ok(points.with_values(&stress, stress_zz, von_mises))
+    }
+
+    /// The history: the series names, the times (h) and one series per name (`values[j][i]`
+    /// is series `j` at time `i`).
+    #[allow(clippy::type_complexity)] // the signature the pipeline uses
+    pub fn history(&self) -> Result<(Vec<String>, Vec<f64>, Vec<Vec<f64>>)> {
+        let (r, l) = (&self.r, &self.l);
+        let time = r.read_all(&l.history_time, "history/time")?;
+        let mut values = Vec::with_capacity(l.history.len());
+        for (name, ds) in l.history_names.iter().zip(&l.history) {
+            let mut v: Vec<f64> = r.read_all(ds, &format!("history/{name}"))?;
+            v.truncate(l.m);
+            values.push(v);
+        }
+        Ok((l.history_names.clone(), time, values))
+    }
+}
+
 /// The output times `/time` and the history times `/history/time` of `creep.h5` (h).
 pub fn read_creep_times(path: &Path) -> Result<(Vec<f64>, Vec<f64>)> {
-    let (r, _) = H5In::open(path, STAGE_CREEP, false)?;
-    let l = creep_layout(&r)?;
-    let t = r.read_all(&l.time, "time")?;
-    let h = r.read_all(&l.history_time, "history/time")?;
-    Ok((t, h))
+    CreepReader::open(path)?.times()
 }
 
 /// Output `k` of `creep.h5`: its time (h), fields and creep strains (empty Vecs for the
-/// fields the file does not hold).
+/// fields the file does not hold). Checks the digest of the whole file: use a [`CreepReader`]
+/// to read several outputs.
 pub fn read_creep_frame(path: &Path, k: usize) -> Result<(f64, Fields, CreepStrains)> {
-    let (r, _) = H5In::open(path, STAGE_CREEP, false)?;
-    let l = creep_layout(&r)?;
-    if k >= l.k {
-        return Err(r.input(format!("output {k} does not exist: the file holds {} outputs", l.k)));
-    }
-    let t = l.time.read_slice_1d::<f64, _>(k..k + 1).map_err(|e| r.read_err("time", e))?;
-    let time = t.iter().copied().next().unwrap_or(f64::NAN);
-    let mut f = Fields::default();
-    let mut c = CreepStrains::default();
-    for (col, ds) in &l.columns {
-        let v: Vec<f64> = if col.tail().is_empty() {
-            ds.read_slice_1d::<f64, _>((k, ..)).map(|a| a.iter().copied().collect())
-        } else {
-            ds.read_slice_2d::<f64, _>((k, .., ..)).map(|a| a.iter().copied().collect())
-        }
-        .map_err(|e| r.read_err(&format!("fields/{}", col.name), e))?;
-        col.set(&mut f, &mut c, v);
-    }
-    Ok((time, f, c))
+    CreepReader::open(path)?.frame(k)
 }
 
 /// The boundary stresses of output `k` of `creep.h5` (empty when the file has none).
 pub fn read_creep_surface(path: &Path, k: usize) -> Result<SurfaceStress> {
-    let (r, _) = H5In::open(path, STAGE_CREEP, false)?;
-    let l = creep_layout(&r)?;
-    if k >= l.k {
-        return Err(r.input(format!("output {k} does not exist: the file holds {} outputs", l.k)));
-    }
-    let Some(sf) = l.surface else { return Ok(SurfaceStress::default()) };
-    let points = SurfacePoints::read(&r)?;
-    r.rows_match(&[("surface/particle", points.len()), ("surface/stress", sf.s)])?;
-    let stress: Vec<f64> =
-        sf.stress.read_slice_2d::<f64, _>((k, .., ..)).map(|a| a.iter().copied().collect()).map_err(|e| r.read_err("surface/stress", e))?;
-    let stress_zz: Vec<f64> =
-        sf.stress_zz.read_slice_1d::<f64, _>((k, ..)).map(|a| a.to_vec()).map_err(|e| r.read_err("surface/stress_zz", e))?;
-    let von_mises: Vec<f64> =
-        sf.von_mises.read_slice_1d::<f64, _>((k, ..)).map(|a| a.to_vec()).map_err(|e| r.read_err("surface/von_mises", e))?;
-    Ok(points.with_values(&stress, stress_zz, von_mises))
+    CreepReader::open(path)?.surface(k)
 }
 
 /// The history of `creep.h5`: the series names, the times (h) and one series per name
 /// (`values[j][i]` is series `j` at time `i`).
 #[allow(clippy::type_complexity)] // the signature the pipeline uses
 pub fn read_history(path: &Path) -> Result<(Vec<String>, Vec<f64>, Vec<Vec<f64>>)> {
-    let (r, _) = H5In::open(path, STAGE_CREEP, false)?;
-    let l = creep_layout(&r)?;
-    let m = l.m;
-    let time = r.read_all(&l.history_time, "history/time")?;
-    let mut values = Vec::with_capacity(l.history.len());
-    for (name, ds) in l.history_names.iter().zip(&l.history) {
-        let mut v: Vec<f64> = r.read_all(ds, &format!("history/{name}"))?;
-        v.truncate(m);
-        values.push(v);
-    }
-    Ok((l.history_names, time, values))
+    CreepReader::open(path)?.history()
 }
 
 /// Writes one output frame (time and fields of every particle; atomic). The frames of a
@@ -472,9 +538,37 @@ pub fn frame_particles(path: &Path) -> Result<usize> {
     Ok(r.read::<f64>("fields/U", &[2])?.0)
 }
 
+/// An output frame read whole by [`read_trusted_frame`].
+#[derive(Debug, Clone, Default)]
+pub struct Frame {
+    /// Output time (h).
+    pub time: f64,
+    /// `/fields` attribute `n_particles`.
+    pub n_particles: usize,
+    pub fields: Fields,
+    pub creep: CreepStrains,
+    pub surface: SurfaceStress,
+}
+
+/// Reads an output frame whole, its content digest required (one pass over the file): what
+/// the pipeline assembles into creep.h5.
+pub fn read_trusted_frame(path: &Path) -> Result<Frame> {
+    let (r, _) = H5In::open_trusted(path, STAGE_FRAME)?;
+    let (time, fields, creep) = frame_fields(&r)?;
+    let g = r.group("fields")?;
+    let n_particles = attr_num::<u64>(path, &g, "/fields", "n_particles")? as usize;
+    Ok(Frame { time, n_particles, fields, creep, surface: read_surface_group(&r)? })
+}
+
 /// Reads an output frame: its time and fields (empty Vecs for those not written).
 pub fn read_frame(path: &Path) -> Result<(FileMeta, f64, Fields, CreepStrains)> {
     let (r, meta) = H5In::open(path, STAGE_FRAME, false)?;
+    let (time, f, c) = frame_fields(&r)?;
+    Ok((meta, time, f, c))
+}
+
+fn frame_fields(r: &H5In) -> Result<(f64, Fields, CreepStrains)> {
+    let path = &r.path;
     let time: f64 = attr_num(path, &r.file, "/", "time")?;
     r.group("fields")?;
     let mut f = Fields::default();
@@ -489,5 +583,5 @@ pub fn read_frame(path: &Path) -> Result<(FileMeta, f64, Fields, CreepStrains)> 
         }
     }
     r.rows_match(&rows)?;
-    Ok((meta, time, f, c))
+    Ok((time, f, c))
 }

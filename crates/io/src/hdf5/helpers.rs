@@ -77,8 +77,20 @@ pub(crate) fn put_meta(file: &File, meta: &FileMeta, stage: &str) -> ::hdf5::Res
     put_str(file, "git_commit", &meta.git_commit)?;
     put_str(file, "host", &meta.host)?;
     put_str(file, "created", &meta.created)?;
-    put_str(file, "scene", &meta.scene)
+    put_str(file, "scene", &meta.scene)?;
+    // The digest of the scene.yaml text of this scene (DIR/scene.yaml, restart/scene.yaml).
+    put_str(file, SCENE_YAML_DIGEST, &crate::text::scene_file_sha256(&meta.scene))
 }
+
+/// Root attribute of every file: SHA-256 of the `scene.yaml` text of its scene.
+pub(super) const SCENE_YAML_DIGEST: &str = "scene_yaml_sha256";
+
+/// Root attribute of `creep.h5` and of a checkpoint: SHA-256 of the `history.csv` text of the
+/// first `history_csv_rows` history rows.
+pub(super) const HISTORY_CSV_DIGEST: &str = "history_csv_sha256";
+
+/// Root attribute beside [`HISTORY_CSV_DIGEST`]: the rows it covers.
+pub(super) const HISTORY_CSV_ROWS: &str = "history_csv_rows";
 
 /// Rows of `row_bytes` bytes per chunk: at most [`CHUNK_BYTES`] per chunk, the `rows` split
 /// into chunks of equal size (no mostly empty edge chunk), at least 1.
@@ -260,7 +272,26 @@ pub(super) struct H5In {
 }
 
 impl H5In {
+    /// Opens a file of `stage`. Read-only, its content digest is checked first when it has one
+    /// (a mismatch is [`Error::Untrusted`]); read/write (an appender) it is not.
     pub(super) fn open(path: &Path, stage: &str, rw: bool) -> Result<(H5In, FileMeta)> {
+        let (r, meta) = Self::open_unchecked(path, stage, rw)?;
+        if !rw {
+            super::digest::check_if_present(path, &r.file)?;
+        }
+        Ok((r, meta))
+    }
+
+    /// Opens a file of `stage` read-only, requiring a matching content digest (a file without
+    /// one is [`Error::Untrusted`] too): what the pipeline trusts.
+    pub(super) fn open_trusted(path: &Path, stage: &str) -> Result<(H5In, FileMeta)> {
+        let (r, meta) = Self::open_unchecked(path, stage, false)?;
+        super::digest::untrusted(path, super::digest::status_of(path, &r.file)?)?;
+        Ok((r, meta))
+    }
+
+    /// [`H5In::open`] without the digest check (`verify`, which reports the digest itself).
+    pub(super) fn open_unchecked(path: &Path, stage: &str, rw: bool) -> Result<(H5In, FileMeta)> {
         let file = open_h5(path, rw)?;
         let meta = meta_of(path, &file)?;
         if meta.stage != stage {

@@ -69,6 +69,8 @@ pub fn inspect(path: &Path) -> Result<String> {
     let width = names.iter().map(|n| n.len()).max().unwrap_or(0);
     for name in names {
         let value = match file.attr(name) {
+            // One line per dataset and attribute: too long to show.
+            Ok(a) if name == super::digest::CONTENT_DIGESTS => format!("({} record digests)", a.size()),
             Ok(a) => attr_value_str(&a),
             Err(e) => format!("(unreadable: {e})"),
         };

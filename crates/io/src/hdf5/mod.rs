@@ -7,6 +7,9 @@
 //!   Fletcher32 checksum filter, and carries a `unit` attribute. Axis 0 of every dataset is
 //!   extendable.
 //! - Strings (attributes) are variable-length UTF-8, which h5py reads as `str`.
+//! - Every file records a SHA-256 digest of all its datasets and attributes (root attributes
+//!   `content_sha256` and `content_digests`, written last; [`digest`]); every reader checks it
+//!   when present, and the pipeline requires it ([`check_digest`]).
 //! - Every file is written through [`atomic_write`] (the writer of [`crate::atomic`]): a
 //!   temporary file, flushed, fsynced and renamed, so a crash never leaves a half file under
 //!   the final name. `creep.h5` is assembled at the end of the march by a [`CreepWriter`] on a
@@ -27,6 +30,7 @@
 //! `mpscreep_core::fields::COLUMNS`.
 
 pub mod creep;
+pub mod digest;
 pub(crate) mod helpers;
 pub mod inspect;
 pub mod neighbors;
@@ -44,8 +48,9 @@ use crate::error::{Error, Result};
 
 pub use creep::{
     frame_particles, history_unit, read_creep_frame, read_creep_surface, read_creep_times, read_frame, read_frame_surface, read_history,
-    write_frame, CreepWriter,
+    read_trusted_frame, write_frame, CreepReader, CreepWriter, Frame,
 };
+pub use digest::{check_digest, digest_status, recorded_text_digests, DigestStatus, TextDigests};
 pub(crate) use helpers::put_meta;
 pub use helpers::read_meta;
 pub use inspect::inspect;
@@ -101,11 +106,23 @@ pub struct FileMeta {
     pub created: String,
 }
 
-/// Writes an HDF5 file through the atomic writer ([`crate::atomic::write_with`]:
-/// `<path>.tmp-<pid>`, flushed and closed, fsynced, renamed over `path`, directory fsynced). A
-/// failed or interrupted write never leaves a half file at `path` and never damages an earlier
-/// good file there; the temporary file is removed on failure.
+/// Writes an HDF5 file of the schema through the atomic writer, its content digest
+/// ([`digest`]) last ([`crate::atomic::write_with`]: `<path>.tmp-<pid>`, flushed and closed,
+/// fsynced, renamed over `path`, directory fsynced). A failed or interrupted write never leaves
+/// a half file at `path` and never damages an earlier good file there; the temporary file is
+/// removed on failure.
 pub fn atomic_write(path: &Path, write: impl FnOnce(&File) -> ::hdf5::Result<()>) -> Result<()> {
+    write_h5(path, true, write)
+}
+
+/// [`atomic_write`] without a content digest: `results.vtkhdf`, whose VTK attributes (a
+/// fixed-length string) are outside the digest's types, and which is derived from `creep.h5`
+/// or `preload.h5` (both digested) and checked against them by `verify`.
+pub(crate) fn atomic_write_undigested(path: &Path, write: impl FnOnce(&File) -> ::hdf5::Result<()>) -> Result<()> {
+    write_h5(path, false, write)
+}
+
+fn write_h5(path: &Path, seal: bool, write: impl FnOnce(&File) -> ::hdf5::Result<()>) -> Result<()> {
     crate::atomic::write_with(path, |tmp| {
         let fail = |what: &str, e: &dyn std::fmt::Display| Error::io(path, format!("{what}: {e}"));
         // Strong close degree: closing the file closes every object the closure may still
@@ -115,6 +132,10 @@ pub fn atomic_write(path: &Path, write: impl FnOnce(&File) -> ::hdf5::Result<()>
             .create(tmp)
             .map_err(|e| fail(&format!("cannot create {}", tmp.display()), &e))?;
         write(&file).map_err(|e| fail("cannot write HDF5 file", &e))?;
+        // The content digest last: a file torn before this point has none.
+        if seal {
+            digest::seal(&file).map_err(|e| fail("cannot write the content digest", &e))?;
+        }
         file.flush().map_err(|e| fail("cannot flush HDF5 file", &e))?;
         file.close().map_err(|e| fail("cannot close HDF5 file", &e))
     })

@@ -8,7 +8,9 @@ use super::{atomic_write, FileMeta, STAGE_CHECKPOINT, STAGE_HISTORY};
 use crate::error::{Error, Result};
 
 /// Writes a restart checkpoint (atomic): the complete march state and every history row so
-/// far, so that a resumed run is bit-identical to one never interrupted.
+/// far, so that a resumed run is bit-identical to one never interrupted. `history_csv` is the
+/// SHA-256 of the history.csv text of rows 0..`st.history_rows` (root attributes
+/// `history_csv_sha256`, `history_csv_rows`).
 pub fn write_checkpoint(
     path: &Path,
     meta: &FileMeta,
@@ -16,6 +18,7 @@ pub fn write_checkpoint(
     history_names: &[String],
     first_row: usize,
     history: &[(f64, Vec<f64>)],
+    history_csv: &str,
 ) -> Result<()> {
     check_stage(path, meta, STAGE_CHECKPOINT)?;
     let width = history_names.len();
@@ -27,6 +30,8 @@ pub fn write_checkpoint(
     let rows = flat_rows(history);
     atomic_write(path, |file| {
         put_meta(file, meta, STAGE_CHECKPOINT)?;
+        put_str(file, HISTORY_CSV_DIGEST, history_csv)?;
+        put_u64(file, HISTORY_CSV_ROWS, st.history_rows as u64)?;
         let g = file.create_group("state")?;
         put_f64(&g, "time", st.time)?;
         put_f64(&g, "step", st.step)?;

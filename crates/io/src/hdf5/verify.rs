@@ -4,70 +4,27 @@
 use std::path::Path;
 
 use ::hdf5::filters::Filter;
-use ::hdf5::types::{IntSize, TypeDescriptor};
-use ::hdf5::{Dataset, H5Type};
+use ::hdf5::Dataset;
 
 use super::creep::creep_layout;
 use super::helpers::*;
-use super::{read_neighbors, read_particles, read_preload, SCHEMA, STAGE_CREEP, STAGE_GENERATE, STAGE_NEIGHBORS, STAGE_PRELOAD};
+use super::{read_neighbors, read_particles, read_preload, STAGE_CHECKPOINT, STAGE_CREEP, STAGE_FRAME, STAGE_HISTORY, STAGE_GENERATE, STAGE_NEIGHBORS, STAGE_PRELOAD};
 use crate::error::Result;
 
 /// Largest block `verify_file` reads at once (bytes).
 pub(super) const VERIFY_BLOCK_BYTES: usize = 64 << 20;
 
-/// Reads a dataset of element type `T` completely, in blocks of ≤ [`VERIFY_BLOCK_BYTES`].
-pub(super) fn read_through_as<T: H5Type>(ds: &Dataset) -> ::hdf5::Result<()> {
-    let shape = ds.shape();
-    let total: usize = shape.iter().product();
-    let bytes = total * std::mem::size_of::<T>();
-    if shape.is_empty() || bytes <= VERIFY_BLOCK_BYTES || shape.len() > 3 {
-        ds.read_raw::<T>()?;
-        return Ok(());
-    }
-    let n = shape[0];
-    let row_bytes = bytes / n.max(1);
-    match shape.len() {
-        1 | 2 => {
-            let step = (VERIFY_BLOCK_BYTES / row_bytes.max(1)).max(1);
-            for a in (0..n).step_by(step) {
-                let b = (a + step).min(n);
-                if shape.len() == 1 {
-                    ds.read_slice_1d::<T, _>(a..b)?;
-                } else {
-                    ds.read_slice_2d::<T, _>((a..b, ..))?;
-                }
-            }
-        }
-        _ => {
-            for k in 0..n {
-                ds.read_slice_2d::<T, _>((k, .., ..))?;
-            }
-        }
-    }
-    Ok(())
-}
-
+/// Reads a dataset completely (in blocks, so that libhdf5 checks the Fletcher32 checksum of
+/// every chunk): the digest's reader, its result dropped.
 pub(super) fn read_through(ds: &Dataset) -> ::hdf5::Result<()> {
-    use IntSize::{U1, U2, U4, U8};
-    use TypeDescriptor as TD;
-    match ds.dtype()?.to_descriptor()? {
-        TD::Float(::hdf5::types::FloatSize::U8) => read_through_as::<f64>(ds),
-        TD::Float(_) => read_through_as::<f32>(ds),
-        TD::Unsigned(U1) => read_through_as::<u8>(ds),
-        TD::Unsigned(U2) => read_through_as::<u16>(ds),
-        TD::Unsigned(U4) => read_through_as::<u32>(ds),
-        TD::Unsigned(U8) => read_through_as::<u64>(ds),
-        TD::Integer(U1) => read_through_as::<i8>(ds),
-        TD::Integer(U2) => read_through_as::<i16>(ds),
-        TD::Integer(U4) => read_through_as::<i32>(ds),
-        TD::Integer(U8) => read_through_as::<i64>(ds),
-        d => Err(h5err(format!("type {d} is not part of schema {SCHEMA}"))),
-    }
+    super::digest::read_values(ds)
 }
 
 /// Verifies every dataset of a file: reads it fully so that libhdf5 checks the Fletcher32
-/// checksum of every chunk, checks it has a `unit` attribute and the checksum filter, then
-/// checks the layout of the file's stage (datasets, shapes, types). Returns the problems found
+/// checksum of every chunk, checks it has a `unit` attribute and the checksum filter, checks
+/// the content digest when the file has one (naming every dataset and attribute that differs;
+/// a file without one is not a problem here: [`super::digest_status`] tells), then checks the
+/// layout of the file's stage (datasets, shapes, types). Returns the problems found
 /// (empty = ok). Fails, like the readers, on a file that is not HDF5, cannot be opened, or is
 /// not of schema `mpscreep/1`.
 pub fn verify_file(path: &Path) -> Result<Vec<String>> {
@@ -95,14 +52,33 @@ pub fn verify_file(path: &Path) -> Result<Vec<String>> {
         }
     }
     drop(datasets);
-    drop(file);
-    // The layout of the stage; after a data failure the typed readers would only repeat it.
+    // The content digest (when the file has one): the objects that differ.
+    let mut digest_ok = true;
     if data_ok {
+        match super::digest::status_of(path, &file) {
+            Ok(super::digest::DigestStatus::Mismatch(objects)) => {
+                digest_ok = false;
+                problems.extend(objects.into_iter().map(|o| format!("content digest: {o}")));
+            }
+            Ok(_) => {}
+            Err(e) => {
+                digest_ok = false;
+                problems.push(e.to_string());
+            }
+        }
+    }
+    drop(file);
+    // The layout of the stage; after a data or digest failure the typed readers would only
+    // repeat it.
+    if data_ok && digest_ok {
         let layout = match meta.stage.as_str() {
             STAGE_GENERATE => read_particles(path).map(|_| ()),
             STAGE_NEIGHBORS => read_neighbors(path).map(|_| ()),
             STAGE_PRELOAD => read_preload(path).map(|_| ()),
             STAGE_CREEP => H5In::open(path, STAGE_CREEP, false).and_then(|(r, _)| creep_layout(&r).map(|_| ())),
+            STAGE_FRAME => super::read_frame(path).map(|_| ()),
+            STAGE_CHECKPOINT => super::read_checkpoint(path).map(|_| ()),
+            STAGE_HISTORY => super::read_history_chunk(path).map(|_| ()),
             other => Err(input(path, format!("unknown stage `{other}`"))),
         };
         if let Err(e) = layout {
