@@ -51,7 +51,7 @@ pub struct StopRequest {
     pub flag: Option<Arc<AtomicBool>>,
 }
 
-fn frames_dir(dir: &Path) -> PathBuf {
+pub(super) fn frames_dir(dir: &Path) -> PathBuf {
     dir.join("frames")
 }
 pub(super) fn restart_dir(dir: &Path) -> PathBuf {
@@ -123,49 +123,79 @@ pub fn newest_checkpoint(dir: &Path, log: &mut dyn FnMut(&str)) -> Option<(PathB
     newest_trusted(dir, log, &mut |m| eprintln!("warning: {m}")).map(|(p, ck)| (p, ck.meta, ck.state))
 }
 
-/// Checks the stored scene `resume` is about to read (`restart/scene.yaml`, else `scene.yaml`)
-/// against the digests of it (`scene_yaml_sha256`) recorded in the directory's HDF5 files: the
-/// newest trusted checkpoint, the stage files, the frames. A scene that matches none of them
-/// while the directory holds results of a scene (its text altered after mpscreep wrote it) is
-/// refused ([`mpscreep_io::Error::Untrusted`], exit 1); with nothing recorded yet (a run killed
-/// before it wrote anything) it is used.
-pub fn check_stored_scene(dir: &Path, scene: &Path) -> Result<()> {
-    let Ok(bytes) = std::fs::read(scene) else { return Ok(()) };
-    let digest = h5::digest::sha256_hex(&bytes);
-    let mut candidates: Vec<PathBuf> = Vec::new();
+/// What the directory's HDF5 files record about a stored scene file (`scene_yaml_sha256`).
+#[derive(Debug, Clone, PartialEq)]
+pub enum SceneRecord {
+    /// The file's SHA-256 is the one recorded in this (trusted) file.
+    Matches(PathBuf),
+    /// It matches none of these trusted files, each of which records another scene text.
+    Differs(Vec<PathBuf>),
+    /// No trusted file records a scene digest (nothing written yet, or older files).
+    Unrecorded,
+}
+
+/// The files that record the digest of a run directory's stored scene, most telling first:
+/// restart/scene.h5 (written with restart/scene.yaml), the newest trusted restart checkpoint,
+/// the stage files (last stage first), the first frame.
+pub fn scene_recorders(dir: &Path) -> Vec<PathBuf> {
+    let mut v: Vec<PathBuf> = vec![restart_dir(dir).join(super::SCENE_RECORD)];
+    v.retain(|p| p.exists());
     if let Some((p, _)) = newest_trusted(dir, &mut |_| {}, &mut |_| {}) {
-        candidates.push(p);
+        v.push(p);
     }
-    candidates.extend(Stage::ALL.iter().map(|s| dir.join(s.file())).filter(|p| p.exists()));
-    if let Ok(rd) = std::fs::read_dir(frames_dir(dir)) {
-        let mut frames: Vec<PathBuf> = rd.flatten().map(|e| e.path()).filter(|p| is_own_file(p)).collect();
-        frames.sort();
-        candidates.extend(frames.into_iter().take(1));
+    v.extend(Stage::ALL.iter().rev().map(|s| dir.join(s.file())).filter(|p| p.exists()));
+    if frame_path(dir, 0).exists() {
+        v.push(frame_path(dir, 0));
     }
-    let mut recorded = Vec::new();
-    for p in &candidates {
+    v
+}
+
+/// Checks a stored scene file against the digests `recorders` hold (untrusted ones ignored).
+pub fn scene_record(scene: &Path, recorders: &[PathBuf]) -> SceneRecord {
+    let Ok(bytes) = std::fs::read(scene) else { return SceneRecord::Unrecorded };
+    let digest = h5::digest::sha256_hex(&bytes);
+    let mut differ = Vec::new();
+    for p in recorders {
         if h5::check_digest(p).is_err() {
             continue;
         }
         if let Ok(Some(d)) = h5::recorded_text_digests(p).map(|t| t.scene_yaml) {
             if d == digest {
-                return Ok(());
+                return SceneRecord::Matches(p.clone());
             }
-            recorded.push(p.display().to_string());
+            differ.push(p.clone());
         }
     }
-    if recorded.is_empty() {
-        return Ok(());
+    if differ.is_empty() {
+        SceneRecord::Unrecorded
+    } else {
+        SceneRecord::Differs(differ)
     }
-    Err(Error::File(mpscreep_io::Error::Untrusted {
-        path: scene.to_path_buf(),
-        objects: Vec::new(),
-        message: format!(
-            "differs from the scene recorded (scene_yaml_sha256) in {}: it was changed after mpscreep wrote it; \
-             restore it, give changes with `mpscreep resume --set`, or run the scene again",
-            recorded.join(", ")
-        ),
-    }))
+}
+
+/// Checks the stored scene `resume` is about to read (`restart/scene.yaml`, else `scene.yaml`)
+/// against the digests of it recorded in the directory's HDF5 files ([`scene_recorders`]). A
+/// scene that matches none of them (its text altered after mpscreep wrote it) is refused
+/// ([`mpscreep_io::Error::Untrusted`], exit 1), naming what differs; with nothing recorded yet
+/// (a run killed before it wrote anything) it is used.
+pub fn check_stored_scene(dir: &Path, scene: &Path) -> Result<()> {
+    match scene_record(scene, &scene_recorders(dir)) {
+        SceneRecord::Matches(_) | SceneRecord::Unrecorded => Ok(()),
+        SceneRecord::Differs(files) => {
+            let text = std::fs::read_to_string(scene).unwrap_or_default();
+            let yaml = text.strip_prefix(super::SCENE_HEADER).unwrap_or(&text);
+            Err(Error::File(mpscreep_io::Error::Untrusted {
+                path: scene.to_path_buf(),
+                objects: Vec::new(),
+                message: format!(
+                    "differs from the scene recorded (scene_yaml_sha256) in {}{}: it was changed after mpscreep wrote it; \
+                     restore it, give changes with `mpscreep resume --set`, or run the scene again",
+                    files[0].display(),
+                    super::what_changed(&files[0], yaml)
+                ),
+            }))
+        }
+    }
 }
 
 /// Rows per history chunk: a checkpoint holds the history rows since the last chunk, and when
@@ -179,7 +209,7 @@ fn chunk_path(dir: &Path, from: usize, to: usize) -> PathBuf {
 }
 
 /// The history chunks of `dir`: (first row, end row, path), by first row.
-fn history_chunks(dir: &Path) -> Vec<(usize, usize, PathBuf)> {
+pub(super) fn history_chunks(dir: &Path) -> Vec<(usize, usize, PathBuf)> {
     let mut v: Vec<(usize, usize, PathBuf)> = std::fs::read_dir(restart_dir(dir))
         .map(|rd| {
             rd.filter_map(|e| e.ok().map(|e| e.path()))
@@ -293,7 +323,7 @@ fn is_own_file(path: &Path) -> bool {
             .and_then(|s| s.strip_suffix(".h5"))
             .is_some_and(|s| !s.is_empty() && s.chars().all(|c| c.is_ascii_digit() || c == '-'))
     };
-    if numbered("frame-") || numbered("checkpoint-") || numbered("history-") {
+    if numbered("frame-") || numbered("checkpoint-") || numbered("history-") || name == super::SCENE_RECORD {
         return h5::read_meta(path).is_ok();
     }
     name == "scene.yaml" && std::fs::read_to_string(path).is_ok_and(|t| t.starts_with(super::SCENE_HEADER))
@@ -402,15 +432,7 @@ impl Observer for Files<'_> {
             self.csv.push(*t, v);
         }
         let path = restart_dir(self.dir).join(format!("checkpoint-{m:012}.h5"));
-        h5::write_checkpoint(
-            &path,
-            &self.checkpoint_meta,
-            st,
-            &self.names,
-            self.chunked,
-            &self.history[self.chunked..m],
-            &self.csv.hex(),
-        )?;
+        h5::write_checkpoint(&path, &self.checkpoint_meta, st, &self.names, self.chunked, &self.history[self.chunked..m], &self.csv.hex())?;
         // Keep the two newest.
         for old in checkpoints(self.dir).into_iter().skip(2) {
             let _ = std::fs::remove_file(old);
@@ -523,7 +545,7 @@ pub fn run_creep(
     };
     // A fresh march cleared restart/ of the program's files, the scene the pipeline stored
     // before its first stage included: store it again (read by `resume`).
-    super::write_scene_file(&restart_dir(dir), &yaml)?;
+    super::write_restart_scene(dir, &hashes[3], &yaml)?;
     let bar = progress.then(|| {
         let pb = indicatif::ProgressBar::new(1_000_000);
         pb.set_style(

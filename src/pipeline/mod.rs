@@ -295,10 +295,7 @@ fn rerun_reason(path: &Path, hash: &str, force: bool, upstream_ran: Option<Stage
     if !path.exists() {
         return Err(format!("no {}", path.file_name().and_then(|s| s.to_str()).unwrap_or("file")).into());
     }
-    let meta = match h5::read_meta(path) {
-        Err(e) => return Err(format!("the existing file is unusable ({e})").into()),
-        Ok(meta) => meta,
-    };
+    // The digest first: a flipped bit in `schema`, `stage` or `inputs_hash` is untrusted too.
     match h5::check_digest(path) {
         Err(e @ mpscreep_io::Error::Untrusted { .. }) => {
             return Err(Rerun { reason: format!("the existing file is untrusted ({e})"), untrusted: Some(e) })
@@ -306,6 +303,10 @@ fn rerun_reason(path: &Path, hash: &str, force: bool, upstream_ran: Option<Stage
         Err(e) => return Err(format!("the existing file is unusable ({e})").into()),
         Ok(_) => {}
     }
+    let meta = match h5::read_meta(path) {
+        Err(e) => return Err(format!("the existing file is unusable ({e})").into()),
+        Ok(meta) => meta,
+    };
     if meta.inputs_hash != hash {
         return Err(String::from("its inputs changed").into());
     }
@@ -392,7 +393,7 @@ fn run_in_pool(scene: &Scene, dir: &Path, opts: &Options, log: &mut (dyn FnMut(&
     // scene.yaml in the directory itself follows only when a stage has finished.)
     let restart = creep::restart_dir(dir);
     std::fs::create_dir_all(&restart).map_err(|e| Error::io(&restart, format!("cannot create the restart directory: {e}")))?;
-    write_scene_file(&restart, &yaml)?;
+    write_restart_scene(dir, &hashes[3], &yaml)?;
 
     for stage in Stage::ALL {
         if stage > last {
@@ -705,6 +706,19 @@ fn refuse_overwriting_the_scene(scene: &Scene, dir: &Path) -> Result<()> {
         )));
     }
     Ok(())
+}
+
+/// The record of the scene of the run in progress (`restart/scene.h5`, its digest beside it).
+pub(crate) const SCENE_RECORD: &str = "scene.h5";
+
+/// Writes the scene of the run in progress for `resume`: `restart/scene.h5`, which records the
+/// digest of the scene.yaml text, then `restart/scene.yaml` itself (both atomically).
+pub(crate) fn write_restart_scene(dir: &Path, creep_hash: &str, yaml: &str) -> Result<()> {
+    let restart = creep::restart_dir(dir);
+    let mut meta = file_meta(Stage::Creep, creep_hash, yaml);
+    meta.stage = h5::STAGE_SCENE.into();
+    h5::write_scene_record(&restart.join(SCENE_RECORD), &meta)?;
+    write_scene_file(&restart, yaml)
 }
 
 /// Writes the resolved scene (`scene.yaml`) into the run directory, atomically.

@@ -1,10 +1,15 @@
 //! `mpscreep verify DIR`: checks a run directory for archiving.
 //!
-//! For every stage file: its schema, every dataset's checksum (Fletcher32, read through), the
-//! stage's input hash recomputed from the scene stored in the file, and the chain between
-//! stages (each file's upstream hash, recomputed from its own scene, equals the inputs hash
-//! of the file before it). Then completeness: the stages the scene needs are present and
-//! `creep.h5` holds every output time.
+//! For every stage file: its schema, every dataset's checksum (Fletcher32, read through), its
+//! content digest (every dataset and attribute; issue 15), the stage's input hash recomputed
+//! from the scene stored in the file, and the chain between stages (each file's upstream hash,
+//! recomputed from its own scene, equals the inputs hash of the file before it). Then
+//! completeness: the stages the scene needs are present and `creep.h5` holds every output
+//! time. Then the march's files (every restart checkpoint, history chunk and frame: checksums,
+//! content digest, layout) and the text files against the digests the HDF5 files record:
+//! `scene.yaml`, `restart/scene.yaml` and `history.csv`. A file without a content digest
+//! (written by an older version) is a warning, not a problem — unless other files of the
+//! directory have one.
 
 use std::path::Path;
 
@@ -28,6 +33,45 @@ impl Verification {
         self.problems += 1;
         self.lines.push(format!("PROBLEM {s}"));
     }
+    fn warn(&mut self, s: String) {
+        self.lines.push(format!("WARNING {s}"));
+    }
+}
+
+/// Files without a content digest, reported at the end: a warning when no file of the
+/// directory has one (an older version wrote them all), a problem otherwise.
+#[derive(Default)]
+struct Digests {
+    absent: Vec<String>,
+    present: usize,
+}
+
+/// A file's name relative to the run directory.
+fn rel(dir: &Path, p: &Path) -> String {
+    p.strip_prefix(dir).unwrap_or(p).display().to_string()
+}
+
+/// The checksums, digest and layout of one HDF5 file of the directory (`verify_file`), and a
+/// line on its digest.
+fn check_h5(dir: &Path, path: &Path, v: &mut Verification, d: &mut Digests) {
+    let name = rel(dir, path);
+    match h5::verify_file(path) {
+        Ok(p) if p.is_empty() => {}
+        Ok(p) => p.into_iter().for_each(|line| v.bad(format!("{name}: {line}"))),
+        Err(e) => {
+            v.bad(format!("{name}: {e}"));
+            return;
+        }
+    }
+    match h5::digest_status(path) {
+        Ok(h5::DigestStatus::Verified(n)) => {
+            d.present += 1;
+            v.ok(format!("{name}: content digest matches ({n} datasets, attributes and groups)"));
+        }
+        Ok(h5::DigestStatus::Absent) => d.absent.push(name),
+        // Named by verify_file.
+        Ok(h5::DigestStatus::Mismatch(_)) | Err(_) => d.present += 1,
+    }
 }
 
 /// Verifies a run directory.
@@ -43,6 +87,7 @@ pub fn verify(dir: &Path) -> Result<Verification> {
         )));
     }
     let mut v = Verification::default();
+    let mut digests = Digests::default();
     let mut hashes: Vec<Option<String>> = vec![None; 4];
     let mut scene_of_last: Option<Scene> = None;
     for stage in present {
@@ -58,14 +103,10 @@ pub fn verify(dir: &Path) -> Result<Verification> {
             v.bad(format!("{}: its stage attribute is `{}`, expected `{}`", stage.file(), meta.stage, stage.name()));
             continue;
         }
-        match h5::verify_file(&path) {
-            Ok(p) if p.is_empty() => v.ok(format!("{}: every dataset reads back and passes its checksum", stage.file())),
-            Ok(p) => {
-                for line in p {
-                    v.bad(format!("{}: {line}", stage.file()));
-                }
-            }
-            Err(e) => v.bad(format!("{}: {e}", stage.file())),
+        let before = v.problems;
+        check_h5(dir, &path, &mut v, &mut digests);
+        if v.problems == before {
+            v.ok(format!("{}: every dataset reads back and passes its checksum", stage.file()));
         }
         match Scene::from_yaml(&meta.scene, &path, &[]) {
             Err(e) => v.bad(format!("{}: its stored scene does not validate: {e}", stage.file())),
@@ -136,7 +177,154 @@ pub fn verify(dir: &Path) -> Result<Verification> {
         }
         verify_results(dir, &scene, &hashes, creep_times.as_deref(), &mut v);
     }
+    verify_march_files(dir, &mut v, &mut digests);
+    verify_texts(dir, &mut v);
+    for name in &digests.absent {
+        if digests.present > 0 {
+            v.bad(format!("{name}: no content digest, while other files of this directory have one (removed, or not completely written)"));
+        } else {
+            v.warn(format!("{name}: no content digest (written by an older version of mpscreep): its content cannot be checked"));
+        }
+    }
     Ok(v)
+}
+
+/// Every restart checkpoint, history chunk and frame: checksums, digest, layout.
+fn verify_march_files(dir: &Path, v: &mut Verification, d: &mut Digests) {
+    let mut files = super::creep::checkpoints(dir);
+    files.reverse();
+    files.extend(super::creep::history_chunks(dir).into_iter().map(|(_, _, p)| p));
+    let record = super::creep::restart_dir(dir).join(super::SCENE_RECORD);
+    if record.exists() {
+        files.push(record);
+    }
+    let mut frames: Vec<std::path::PathBuf> = std::fs::read_dir(super::creep::frames_dir(dir))
+        .map(|rd| {
+            rd.flatten()
+                .map(|e| e.path())
+                .filter(|p| p.file_name().and_then(|n| n.to_str()).is_some_and(|n| n.starts_with("frame-") && n.ends_with(".h5")))
+                .collect()
+        })
+        .unwrap_or_default();
+    frames.sort();
+    files.extend(frames);
+    for path in files {
+        let before = v.problems;
+        check_h5(dir, &path, v, d);
+        if v.problems == before && !d.absent.contains(&rel(dir, &path)) {
+            v.ok(format!("{}: every dataset reads back and passes its checksum", rel(dir, &path)));
+        }
+    }
+}
+
+/// scene.yaml, restart/scene.yaml and history.csv against the digests the HDF5 files record.
+fn verify_texts(dir: &Path, v: &mut Verification) {
+    let recorders = super::creep::scene_recorders(dir);
+    for scene in [dir.join("scene.yaml"), super::creep::restart_dir(dir).join("scene.yaml")] {
+        if !scene.exists() {
+            continue;
+        }
+        let name = rel(dir, &scene);
+        // DIR/scene.yaml is the scene of the stage files; restart/scene.yaml that of the march.
+        let own: Vec<std::path::PathBuf> =
+            if name == "scene.yaml" { recorders.iter().filter(|p| p.parent() == Some(dir)).cloned().collect() } else { recorders.clone() };
+        match super::creep::scene_record(&scene, &own) {
+            super::creep::SceneRecord::Matches(p) => v.ok(format!("{name}: matches the digest recorded in {}", rel(dir, &p))),
+            super::creep::SceneRecord::Unrecorded => v.warn(format!("{name}: no file of this directory records its digest")),
+            super::creep::SceneRecord::Differs(files) => {
+                let text = std::fs::read_to_string(&scene).unwrap_or_default();
+                let yaml = text.strip_prefix(super::SCENE_HEADER).unwrap_or(&text);
+                let more = if files.len() > 1 { format!(" (and {} more files)", files.len() - 1) } else { String::new() };
+                v.bad(format!(
+                    "{name}: differs from the scene recorded (scene_yaml_sha256) in {}{more}{}",
+                    rel(dir, &files[0]),
+                    super::what_changed(&files[0], yaml)
+                ));
+            }
+        }
+    }
+    verify_history_csv(dir, v);
+}
+
+/// history.csv: its SHA-256 against the one creep.h5 records, its first rows against the
+/// newest restart checkpoint's; a difference names the first row and column that differ.
+fn verify_history_csv(dir: &Path, v: &mut Verification) {
+    let csv = dir.join("history.csv");
+    let creep = dir.join(Stage::Creep.file());
+    let text = match std::fs::read(&csv) {
+        Ok(t) => t,
+        Err(_) => {
+            if creep.exists() {
+                v.bad("history.csv is missing (creep.h5 records its digest)".into());
+            }
+            return;
+        }
+    };
+    let mut recorded = Vec::new();
+    if creep.exists() && h5::check_digest(&creep).is_ok() {
+        recorded.push(creep.clone());
+    }
+    if let Some(ck) = super::creep::checkpoints(dir).into_iter().find(|p| h5::check_digest(p).is_ok()) {
+        recorded.push(ck);
+    }
+    let mut any = false;
+    for file in recorded {
+        let Ok(Some((digest, rows))) = h5::recorded_text_digests(&file).map(|t| t.history_csv) else { continue };
+        any = true;
+        // The header and the first `rows` rows.
+        let mut end = 0;
+        let mut lines = 0;
+        while lines < rows + 1 {
+            match text[end..].iter().position(|&b| b == b'\n') {
+                Some(i) => {
+                    end += i + 1;
+                    lines += 1;
+                }
+                None => {
+                    end = text.len();
+                    break;
+                }
+            }
+        }
+        let whole = file == creep;
+        let complete = lines == rows + 1 && (!whole || end == text.len());
+        if complete && h5::digest::sha256_hex(&text[..end]) == digest {
+            let what = if whole { "its digest recorded in" } else { "the digest of its first rows recorded in" };
+            v.ok(format!("history.csv: matches {what} {} ({rows} rows)", rel(dir, &file)));
+        } else {
+            v.bad(format!(
+                "history.csv: differs from the digest recorded in {} ({rows} rows){}",
+                rel(dir, &file),
+                first_difference(&text, &creep)
+            ));
+        }
+    }
+    if !any {
+        v.warn("history.csv: no file of this directory records its digest".into());
+    }
+}
+
+/// Where history.csv first differs from the history of creep.h5 (for the message).
+fn first_difference(text: &[u8], creep: &Path) -> String {
+    let Ok((names, time, values)) = h5::CreepReader::open(creep).and_then(|r| r.history()) else { return String::new() };
+    let rows: Vec<(f64, Vec<f64>)> = time.iter().enumerate().map(|(i, t)| (*t, values.iter().map(|s| s[i]).collect())).collect();
+    let want = mpscreep_io::text::history_csv_text(&names, &rows);
+    let got = String::from_utf8_lossy(text);
+    let mut header: Vec<&str> = vec!["time_h"];
+    header.extend(names.iter().map(String::as_str));
+    for (i, (a, b)) in got.lines().zip(want.lines()).enumerate() {
+        if a != b {
+            let col = a.split(',').zip(b.split(',')).position(|(x, y)| x != y).unwrap_or(0);
+            let what = if i == 0 { "the header".to_string() } else { format!("row {i}") };
+            return format!(": {what} (line {}), column {}, differs from creep.h5", i + 1, header.get(col).unwrap_or(&"?"));
+        }
+    }
+    let (n, m) = (got.lines().count(), want.lines().count());
+    if n != m {
+        format!(": {} rows, creep.h5 holds {}", n.saturating_sub(1), m.saturating_sub(1))
+    } else {
+        String::new()
+    }
 }
 
 /// `results.vtkhdf`: present, made from this directory's last stage file, every dataset

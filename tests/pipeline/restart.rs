@@ -24,7 +24,7 @@ use std::time::{Duration, Instant};
 use super::{manifest, mpscreep, Outcome, TempDir, BIN, SMALL_SCENE};
 
 /// A creep run of the symmetric plate: spacing, hold (h), output times, checkpoint interval.
-fn creep_args(dir: &Path, spacing: &str, hold: &str, times: &str, every: &str) -> Vec<String> {
+pub(super) fn creep_args(dir: &Path, spacing: &str, hold: &str, times: &str, every: &str) -> Vec<String> {
     let mut v: Vec<String> = vec!["run".into(), SMALL_SCENE.into(), "--out".into(), dir.display().to_string(), "--quiet".into()];
     for s in [
         format!("particles.spacing={spacing}"),
@@ -38,13 +38,13 @@ fn creep_args(dir: &Path, spacing: &str, hold: &str, times: &str, every: &str) -
     v
 }
 
-fn ok(o: Outcome) -> Outcome {
+pub(super) fn ok(o: Outcome) -> Outcome {
     assert_eq!(o.code, Some(0), "the command failed:\n{}", o.describe());
     o
 }
 
 /// Every dataset of an HDF5 file: path → (shape, raw little-endian bytes of the values).
-fn datasets(path: &Path) -> BTreeMap<String, (Vec<usize>, Vec<u8>)> {
+pub(super) fn datasets(path: &Path) -> BTreeMap<String, (Vec<usize>, Vec<u8>)> {
     let f = hdf5::File::open(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
     let mut out = BTreeMap::new();
     collect(&f, "", &mut out);
@@ -85,7 +85,7 @@ fn collect(g: &hdf5::Group, prefix: &str, out: &mut BTreeMap<String, (Vec<usize>
 }
 
 /// The datasets of `b`'s file equal those of `a`'s, bit for bit.
-fn assert_same_datasets(a: &Path, b: &Path, what: &str) {
+pub(super) fn assert_same_datasets(a: &Path, b: &Path, what: &str) {
     let (da, db) = (datasets(a), datasets(b));
     let names_a: Vec<&String> = da.keys().collect();
     let names_b: Vec<&String> = db.keys().collect();
@@ -96,7 +96,7 @@ fn assert_same_datasets(a: &Path, b: &Path, what: &str) {
 }
 
 /// The run directories hold the same results: creep.h5 datasets and history.csv bytes.
-fn assert_same_creep(reference: &Path, other: &Path, what: &str) {
+pub(super) fn assert_same_creep(reference: &Path, other: &Path, what: &str) {
     assert_same_datasets(&reference.join("creep.h5"), &other.join("creep.h5"), what);
     let (ha, hb) = (fs::read(reference.join("history.csv")).unwrap(), fs::read(other.join("history.csv")).unwrap());
     assert!(ha == hb, "{what}: history.csv differs");

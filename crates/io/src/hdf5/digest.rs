@@ -358,7 +358,9 @@ pub(super) fn untrusted(path: &Path, status: DigestStatus) -> Result<usize> {
         DigestStatus::Absent => Err(Error::Untrusted {
             path: path.to_path_buf(),
             objects: Vec::new(),
-            message: format!("no content digest (root attribute `{CONTENT_DIGEST}`): written by an older version of mpscreep, or not completely written"),
+            message: format!(
+                "no content digest (root attribute `{CONTENT_DIGEST}`): written by an older version of mpscreep, or not completely written"
+            ),
         }),
         DigestStatus::Mismatch(objects) => Err(Error::Untrusted {
             path: path.to_path_buf(),

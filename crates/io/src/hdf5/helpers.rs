@@ -12,7 +12,7 @@ use ::hdf5::{Attribute, Dataset, Extent, File, Group, H5Type, Location};
 
 use super::{
     FileMeta, SCHEMA, STAGE_CHECKPOINT, STAGE_CREEP, STAGE_FRAME, STAGE_GENERATE, STAGE_HISTORY, STAGE_NEIGHBORS, STAGE_PRELOAD,
-    STAGE_RESULTS,
+    STAGE_RESULTS, STAGE_SCENE,
 };
 use crate::error::{Error, Result};
 use mpscreep_core::fields::{Column, CreepStrains, Fields};
@@ -260,6 +260,7 @@ pub(super) fn what_file(stage: &str) -> &'static str {
         STAGE_FRAME => "an output frame (frames/frame-*.h5)",
         STAGE_CHECKPOINT => "a restart checkpoint (restart/checkpoint-*.h5)",
         STAGE_HISTORY => "a history chunk (restart/history-*.h5)",
+        STAGE_SCENE => "the scene record of a run (restart/scene.h5)",
         STAGE_RESULTS => "results.vtkhdf",
         _ => "an unknown file",
     }

@@ -57,7 +57,9 @@ pub use inspect::inspect;
 pub use neighbors::{read_neighbors, write_neighbors};
 pub use particles::{read_particles, write_particles};
 pub use preload::{read_preload, read_surface, write_preload};
-pub use restart::{read_checkpoint, read_history_chunk, write_checkpoint, write_history_chunk, Checkpoint, HistoryRows};
+pub use restart::{
+    read_checkpoint, read_history_chunk, write_checkpoint, write_history_chunk, write_scene_record, Checkpoint, HistoryRows,
+};
 pub use verify::verify_file;
 
 /// The schema this build writes and the only one it reads.
@@ -83,6 +85,11 @@ pub const STAGE_RESULTS: &str = "results";
 
 /// Stage attribute of a restart checkpoint (`restart/checkpoint-S.h5`).
 pub const STAGE_CHECKPOINT: &str = "creep-checkpoint";
+
+/// Stage attribute of `restart/scene.h5`: the record of the scene of the run in progress,
+/// written with `restart/scene.yaml` (its `scene_yaml_sha256` is the digest of that file), so
+/// that `resume` can trust restart/scene.yaml before the march has written a checkpoint.
+pub const STAGE_SCENE: &str = "run-scene";
 
 /// Stage attribute of a chunk of the march's history (`restart/history-A-B.h5`, rows A..B).
 pub const STAGE_HISTORY: &str = "creep-history";

@@ -4,7 +4,7 @@
 use std::path::Path;
 
 use super::helpers::*;
-use super::{atomic_write, FileMeta, STAGE_CHECKPOINT, STAGE_HISTORY};
+use super::{atomic_write, FileMeta, STAGE_CHECKPOINT, STAGE_HISTORY, STAGE_SCENE};
 use crate::error::{Error, Result};
 
 /// Writes a restart checkpoint (atomic): the complete march state and every history row so
@@ -166,4 +166,11 @@ pub fn read_checkpoint(path: &Path) -> Result<Checkpoint> {
         )));
     }
     Ok(Checkpoint { meta, state: st, names, first_row, rows: history })
+}
+
+/// Writes `restart/scene.h5` (stage `run-scene`): the root attributes only, `scene` the scene
+/// of the run in progress and `scene_yaml_sha256` the digest of its restart/scene.yaml.
+pub fn write_scene_record(path: &Path, meta: &FileMeta) -> Result<()> {
+    check_stage(path, meta, STAGE_SCENE)?;
+    atomic_write(path, |file| put_meta(file, meta, STAGE_SCENE))
 }

@@ -8,7 +8,10 @@ use ::hdf5::Dataset;
 
 use super::creep::creep_layout;
 use super::helpers::*;
-use super::{read_neighbors, read_particles, read_preload, STAGE_CHECKPOINT, STAGE_CREEP, STAGE_FRAME, STAGE_HISTORY, STAGE_GENERATE, STAGE_NEIGHBORS, STAGE_PRELOAD};
+use super::{
+    read_neighbors, read_particles, read_preload, STAGE_CHECKPOINT, STAGE_CREEP, STAGE_FRAME, STAGE_GENERATE, STAGE_HISTORY,
+    STAGE_NEIGHBORS, STAGE_PRELOAD,
+};
 use crate::error::Result;
 
 /// Largest block `verify_file` reads at once (bytes).
@@ -79,6 +82,7 @@ pub fn verify_file(path: &Path) -> Result<Vec<String>> {
             STAGE_FRAME => super::read_frame(path).map(|_| ()),
             STAGE_CHECKPOINT => super::read_checkpoint(path).map(|_| ()),
             STAGE_HISTORY => super::read_history_chunk(path).map(|_| ()),
+            super::STAGE_SCENE => Ok(()),
             other => Err(input(path, format!("unknown stage `{other}`"))),
         };
         if let Err(e) = layout {
