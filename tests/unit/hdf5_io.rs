@@ -625,3 +625,60 @@ fn creep_writer_rejects_bad_history_names() {
     }
     assert!(!path.exists());
 }
+
+/// Issue 15: the content digest covers values, not layout. A dataset rewritten with another
+/// layout (contiguous, no filters) and its attributes recreated in another order keeps the
+/// digest; a flipped bit written through libhdf5 (valid Fletcher32) is named by the readers
+/// (`Error::Untrusted`) and by `verify_file`; a file whose digest was removed reads as one of
+/// an older version (`Absent`), which `check_digest` refuses.
+#[test]
+fn issue15_digest_is_independent_of_layout_and_names_a_flip() {
+    let dir = tmpdir("digest");
+    let path = dir.join("particles.h5");
+    h5io::write_particles(&path, &meta("generate"), &particles(500, 3)).unwrap();
+    assert!(matches!(h5io::digest_status(&path).unwrap(), h5io::DigestStatus::Verified(n) if n > 20));
+    // Another layout of /particles/volume, same values and attributes.
+    {
+        let f = hdf5::File::open_rw(&path).unwrap();
+        let g = f.group("particles").unwrap();
+        let v: Vec<f64> = g.dataset("volume").unwrap().read_raw().unwrap();
+        g.unlink("volume").unwrap();
+        let ds = g.new_dataset::<f64>().shape([v.len()]).create("volume").unwrap();
+        ds.write_raw(&v).unwrap();
+        let unit: hdf5::types::VarLenUnicode = "m^3".parse().unwrap();
+        ds.new_attr::<hdf5::types::VarLenUnicode>().shape(()).create("unit").unwrap().write_scalar(&unit).unwrap();
+        assert!(ds.filters().is_empty() && ds.chunk().is_none());
+        // Root attributes recreated in another order.
+        let created: hdf5::types::VarLenUnicode = f.attr("created").unwrap().read_scalar().unwrap();
+        f.delete_attr("created").unwrap();
+        f.new_attr::<hdf5::types::VarLenUnicode>().shape(()).create("created").unwrap().write_scalar(&created).unwrap();
+    }
+    assert!(matches!(h5io::digest_status(&path).unwrap(), h5io::DigestStatus::Verified(_)));
+    h5io::check_digest(&path).unwrap();
+    h5io::read_particles(&path).unwrap();
+    // One bit of the spacing, through libhdf5.
+    {
+        let f = hdf5::File::open_rw(&path).unwrap();
+        let a = f.group("particles").unwrap().attr("spacing").unwrap();
+        let s: f64 = a.read_scalar().unwrap();
+        a.write_scalar(&f64::from_bits(s.to_bits() ^ 1)).unwrap();
+    }
+    match h5io::read_particles(&path) {
+        Err(Error::Untrusted { objects, .. }) => {
+            assert_eq!(objects, vec!["attribute `spacing` of /particles differs from its recorded digest".to_string()])
+        }
+        other => panic!("a flipped spacing was read: {other:?}"),
+    }
+    let problems = h5io::verify_file(&path).unwrap();
+    // (and the rewritten /particles/volume has no Fletcher32 filter, which verify_file names)
+    assert!(problems.iter().any(|p| p.contains("content digest: attribute `spacing` of /particles")), "{problems:?}");
+    assert!(!problems.iter().any(|p| p.contains("content digest: /particles/volume")), "{problems:?}");
+    // Without its digest: read as a file of an older version, refused by check_digest.
+    {
+        let f = hdf5::File::open_rw(&path).unwrap();
+        f.delete_attr("content_sha256").unwrap();
+    }
+    assert_eq!(h5io::digest_status(&path).unwrap(), h5io::DigestStatus::Absent);
+    assert!(matches!(h5io::check_digest(&path), Err(Error::Untrusted { .. })));
+    assert!(h5io::read_particles(&path).is_ok());
+}
