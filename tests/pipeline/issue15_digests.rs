@@ -77,31 +77,19 @@ fn flip(path: &Path, object: &str) {
         return;
     }
     let d = f.dataset(object).unwrap();
+    // The middle element, changed by `change`, written back whole.
+    fn middle<T: hdf5::H5Type + Copy>(d: &hdf5::Dataset, change: impl Fn(T) -> T) {
+        let mut v: Vec<T> = d.read_raw().unwrap();
+        let k = v.len() / 2;
+        v[k] = change(v[k]);
+        d.write_raw(&v).unwrap();
+    }
+    use hdf5::types::IntSize as I;
     match d.dtype().unwrap().to_descriptor().unwrap() {
-        TD::Float(_) => {
-            let mut v: Vec<f64> = d.read_raw().unwrap();
-            let k = v.len() / 2;
-            v[k] = f64::from_bits(v[k].to_bits() ^ (1 << 40));
-            d.write_raw(&v).unwrap();
-        }
-        TD::Unsigned(hdf5::types::IntSize::U8) => {
-            let mut v: Vec<u64> = d.read_raw().unwrap();
-            let k = v.len() / 2;
-            v[k] ^= 1;
-            d.write_raw(&v).unwrap();
-        }
-        TD::Unsigned(hdf5::types::IntSize::U4) => {
-            let mut v: Vec<u32> = d.read_raw().unwrap();
-            let k = v.len() / 2;
-            v[k] ^= 1;
-            d.write_raw(&v).unwrap();
-        }
-        TD::Unsigned(hdf5::types::IntSize::U1) => {
-            let mut v: Vec<u8> = d.read_raw().unwrap();
-            let k = v.len() / 2;
-            v[k] ^= 1;
-            d.write_raw(&v).unwrap();
-        }
+        TD::Float(_) => middle::<f64>(&d, |x| f64::from_bits(x.to_bits() ^ (1 << 40))),
+        TD::Unsigned(I::U8) => middle::<u64>(&d, |x| x ^ 1),
+        TD::Unsigned(I::U4) => middle::<u32>(&d, |x| x ^ 1),
+        TD::Unsigned(I::U1) => middle::<u8>(&d, |x| x ^ 1),
         t => panic!("{object}: no flip for type {t}"),
     }
 }

@@ -5,6 +5,16 @@
 
 use sha2::{Digest, Sha256};
 
+/// Lower-case hex SHA-256 of bytes (the digests of history.csv and scene.yaml).
+pub fn sha256_hex(bytes: &[u8]) -> String {
+    hex(&Sha256::digest(bytes))
+}
+
+/// Lower-case hex of bytes.
+pub(crate) fn hex(d: &[u8]) -> String {
+    d.iter().map(|b| format!("{b:02x}")).collect()
+}
+
 /// The first line of every `scene.yaml` that mpscreep writes.
 pub const SCENE_HEADER: &str = "# The resolved scene of this run (all defaults filled in), written by mpscreep.";
 
@@ -16,7 +26,7 @@ pub fn scene_file_text(yaml: &str) -> String {
 /// The SHA-256 (hex) of the `scene.yaml` text of the resolved scene `yaml`: the root attribute
 /// `scene_yaml_sha256` of every file (`scene` is that file's resolved scene).
 pub fn scene_file_sha256(yaml: &str) -> String {
-    crate::hdf5::digest::sha256_hex(scene_file_text(yaml).as_bytes())
+    sha256_hex(scene_file_text(yaml).as_bytes())
 }
 
 /// The header line of `history.csv` (with its newline).
@@ -80,6 +90,6 @@ impl HistoryCsvDigest {
 
     /// The SHA-256 (hex) of the header and the rows so far.
     pub fn hex(&self) -> String {
-        crate::hdf5::digest::hex(&self.hasher.clone().finalize())
+        hex(&self.hasher.clone().finalize())
     }
 }

@@ -41,14 +41,8 @@ pub const CONTENT_DIGESTS: &str = "content_digests";
 /// First bytes of the canonical input (its version).
 pub const DIGEST_VERSION: &str = "mpscreep-digest/1\n";
 
-/// Lower-case hex SHA-256 of bytes (the digests of history.csv and scene.yaml).
-pub fn sha256_hex(bytes: &[u8]) -> String {
-    hex(&Sha256::digest(bytes))
-}
-
-pub(crate) fn hex(d: &[u8]) -> String {
-    d.iter().map(|b| format!("{b:02x}")).collect()
-}
+use crate::text::hex;
+pub use crate::text::sha256_hex;
 
 /// One record of the canonical input: its name and SHA-256 (raw bytes; the record's bytes go
 /// into the file's hasher as well).
