@@ -407,7 +407,14 @@ fn run_in_pool(scene: &Scene, dir: &Path, opts: &Options, log: &mut (dyn FnMut(&
         let (reason, untrusted) = match rerun_reason(&file, &hashes[k], opts.force, ran) {
             Err(Rerun { untrusted: Some(e), .. }) if stage == Stage::Creep => {
                 // The results themselves: never used, never silently recomputed (exit 1).
-                return Err(Error::File(e));
+                return Err(Error::File(match e {
+                    mpscreep_io::Error::Untrusted { path, objects, message } => mpscreep_io::Error::Untrusted {
+                        path,
+                        objects,
+                        message: format!("{message}; `mpscreep run --force` recomputes the creep stage"),
+                    },
+                    e => e,
+                }));
             }
             Err(Rerun { reason, untrusted }) => {
                 if let Some(e) = &untrusted {
