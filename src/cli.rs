@@ -2,12 +2,24 @@
 
 use std::path::PathBuf;
 
-use clap::{Parser, Subcommand, ValueEnum};
+use clap::{ArgAction, Parser, Subcommand, ValueEnum};
+
+/// The version `--version` prints: the package version and the git commit of the build, as
+/// every result file records it (`git_commit`, `mpscreep inspect`).
+pub static VERSION: std::sync::LazyLock<String> = std::sync::LazyLock::new(|| {
+    let commit = env!("MPSCREEP_GIT_COMMIT");
+    format!("{} (git commit {})", env!("CARGO_PKG_VERSION"), if commit.is_empty() { "unknown" } else { commit })
+});
 
 /// Elastic and creep analysis of plane structures with the MPS particle method.
 #[derive(Debug, Parser)]
-#[command(name = "mpscreep", version, about, long_about = None)]
+#[command(name = "mpscreep", version = VERSION.as_str(), about, long_about = None)]
 pub struct Cli {
+    /// Log solver diagnostics to stderr: -v the linear solves (method, iterations, residual) and
+    /// every rejected creep step, -vv every accepted step, -vvv everything. Replaces the
+    /// progress bar while on.
+    #[arg(short, long, action = ArgAction::Count, global = true)]
+    pub verbose: u8,
     #[command(subcommand)]
     pub command: Command,
 }
@@ -89,6 +101,9 @@ pub enum Command {
         /// Override a scene value (repeatable), as for `run`.
         #[arg(long = "set", value_name = "KEY=VALUE")]
         set: Vec<String>,
+        /// Print the numbers as one JSON object (schema docs/schema/check.schema.json).
+        #[arg(long)]
+        json: bool,
     },
     /// Expand a sweep file (a parameter study) into points and write it as a Snakemake
     /// workflow: one `mpscreep run` job per point, a shared stage cache, a gather job.
@@ -107,5 +122,15 @@ pub enum Command {
     Inspect {
         /// An HDF5 file written by mpscreep.
         file: PathBuf,
+        /// Print the summary as one JSON object (schema docs/schema/inspect.schema.json).
+        #[arg(long)]
+        json: bool,
     },
+    /// Print a shell completion script, e.g. `mpscreep completions bash > ~/.local/share/bash-completion/completions/mpscreep`.
+    Completions {
+        /// The shell.
+        shell: clap_complete::Shell,
+    },
+    /// Print the manual page (roff), e.g. `mpscreep man | man -l -`.
+    Man,
 }

@@ -6,7 +6,7 @@ mod cli;
 use std::io::IsTerminal;
 use std::process::ExitCode;
 
-use clap::Parser;
+use clap::{CommandFactory, Parser};
 
 use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
@@ -64,6 +64,59 @@ fn say(text: &str) {
     use std::io::Write;
     let mut out = std::io::stdout().lock();
     let _ = out.write_all(text.as_bytes()).and_then(|_| out.flush());
+}
+
+/// The logger of `-v`: solver diagnostics of the driver (the numerical core never prints) as
+/// `debug: ...` lines on stderr. Records of other crates only at `-vvv`.
+struct Logger {
+    level: log::LevelFilter,
+}
+
+impl log::Log for Logger {
+    fn enabled(&self, meta: &log::Metadata) -> bool {
+        meta.level() <= self.level && (self.level == log::LevelFilter::Trace || meta.target().starts_with("mpscreep"))
+    }
+    fn log(&self, record: &log::Record) {
+        if self.enabled(record.metadata()) {
+            eprintln!("{}: {}", record.level().as_str().to_lowercase(), record.args());
+        }
+    }
+    fn flush(&self) {}
+}
+
+/// Installs the logger for `-v` (info), `-vv` (debug), `-vvv` (trace); without `-v` nothing is
+/// logged (warnings are not log records: they are printed whatever the verbosity).
+fn init_logging(verbose: u8) {
+    let level = match verbose {
+        0 => log::LevelFilter::Off,
+        1 => log::LevelFilter::Info,
+        2 => log::LevelFilter::Debug,
+        _ => log::LevelFilter::Trace,
+    };
+    if log::set_logger(Box::leak(Box::new(Logger { level }))).is_ok() {
+        log::set_max_level(level);
+    }
+}
+
+/// Parses the command line. A misspelt subcommand that clap finds no suggestion for (it
+/// suggests by Jaro similarity, which misses transpositions such as `rnu`) gets the closest
+/// subcommand of the command's own list.
+fn parse() -> Cli {
+    let mut err = match Cli::try_parse() {
+        Ok(cli) => return cli,
+        Err(e) => e,
+    };
+    use clap::error::{ContextKind, ContextValue, ErrorKind};
+    if err.kind() == ErrorKind::InvalidSubcommand && err.get(ContextKind::SuggestedSubcommand).is_none() {
+        if let Some(ContextValue::String(given)) = err.get(ContextKind::InvalidSubcommand).cloned() {
+            let cmd = Cli::command();
+            let names: Vec<&str> = cmd.get_subcommands().map(|c| c.get_name()).collect();
+            if let Some(best) = mpscreep::config::suggest::closest(&given, names) {
+                err.insert(ContextKind::SuggestedSubcommand, ContextValue::String(best.to_string()));
+            }
+        }
+    }
+    err.exit()
 }
 
 /// Runs the pipeline and reports; exit 130 when a signal stopped the march.
@@ -126,6 +179,8 @@ fn gather_python(given: Option<std::path::PathBuf>) -> anyhow::Result<std::path:
 }
 
 fn run(cli: Cli) -> anyhow::Result<u8> {
+    // The log lines of -v replace the progress bar (the two would share stderr's last line).
+    let bars = cli.verbose == 0 && std::io::stderr().is_terminal();
     match cli.command {
         Command::Run { scene, out, until, force, threads: t, quiet, mut set, stop_at: sa, no_memory_check } => {
             if let Some(dir) = out {
@@ -136,7 +191,7 @@ fn run(cli: Cli) -> anyhow::Result<u8> {
                 force,
                 until: until.map(stage),
                 threads: threads(t)?,
-                progress: !quiet && std::io::stderr().is_terminal(),
+                progress: !quiet && bars,
                 stop: StopRequest { at_hours: stop_at(sa)?, flag: Some(stop_flag()) },
                 resume: false,
                 memory_check: !no_memory_check,
@@ -166,7 +221,7 @@ fn run(cli: Cli) -> anyhow::Result<u8> {
                 force: false,
                 until: None,
                 threads: threads(t)?,
-                progress: !quiet && std::io::stderr().is_terminal(),
+                progress: !quiet && bars,
                 stop: StopRequest { at_hours: stop_at(sa)?, flag: Some(stop_flag()) },
                 resume: true,
                 memory_check: !no_memory_check,
@@ -186,9 +241,10 @@ fn run(cli: Cli) -> anyhow::Result<u8> {
                 Ok(1)
             }
         }
-        Command::Check { scene, set } => {
+        Command::Check { scene, set, json } => {
             let scene = load_scene(&scene, &set)?;
-            say(&mpscreep::report::check(&scene)?);
+            let report = mpscreep::report::check_report(&scene)?;
+            say(&if json { format!("{}\n", serde_json::to_string_pretty(&report)?) } else { report.text() });
             Ok(0)
         }
         Command::Sweep { sweep, emit, python } => {
@@ -208,15 +264,35 @@ fn run(cli: Cli) -> anyhow::Result<u8> {
             );
             Ok(0)
         }
-        Command::Inspect { file } => {
+        Command::Inspect { file, json: false } => {
             say(&mpscreep_io::hdf5::inspect(&file).map_err(mpscreep::Error::from)?);
+            Ok(0)
+        }
+        Command::Inspect { file, json: true } => {
+            let summary = mpscreep_io::summary::summary(&file).map_err(mpscreep::Error::from)?;
+            say(&format!("{}\n", serde_json::to_string_pretty(&summary)?));
+            Ok(0)
+        }
+        Command::Completions { shell } => {
+            let mut out = Vec::new();
+            clap_complete::generate(shell, &mut Cli::command(), "mpscreep", &mut out);
+            say(&String::from_utf8_lossy(&out));
+            Ok(0)
+        }
+        Command::Man => {
+            let mut out = Vec::new();
+            clap_mangen::Man::new(Cli::command())
+                .render(&mut out)
+                .map_err(|e| mpscreep::Error::Input(format!("cannot render the manual page: {e}")))?;
+            say(&String::from_utf8_lossy(&out));
             Ok(0)
         }
     }
 }
 
 fn main() -> ExitCode {
-    let cli = Cli::parse();
+    let cli = parse();
+    init_logging(cli.verbose);
     match run(cli) {
         Ok(code) => ExitCode::from(code),
         Err(e) => {

@@ -11,11 +11,187 @@ use mpscreep_core::particles::Kind;
 /// The text `mpscreep check` prints. Generates the particles and the neighbour table in
 /// memory (both are fast) and estimates the rest.
 pub fn check(scene: &Scene) -> Result<String> {
-    let mut s = check_inner(scene).map_err(|e| e.in_scene(&scene.source))?;
-    for w in warnings(scene) {
-        s.push_str(&format!("warning: {w}\n"));
+    Ok(check_report(scene)?.text())
+}
+
+/// The numbers of `mpscreep check` ([`check`] prints them as text, `check --json` as JSON:
+/// the layout is the stable schema `docs/schema/check.schema.json`, documented in
+/// docs/cli.md; a field is only ever added, and a change of meaning bumps [`CHECK_SCHEMA`]).
+pub fn check_report(scene: &Scene) -> Result<CheckReport> {
+    check_inner(scene).map_err(|e| e.in_scene(&scene.source))
+}
+
+/// The `schema` field of `check --json`.
+pub const CHECK_SCHEMA: &str = "mpscreep-check/1";
+
+/// What `mpscreep check` reports about a valid scene (units in the field names).
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct CheckReport {
+    /// [`CHECK_SCHEMA`].
+    pub schema: &'static str,
+    /// The version and git commit of this build (`mpscreep --version`).
+    pub mpscreep: Build,
+    /// The scene file as given.
+    pub scene: String,
+    pub particles: ParticleCounts,
+    /// `square` or `hex`.
+    pub lattice: String,
+    pub spacing_m: f64,
+    /// Boundary-conforming layers (`null` without `particles.boundary_layers`).
+    pub boundary_conforming: Option<Conforming>,
+    pub kernel: KernelNumbers,
+    /// `kernel.scheme`.
+    pub scheme: String,
+    /// Unknowns of the elastic system.
+    pub unknowns: usize,
+    pub matrix: MatrixEstimate,
+    pub memory: MemoryEstimate,
+    /// The creep law and schedule (`null` for an elastic scene).
+    pub creep: Option<CreepNumbers>,
+    /// The run directory (`output.dir`).
+    pub output: String,
+    /// The known accuracy limits the scene runs into ([`warnings`]).
+    pub warnings: Vec<String>,
+}
+
+/// The build that wrote a report.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct Build {
+    pub version: &'static str,
+    /// `""` when unknown.
+    pub git_commit: &'static str,
+}
+
+impl Build {
+    /// This build.
+    pub fn this() -> Build {
+        Build { version: env!("CARGO_PKG_VERSION"), git_commit: env!("MPSCREEP_GIT_COMMIT") }
     }
-    Ok(s)
+}
+
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct ParticleCounts {
+    pub total: usize,
+    pub body: usize,
+    pub fixed: usize,
+    pub mirror: usize,
+    pub on_symmetry_planes: usize,
+}
+
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct Conforming {
+    pub layers: usize,
+    /// Body particles on the free and loaded boundary.
+    pub on_boundary: usize,
+    /// The body particles' volumes over the thickness.
+    pub volume_sum_m2: f64,
+    pub geometry_area_m2: f64,
+}
+
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct KernelNumbers {
+    /// `kernel.radius`: r_e in spacings.
+    pub radius: f64,
+    pub re_m: f64,
+    pub n0: f64,
+    pub lambda0_m2: f64,
+    pub median_neighbours: usize,
+}
+
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct MatrixEstimate {
+    pub nonzeros: usize,
+    pub mib: f64,
+}
+
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct MemoryEstimate {
+    /// [`Estimate::solver`].
+    pub solver: &'static str,
+    /// `solver.lu` when the solver is `lu` (`faer` or `umfpack`), else `null`.
+    pub lu_library: Option<String>,
+    /// Estimated peak memory of the preload (MiB, [`memory_model`]).
+    pub peak_mib: f64,
+    /// With `solver.linear: direct`, the estimate with `solver.linear: iterative`, else `null`.
+    pub iterative: Option<IterativeAlternative>,
+}
+
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct IterativeAlternative {
+    pub solver: &'static str,
+    pub peak_mib: f64,
+}
+
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct CreepNumbers {
+    pub law: String,
+    pub alpha: f64,
+    /// `material.creep.hardening` as the scene writes it.
+    pub hardening: String,
+    pub schedule_hours: f64,
+    pub phases: usize,
+    pub segments: usize,
+}
+
+impl CheckReport {
+    /// The text of `mpscreep check`.
+    pub fn text(&self) -> String {
+        let mut s = String::new();
+        let p = &self.particles;
+        let _ = writeln!(s, "scene: {} (valid)", self.scene);
+        let _ = writeln!(
+            s,
+            "particles: {} ({} body, {} fixed, {} mirror, {} on symmetry planes)",
+            p.total, p.body, p.fixed, p.mirror, p.on_symmetry_planes
+        );
+        let mut lattice = self.lattice.clone();
+        if let Some(first) = lattice.get_mut(..1) {
+            first.make_ascii_uppercase();
+        }
+        let _ = writeln!(s, "lattice: {lattice}, spacing {} m", self.spacing_m);
+        if let Some(c) = &self.boundary_conforming {
+            let _ = writeln!(
+                s,
+                "boundary-conforming: {} layer(s), {} particles on the free and loaded boundary; volumes sum to {:.12e} m^2 (geometry {:.12e} m^2)",
+                c.layers, c.on_boundary, c.volume_sum_m2, c.geometry_area_m2
+            );
+        }
+        let k = &self.kernel;
+        let _ = writeln!(
+            s,
+            "kernel: r_e = {} l0 = {:.6e} m, n0 = {:.6}, lambda0 = {:.6e} m^2, {} neighbours (median)",
+            k.radius, k.re_m, k.n0, k.lambda0_m2, k.median_neighbours
+        );
+        let _ = writeln!(s, "scheme: {}", self.scheme);
+        let _ = writeln!(s, "unknowns: {}", self.unknowns);
+        let _ = writeln!(s, "matrix: about {} non-zeros ({:.1} MiB)", self.matrix.nonzeros, self.matrix.mib);
+        let m = &self.memory;
+        let _ = writeln!(
+            s,
+            "memory: about {:.0} MiB at the peak of the preload ({}{}; a model fitted to measurements, docs/benchmarks.md)",
+            m.peak_mib,
+            m.solver,
+            if m.lu_library.as_deref() == Some("umfpack") { ", umfpack" } else { "" }
+        );
+        if let Some(alt) = &m.iterative {
+            let _ = writeln!(s, "memory with solver.linear: iterative: about {:.0} MiB ({})", alt.peak_mib, alt.solver);
+        }
+        if let Some(c) = &self.creep {
+            let _ = writeln!(s, "creep: law {}, alpha {}, hardening {}", c.law, c.alpha, c.hardening);
+            let _ = writeln!(
+                s,
+                "schedule: {} h in {} phases ({} segments)",
+                crate::config::show_number(c.schedule_hours),
+                c.phases,
+                c.segments
+            );
+        }
+        let _ = writeln!(s, "output: {}", self.output);
+        for w in &self.warnings {
+            let _ = writeln!(s, "warning: {w}");
+        }
+        s
+    }
 }
 
 /// Known accuracy limits a scene runs into (printed by `check` and `run`; the run goes on).
@@ -156,7 +332,7 @@ pub fn estimate(scene: &Scene) -> Result<Estimate> {
     estimate_with(scene).map(|(e, _, _)| e).map_err(|e| e.in_scene(&scene.source))
 }
 
-fn check_inner(scene: &Scene) -> Result<String> {
+fn check_inner(scene: &Scene) -> Result<CheckReport> {
     let (e, p, t) = estimate_with(scene)?;
     let Estimate { free, fixed, mirror, rollers, dofs, nnz, matrix_bytes: k_bytes, memory_mib, .. } = e.clone();
     let median = {
@@ -164,57 +340,51 @@ fn check_inner(scene: &Scene) -> Result<String> {
         c.sort_unstable();
         c.get(c.len() / 2).copied().unwrap_or(0)
     };
-    let mut s = String::new();
-    let _ = writeln!(s, "scene: {} (valid)", scene.source.display());
-    let _ = writeln!(s, "particles: {} ({free} body, {fixed} fixed, {mirror} mirror, {rollers} on symmetry planes)", p.len());
-    let _ = writeln!(s, "lattice: {:?}, spacing {} m", p.lattice, p.spacing);
     let layers = scene.particles.boundary_layers;
-    if layers > 0 {
+    let boundary_conforming = (layers > 0).then(|| {
         let on = (0..p.len()).filter(|&i| p.kind[i] == Kind::Free && p.normal[i] != [0.0, 0.0]).count();
         let body_area: f64 = (0..p.len())
             .filter(|&i| p.kind[i] != Kind::Mirror && scene.geometry.contains_eps(p.position[i], 1e-9 * p.spacing))
             .map(|i| p.volume[i])
             .sum::<f64>()
             / scene.material.thickness;
-        let _ = writeln!(
-            s,
-            "boundary-conforming: {layers} layer(s), {on} particles on the free and loaded boundary; volumes sum to {:.12e} m^2 (geometry {:.12e} m^2)",
-            body_area,
-            scene.geometry.area()
-        );
-    }
-    let _ = writeln!(
-        s,
-        "kernel: r_e = {} l0 = {:.6e} m, n0 = {:.6}, lambda0 = {:.6e} m^2, {} neighbours (median)",
-        scene.kernel.radius, t.re, t.n0, t.lambda0, median
-    );
-    let _ = writeln!(s, "scheme: {}", scene.kernel.scheme.name());
-    let _ = writeln!(s, "unknowns: {dofs}");
-    let _ = writeln!(s, "matrix: about {nnz} non-zeros ({:.1} MiB)", k_bytes / 1048576.0);
-    let _ = writeln!(
-        s,
-        "memory: about {memory_mib:.0} MiB at the peak of the preload ({}{}; a model fitted to measurements, docs/benchmarks.md)",
-        e.solver,
-        if e.solver == "lu" && scene.solver.lu == mpscreep_core::solve::LuLibrary::Umfpack { ", umfpack" } else { "" }
-    );
-    if scene.solver.linear == crate::config::LinearMethod::Direct {
-        // The alternative for a model whose factor is large: AMG (its preload is also far
-        // faster at 10⁵ particles; a creep step costs an iterative solve instead of a
-        // back-substitution).
+        Conforming { layers: layers as usize, on_boundary: on, volume_sum_m2: body_area, geometry_area_m2: scene.geometry.area() }
+    });
+    // The alternative for a model whose factor is large: AMG (its preload is also far faster
+    // at 10⁵ particles; a creep step costs an iterative solve instead of a back-substitution).
+    let iterative = (scene.solver.linear == crate::config::LinearMethod::Direct).then(|| {
         let galerkin = mpscreep_core::schemes::info(scene.kernel.scheme).reduction == mpscreep_core::schemes::Reduction::Galerkin;
         let alt =
             mpscreep_core::system::solver_method(crate::config::LinearMethod::Iterative, crate::config::PreconditionerKind::Amg, galerkin);
-        let alt_mib = memory_model(alt, dofs, k_bytes, p.len());
-        let _ = writeln!(s, "memory with solver.linear: iterative: about {alt_mib:.0} MiB ({alt})");
-    }
-    if let Some(c) = &scene.material.creep {
-        let hardening = crate::config::to_yaml_text(&c.hardening);
-        let _ = writeln!(s, "creep: law {}, alpha {}, hardening {}", c.law_name(), c.alpha, hardening.trim());
+        IterativeAlternative { solver: alt, peak_mib: memory_model(alt, dofs, k_bytes, p.len()) }
+    });
+    let creep = scene.material.creep.as_ref().map(|c| {
         let phases = mpscreep_core::schedule::expand(&scene.loading);
-        let end = phases.last().map(|p| p.end).unwrap_or(0.0);
-        let _ =
-            writeln!(s, "schedule: {} h in {} phases ({} segments)", crate::config::show_number(end), phases.len(), scene.loading.len());
-    }
-    let _ = writeln!(s, "output: {}", scene.output.dir.display());
-    Ok(s)
+        CreepNumbers {
+            law: c.law_name().to_string(),
+            alpha: c.alpha,
+            hardening: crate::config::to_yaml_text(&c.hardening).trim().to_string(),
+            schedule_hours: phases.last().map(|p| p.end).unwrap_or(0.0),
+            phases: phases.len(),
+            segments: scene.loading.len(),
+        }
+    });
+    let lu_library = (e.solver == "lu").then(|| crate::config::to_yaml_text(&scene.solver.lu).trim().to_string());
+    Ok(CheckReport {
+        schema: CHECK_SCHEMA,
+        mpscreep: Build::this(),
+        scene: scene.source.display().to_string(),
+        particles: ParticleCounts { total: p.len(), body: free, fixed, mirror, on_symmetry_planes: rollers },
+        lattice: crate::config::to_yaml_text(&p.lattice).trim().to_string(),
+        spacing_m: p.spacing,
+        boundary_conforming,
+        kernel: KernelNumbers { radius: scene.kernel.radius, re_m: t.re, n0: t.n0, lambda0_m2: t.lambda0, median_neighbours: median },
+        scheme: scene.kernel.scheme.name().to_string(),
+        unknowns: dofs,
+        matrix: MatrixEstimate { nonzeros: nnz, mib: k_bytes / 1048576.0 },
+        memory: MemoryEstimate { solver: e.solver, lu_library, peak_mib: memory_mib, iterative },
+        creep,
+        output: scene.output.dir.display().to_string(),
+        warnings: warnings(scene),
+    })
 }

@@ -21,6 +21,7 @@ pub mod material;
 pub mod output;
 pub mod particles;
 pub mod solver;
+pub mod suggest;
 
 use std::path::{Path, PathBuf};
 
@@ -255,7 +256,13 @@ pub fn apply_override(root: &mut serde_yaml::Value, assignment: &str) -> Result<
         key: key.to_string(),
         message: format!("value is not valid YAML: {e}"),
     })?;
-    let parts: Vec<String> = key.replace('[', ".").replace(']', "").split('.').filter(|s| !s.is_empty()).map(str::to_string).collect();
+    let parts: Vec<String> = suggest::override_segments(key)
+        .into_iter()
+        .map(|s| match s {
+            suggest::Seg::Key(k) => k,
+            suggest::Seg::Index(i) => i.to_string(),
+        })
+        .collect();
     if parts.is_empty() {
         return Err(SceneError { file: set_file.into(), key: key.into(), message: "empty key".into() });
     }
@@ -328,6 +335,102 @@ pub fn load_scene(path: &Path, overrides: &[String]) -> Result<Scene, SceneError
     Scene::from_yaml(&text, path, overrides)
 }
 
+/// The raw scene of a file's YAML tree with the `--set` overrides applied. An unknown key is
+/// reported where it came from (the file, or the `--set` that wrote it) with the closest
+/// accepted key ("did you mean …", [`suggest`]).
+fn raw_scene(file_tree: &serde_yaml::Value, overrides: &[String], file: &Path) -> Result<SceneRaw, SceneError> {
+    let raw = deserialize_raw(file_tree, overrides)?;
+    raw.map_err(|e| {
+        let key = suggest::show_path(&e.segs);
+        let mut error = SceneError {
+            file: file.to_path_buf(),
+            key: if key.is_empty() { "(top level)".into() } else { key },
+            message: plain_words(&e.message),
+        };
+        let Some((field, candidates)) = suggest::unknown_field(&e.message) else { return error };
+        // A key the file does not hold came from the last `--set` on its path.
+        let from_set = if suggest::has_path(file_tree, &e.segs) {
+            None
+        } else {
+            overrides.iter().rposition(|o| suggest::related(&override_key(o), &e.segs))
+        };
+        match from_set {
+            None => {
+                if let Some(best) = suggest::closest(&field, candidates.iter().map(String::as_str)) {
+                    let mut fixed = e.segs.clone();
+                    *fixed.last_mut().expect("an unknown field has a path") = suggest::Seg::Key(best.into());
+                    error.message.push_str(&format!("; did you mean `{}`?", suggest::show_path(&fixed)));
+                }
+            }
+            Some(i) => {
+                error.file = PathBuf::from("<--set>");
+                if let Some(better) = corrected_override(file_tree, overrides, i) {
+                    error.message.push_str(&format!("; did you mean `{better}`?"));
+                }
+                error.message.push_str(&format!(" (the key came from `--set {}`, not from {})", overrides[i], file.display()));
+            }
+        }
+        error
+    })
+}
+
+/// A failed deserialisation of the raw scene: the key path and serde's message.
+struct RawError {
+    segs: Vec<suggest::Seg>,
+    message: String,
+}
+
+/// Applies the overrides to a copy of the file's tree and deserialises it (the outer error:
+/// an override that cannot be applied).
+fn deserialize_raw(file_tree: &serde_yaml::Value, overrides: &[String]) -> Result<Result<SceneRaw, RawError>, SceneError> {
+    let mut value = file_tree.clone();
+    for o in overrides {
+        apply_override(&mut value, o)?;
+    }
+    Ok(serde_path_to_error::deserialize(value)
+        .map_err(|e| RawError { segs: suggest::segments(e.path()), message: e.into_inner().to_string() }))
+}
+
+/// The key path of a `--set KEY=VALUE`.
+fn override_key(assignment: &str) -> Vec<suggest::Seg> {
+    suggest::override_segments(assignment.split_once('=').map_or(assignment, |(k, _)| k))
+}
+
+/// The key of `overrides[i]` with its misspelt segments replaced by the closest accepted keys,
+/// one at a time while the scene still reports an unknown key on that override's path
+/// (`particle.spaceing` → `particles.spaceing` → `particles.spacing`), up to the first segment
+/// without a close key (`particle.zzz` → `particles`); `None` without a close key for the first
+/// one.
+fn corrected_override(file_tree: &serde_yaml::Value, overrides: &[String], i: usize) -> Option<String> {
+    let (_, value) = overrides[i].split_once('=')?;
+    let mut key = override_key(&overrides[i]);
+    let mut trial = overrides.to_vec();
+    let mut fixed_any = false;
+    for _ in 0..key.len() {
+        let Ok(Err(e)) = deserialize_raw(file_tree, &trial) else { break };
+        let Some((field, candidates)) = suggest::unknown_field(&e.message) else { break };
+        let at = e.segs.len().checked_sub(1)?;
+        if suggest::has_path(file_tree, &e.segs) || !suggest::related(&key, &e.segs) {
+            break;
+        }
+        let Some(best) = suggest::closest(&field, candidates.iter().map(String::as_str)) else {
+            // Suggest only the part of the key that is known to be right.
+            key.truncate(at);
+            break;
+        };
+        fixed_any = true;
+        if at >= key.len() {
+            // A key inside the value of the override (`--set 'material.creep={alpah: 1}'`).
+            key = e.segs.clone();
+            key[at] = suggest::Seg::Key(best.into());
+            break;
+        }
+        key[at] = suggest::Seg::Key(best.into());
+        trial[i] = format!("{}={value}", suggest::show_path(&key));
+    }
+    fixed_any.then(|| suggest::show_path(&key))
+}
+
 impl Scene {
     /// Parses YAML text (as if read from `file`), applies `--set` overrides and validates.
     pub fn from_yaml(text: &str, file: &Path, overrides: &[String]) -> Result<Scene, SceneError> {
@@ -346,18 +449,7 @@ impl Scene {
                 message: "expected a map of sections (version, geometry, particles, ...)".into(),
             });
         }
-        for o in overrides {
-            apply_override(&mut value, o)?;
-        }
-        let raw: SceneRaw = serde_path_to_error::deserialize(value).map_err(|e| {
-            let key = e.path().to_string();
-            let inner = plain_words(&e.into_inner().to_string());
-            SceneError {
-                file: file.to_path_buf(),
-                key: if key == "." || key.is_empty() { "(top level)".into() } else { key },
-                message: inner,
-            }
-        })?;
+        let raw = raw_scene(&value, overrides, file)?;
         Scene::validate(raw, file)
     }
 

@@ -325,6 +325,16 @@ impl Observer for Files<'_> {
         Ok(())
     }
     fn progress(&mut self, time: f64, end: f64, state: &MarchState) {
+        log::debug!(
+            "creep: step {} accepted, t = {time:.6} / {} h, error estimate {:.3e}, next step {:.4e} h, load factor {}, max creep ratio {:.4}, {} rejected so far",
+            state.accepted,
+            crate::config::show_number(end),
+            state.last_error,
+            state.step,
+            state.load_factor,
+            state.max_creep_ratio,
+            state.rejected
+        );
         if let Some(pb) = &self.bar {
             pb.set_position((time / end.max(1e-300) * 1e6) as u64);
             pb.set_message(format!(
@@ -334,6 +344,17 @@ impl Observer for Files<'_> {
                 state.rejected
             ));
         }
+    }
+    fn rejected(&mut self, time: f64, step: f64, reason: Option<mpscreep_core::march::Rejection>, failure: Option<&str>) {
+        use mpscreep_core::march::Rejection as R;
+        let why = match (reason, failure) {
+            (_, Some(message)) => format!("failed solve: {message}"),
+            (Some(R::Error), None) => "error estimate above time.tolerance".into(),
+            (Some(R::CreepRatio), None) => "creep ratio above time.creep_ratio".into(),
+            (Some(R::State), None) => "state failed the march's checks".into(),
+            (None, None) => "rejected".into(),
+        };
+        log::info!("creep: step of {step:.4e} h at t = {time:.6} h rejected ({why}); retrying smaller");
     }
     fn stop_requested(&mut self, st: &MarchState) -> bool {
         self.stop.at_hours.is_some_and(|h| st.time >= h) || self.stop.flag.as_ref().is_some_and(|f| f.load(Ordering::Relaxed))

@@ -9,6 +9,7 @@
 pub mod atomic;
 pub mod error;
 pub mod hdf5;
+pub mod summary;
 pub mod vtkhdf;
 
 pub use error::{Error, Result};
