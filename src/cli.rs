@@ -131,6 +131,10 @@ pub enum Command {
         /// The shell.
         shell: clap_complete::Shell,
     },
-    /// Print the manual page (roff), e.g. `mpscreep man | man -l -`.
-    Man,
+    /// Print the manual page (roff), e.g. `mpscreep man | man -l -`; with a subcommand, its own
+    /// page (`mpscreep man run`, the page mpscreep-run(1)).
+    Man {
+        /// The subcommand whose page to print.
+        subcommand: Option<String>,
+    },
 }

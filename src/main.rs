@@ -279,9 +279,28 @@ fn run(cli: Cli) -> anyhow::Result<u8> {
             say(&String::from_utf8_lossy(&out));
             Ok(0)
         }
-        Command::Man => {
+        Command::Man { subcommand } => {
+            let cmd = Cli::command();
+            let page = match subcommand {
+                None => cmd,
+                Some(name) => {
+                    let names: Vec<&str> = cmd.get_subcommands().map(|c| c.get_name()).collect();
+                    let Some(sub) = cmd.find_subcommand(&name) else {
+                        let hint = mpscreep::config::suggest::closest(&name, names.iter().copied())
+                            .map(|s| format!("; did you mean `{s}`?"))
+                            .unwrap_or_default();
+                        return Err(mpscreep::Error::Input(format!(
+                            "man {name}: no such subcommand, expected one of {}{hint}",
+                            names.join(", ")
+                        ))
+                        .into());
+                    };
+                    // The page mpscreep-NAME(1) that the main page's SUBCOMMANDS section names.
+                    sub.clone().name(format!("mpscreep-{name}")).bin_name(format!("mpscreep {name}")).version(cli::VERSION.as_str())
+                }
+            };
             let mut out = Vec::new();
-            clap_mangen::Man::new(Cli::command())
+            clap_mangen::Man::new(page)
                 .render(&mut out)
                 .map_err(|e| mpscreep::Error::Input(format!("cannot render the manual page: {e}")))?;
             say(&String::from_utf8_lossy(&out));

@@ -28,6 +28,9 @@ use mpscreep::config::{load_scene, Scene};
 
 #[path = "pipeline/restart.rs"]
 mod restart;
+
+#[path = "pipeline/issue16_cli.rs"]
+mod issue16_cli;
 use serde::Deserialize;
 
 const BIN: &str = env!("CARGO_BIN_EXE_mpscreep");

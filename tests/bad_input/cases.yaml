@@ -75,6 +75,7 @@
   command: check
   exit: 2
   message: "particles.latice: unknown field `latice`, expected one of `spacing`, `lattice`"
+  also: ["did you mean `particles.lattice`?"]
 - file: unknown_key_kernel.yaml
   command: check
   exit: 2
@@ -87,6 +88,7 @@
   command: check
   exit: 2
   message: "material.creep.alpah: unknown field `alpah`, expected one of `law`, `alpha`"
+  also: ["did you mean `material.creep.alpha`?"]
 - file: unknown_key_boundary.yaml
   command: check
   exit: 2
@@ -322,6 +324,27 @@
   message: "output.times[1]: expected increasing times (h), got 1 after 10"
 
 # --- the command line
+- name: set_misspelt_key
+  file: base_valid.yaml
+  command: check
+  args: ["--set", "particles.spaceing=1"]
+  exit: 2
+  message: "<--set>: particles.spaceing: unknown field `spaceing`"
+  also: ["did you mean `particles.spacing`?", "the key came from `--set particles.spaceing=1`"]
+- name: set_key_in_wrong_section
+  file: base_valid.yaml
+  command: check
+  args: ["--set", "particle.spacing=0.005"]
+  exit: 2
+  message: "<--set>: particle: unknown field `particle`"
+  also: ["did you mean `particles.spacing`?", "the key came from `--set particle.spacing=0.005`"]
+- name: set_misspelt_creep_key
+  file: base_valid.yaml
+  command: run
+  args: ["--set", "material.creep.alpah=2"]
+  exit: 2
+  message: "<--set>: material.creep.alpah: unknown field `alpah`"
+  also: ["did you mean `material.creep.alpha`?", "the key came from `--set material.creep.alpah=2`"]
 - name: set_without_equals
   file: base_valid.yaml
   command: check
