@@ -20,6 +20,7 @@ PACKAGES = [
     ("vtk", "vtkmodules"),
     ("scikit-fem", "skfem"),
     ("pytest", "pytest"),
+    ("jsonschema", "jsonschema"),
 ]
 
 
