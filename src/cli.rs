@@ -7,8 +7,9 @@ use clap::{ArgAction, Parser, Subcommand, ValueEnum};
 /// The version `--version` prints: the package version and the git commit of the build, as
 /// every result file records it (`git_commit`, `mpscreep inspect`).
 pub static VERSION: std::sync::LazyLock<String> = std::sync::LazyLock::new(|| {
-    let commit = env!("MPSCREEP_GIT_COMMIT");
-    format!("{} (git commit {})", env!("CARGO_PKG_VERSION"), if commit.is_empty() { "unknown" } else { commit })
+    let build = mpscreep::report::Build::this();
+    let commit = if build.git_commit.is_empty() { "unknown" } else { build.git_commit };
+    format!("{} (git commit {commit})", build.version)
 });
 
 /// Elastic and creep analysis of plane structures with the MPS particle method.

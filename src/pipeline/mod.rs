@@ -460,11 +460,11 @@ fn run_in_pool(scene: &Scene, dir: &Path, opts: &Options, log: &mut (dyn FnMut(&
                 h5::write_preload(&file, &meta, &out.fields, &out.stats, out.load_factor, &scene.output.fields, &out.surface)?;
                 let st = &out.stats;
                 log::info!(
-                    "preload: linear solve {} of {} unknowns ({} non-zeros): {} iterations, relative residual {:.3e}; assemble {:.3} s, factor {:.3} s, solve {:.3} s",
+                    "preload: linear solve {} of {} unknowns ({} non-zeros){}, relative residual {:.3e}; assemble {:.3} s, factor {:.3} s, solve {:.3} s",
                     st.method,
                     st.dofs,
                     st.nnz,
-                    st.iterations,
+                    if st.method.contains('+') { format!(": {} iterations", st.iterations) } else { String::new() },
                     st.residual,
                     st.assemble_seconds,
                     st.factor_seconds,
