@@ -7,17 +7,19 @@
 
 /// The candidate closest to `word` when it is a likely misspelling of it: the same word in
 /// another case, or at most one edit (insertion, deletion, substitution or transposition of
-/// neighbours) per three letters of `word`, at least one. Ties go to the first candidate.
+/// neighbours) per three letters of `word`, at least one, and fewer edits than either word
+/// has letters (`x` is not a misspelling of `E`). Ties go to the first candidate.
 pub fn closest<'a>(word: &str, candidates: impl IntoIterator<Item = &'a str>) -> Option<&'a str> {
     let lower = word.to_lowercase();
-    let limit = (word.chars().count() / 3).max(1);
+    let len = word.chars().count();
+    let limit = (len / 3).max(1);
     let mut best: Option<(usize, &str)> = None;
     for c in candidates {
         if c == word {
             continue;
         }
         let d = if c.to_lowercase() == lower { 0 } else { strsim::osa_distance(&lower, &c.to_lowercase()) };
-        if d <= limit && best.is_none_or(|(bd, _)| d < bd) {
+        if d <= limit && d < len.min(c.chars().count()) && best.is_none_or(|(bd, _)| d < bd) {
             best = Some((d, c));
         }
     }

@@ -77,6 +77,9 @@ fn issue16_closest_key() {
     assert_eq!(closest("latice", keys), Some("lattice"));
     assert_eq!(closest("Seed", keys), Some("seed"));
     assert_eq!(closest("color", keys), None);
+    assert_eq!(closest("x", ["plane", "E", "nu"]), None);
+    assert_eq!(closest("e", ["plane", "E", "nu"]), Some("E"));
+    assert_eq!(closest("un", ["plane", "E", "nu"]), Some("nu"));
     assert_eq!(closest("rnu", ["run", "resume", "verify"]), Some("run"));
     // serde's three wordings of the accepted keys
     assert_eq!(

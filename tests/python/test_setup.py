@@ -97,4 +97,7 @@ def test_release_binary_answers_version(release_binary, mpscreep, repo_root):
     assert out.returncode == 0, out.stderr
     cargo = (repo_root / "Cargo.toml").read_text()
     version = re.search(r'^version\s*=\s*"([^"]+)"', cargo, re.M).group(1)
-    assert out.stdout.strip() == f"mpscreep {version}"
+    # The version and the git commit of the build, as the result files record it (issue 16).
+    assert re.fullmatch(
+        rf"mpscreep {re.escape(version)} \(git commit ([0-9a-f]{{40}}(-dirty)?|unknown)\)", out.stdout.strip()
+    ), out.stdout
