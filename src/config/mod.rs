@@ -374,6 +374,24 @@ fn raw_scene(file_tree: &serde_yaml::Value, overrides: &[String], file: &Path) -
     })
 }
 
+/// A bad value: the closest accepted word of a choice ("did you mean `umfpack`?"), and the
+/// `--set` that wrote the value, if one did.
+fn explain_value_error(mut e: SceneError, overrides: &[String]) -> SceneError {
+    if let Some((got, accepted)) = suggest::unknown_value(&e.message) {
+        if let Some(best) = suggest::closest(&got, accepted.iter().map(String::as_str)) {
+            e.message.push_str(&format!("; did you mean `{best}`?"));
+        }
+    }
+    let at = suggest::override_segments(&e.key);
+    if let Some(o) = overrides.iter().rev().find(|o| {
+        let k = override_key(o);
+        k.len() <= at.len() && suggest::related(&k, &at)
+    }) {
+        e.message.push_str(&format!(" (the value came from `--set {o}`)"));
+    }
+    e
+}
+
 /// A failed deserialisation of the raw scene: the key path and serde's message.
 struct RawError {
     segs: Vec<suggest::Seg>,
@@ -450,7 +468,7 @@ impl Scene {
             });
         }
         let raw = raw_scene(&value, overrides, file)?;
-        Scene::validate(raw, file)
+        Scene::validate(raw, file).map_err(|e| explain_value_error(e, overrides))
     }
 
     /// Validates a raw scene.

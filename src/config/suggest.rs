@@ -37,6 +37,15 @@ pub fn unknown_field(message: &str) -> Option<(String, Vec<String>)> {
     Some((field.to_string(), candidates))
 }
 
+/// The value and the accepted words of a validator's choice message (``expected `amg` or
+/// `ilu0`, got "jacobi"``); `None` for any other message.
+pub fn unknown_value(message: &str) -> Option<(String, Vec<String>)> {
+    let (head, got) = message.strip_prefix("expected ")?.rsplit_once(", got \"")?;
+    let value = got.strip_suffix('"')?;
+    let candidates: Vec<String> = head.split('`').skip(1).step_by(2).map(str::to_string).collect();
+    (!candidates.is_empty()).then(|| (value.to_string(), candidates))
+}
+
 /// One step of a key path: a map key or a list index.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub enum Seg {

@@ -210,6 +210,7 @@
   command: check
   exit: 2
   message: "solver.lu: expected `faer` or `umfpack`, got \"umfpac\""
+  also: ["did you mean `umfpack`?"]
 - file: solver_preconditioner_unknown.yaml
   command: check
   exit: 2
@@ -220,6 +221,7 @@
   args: ["--set", "solver.linear=iterative", "--set", "solver.preconditioner=jacobi"]
   exit: 2
   message: "solver.preconditioner: expected `amg` or `ilu0`, got \"jacobi\""
+  also: ["(the value came from `--set solver.preconditioner=jacobi`)"]
 
 # --- geometry and boundary
 - file: geometry_two_shapes.yaml

@@ -58,6 +58,23 @@ fn issue16_misspelt_file_key_suggests_the_key_and_names_the_file() {
 }
 
 #[test]
+fn issue16_misspelt_value_suggests_the_word_and_names_set() {
+    let o = mpscreep(&["check", "base_valid.yaml", "--set", "kernel.scheme=lsmsp"], &corpus_dir());
+    assert_one_error_line(&o);
+    assert!(o.stderr.starts_with("error: base_valid.yaml: kernel.scheme: expected `paper`"), "{}", o.describe());
+    assert!(o.stderr.contains("did you mean `lsmps`? (the value came from `--set kernel.scheme=lsmsp`)"), "{}", o.describe());
+    // A value of the file: the suggestion, no --set.
+    let o = mpscreep(&["check", "solver_lu_unknown.yaml"], &corpus_dir());
+    assert_one_error_line(&o);
+    assert!(o.stderr.contains("did you mean `umfpack`?") && !o.stderr.contains("--set"), "{}", o.describe());
+    // A number out of range has no word to suggest, but names its --set.
+    let o = mpscreep(&["check", "base_valid.yaml", "--set", "material.nu=0.5"], &corpus_dir());
+    assert_one_error_line(&o);
+    assert!(!o.stderr.contains("did you mean"), "{}", o.describe());
+    assert!(o.stderr.contains("(the value came from `--set material.nu=0.5`)"), "{}", o.describe());
+}
+
+#[test]
 fn issue16_no_suggestion_without_a_close_key() {
     // Nothing near `zzzzzz`; for `particle.zzzzzz` only the section is suggested.
     let o = mpscreep(&["check", "base_valid.yaml", "--set", "particles.zzzzzz=1"], &corpus_dir());
@@ -71,7 +88,7 @@ fn issue16_no_suggestion_without_a_close_key() {
 
 #[test]
 fn issue16_closest_key() {
-    use mpscreep::config::suggest::{closest, unknown_field};
+    use mpscreep::config::suggest::{closest, unknown_field, unknown_value};
     let keys = ["spacing", "lattice", "jitter", "seed", "anchor", "boundary_layers", "groups"];
     assert_eq!(closest("spaceing", keys), Some("spacing"));
     assert_eq!(closest("latice", keys), Some("lattice"));
@@ -89,6 +106,11 @@ fn issue16_closest_key() {
     assert_eq!(unknown_field("unknown field `x`, expected `a` or `b`"), Some(("x".to_string(), vec!["a".to_string(), "b".to_string()])));
     assert_eq!(unknown_field("unknown field `x`, there are no fields"), Some(("x".to_string(), vec![])));
     assert_eq!(unknown_field("invalid type: string \"a\", expected f64"), None);
+    assert_eq!(
+        unknown_value("expected `amg` or `ilu0`, got \"ilu\""),
+        Some(("ilu".to_string(), vec!["amg".to_string(), "ilu0".to_string()]))
+    );
+    assert_eq!(unknown_value("expected a number > 0 (MPa), got -5"), None);
 }
 
 #[test]
