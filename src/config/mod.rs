@@ -347,7 +347,9 @@ fn raw_scene(file_tree: &serde_yaml::Value, overrides: &[String], file: &Path) -
             key: if key.is_empty() { "(top level)".into() } else { key },
             message: plain_words(&e.message),
         };
-        let Some((field, candidates)) = suggest::unknown_field(&e.message) else { return error };
+        if suggest::unknown_field(&e.message).is_none() {
+            return error;
+        }
         // A key the file does not hold came from the last `--set` on its path.
         let from_set = if suggest::has_path(file_tree, &e.segs) {
             None
@@ -355,13 +357,7 @@ fn raw_scene(file_tree: &serde_yaml::Value, overrides: &[String], file: &Path) -
             overrides.iter().rposition(|o| suggest::related(&override_key(o), &e.segs))
         };
         match from_set {
-            None => {
-                if let Some(best) = suggest::closest(&field, candidates.iter().map(String::as_str)) {
-                    let mut fixed = e.segs.clone();
-                    *fixed.last_mut().expect("an unknown field has a path") = suggest::Seg::Key(best.into());
-                    error.message.push_str(&format!("; did you mean `{}`?", suggest::show_path(&fixed)));
-                }
-            }
+            None => error.message.push_str(&suggest::did_you_mean_key(&e.message, &e.segs).unwrap_or_default()),
             Some(i) => {
                 error.file = PathBuf::from("<--set>");
                 if let Some(better) = corrected_override(file_tree, overrides, i) {

@@ -37,6 +37,16 @@ pub fn unknown_field(message: &str) -> Option<(String, Vec<String>)> {
     Some((field.to_string(), candidates))
 }
 
+/// `; did you mean `KEY`?` for serde's unknown-field message of the key at `segs` (the key
+/// with its last part replaced by the closest accepted one), or `None`.
+pub fn did_you_mean_key(message: &str, segs: &[Seg]) -> Option<String> {
+    let (field, candidates) = unknown_field(message)?;
+    let best = closest(&field, candidates.iter().map(String::as_str))?;
+    let mut fixed = segs.to_vec();
+    *fixed.last_mut()? = Seg::Key(best.into());
+    Some(format!("; did you mean `{}`?", show_path(&fixed)))
+}
+
 /// The value and the accepted words of a validator's choice message (``expected `amg` or
 /// `ilu0`, got "jacobi"``); `None` for any other message.
 pub fn unknown_value(message: &str) -> Option<(String, Vec<String>)> {

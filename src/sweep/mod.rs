@@ -192,7 +192,10 @@ pub fn from_yaml(text: &str, file: &Path) -> Result<Sweep, SweepError> {
     let raw: SweepRaw = serde_path_to_error::deserialize(value).map_err(|e| {
         let key = e.path().to_string();
         let key = if key == "." || key.is_empty() { "(top level)".to_string() } else { key };
-        top.key(&key).err(e.into_inner().to_string().replace("expected f64", "expected a number"))
+        let segs = crate::config::suggest::segments(e.path());
+        let message = e.into_inner().to_string();
+        let hint = crate::config::suggest::did_you_mean_key(&message, &segs).unwrap_or_default();
+        top.key(&key).err(format!("{}{hint}", message.replace("expected f64", "expected a number")))
     })?;
     validate(raw, file)
 }

@@ -238,8 +238,9 @@ def test_summary_h5_and_plots(study: Path):
     [
         ("[0.5, 1, 2]", "[0.5, -1]", "point boundary[1].traction=[0, -70], material.creep.alpha=-1"),
         ("    values: [0.5, 1, 2]", "    valuez: [0.5]", "{sweep}: axes[1].valuez: unknown field `valuez`"),
+        ("    values: [0.5, 1, 2]", "    valuez: [0.5]", "; did you mean `axes[1].values`?"),
     ],
-    ids=["bad point", "unknown key"],
+    ids=["bad point", "unknown key", "unknown key suggestion"],
 )
 def test_bad_sweep_is_refused(tmp_path: Path, repo_root: Path, release_binary: Path, old: str, new: str, message: str):
     """A bad point or key: exit 2, the error names the sweep file and the point or key, and
