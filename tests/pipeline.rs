@@ -31,6 +31,8 @@ mod restart;
 
 #[path = "pipeline/issue15_digests.rs"]
 mod issue15_digests;
+#[path = "pipeline/issue16_cli.rs"]
+mod issue16_cli;
 use serde::Deserialize;
 
 const BIN: &str = env!("CARGO_BIN_EXE_mpscreep");
