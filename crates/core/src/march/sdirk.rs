@@ -189,7 +189,7 @@ impl March<'_> {
             let mut local: Option<Vec<LocalStart>> = None;
             let solved = self.fixed_point(guess, |xk| {
                 let u = self.sys.dofs.expand(xk, dir_i);
-                let g = self.sys.gradients(&u);
+                let g = self.sys.point_strains(&u);
                 let upd: Vec<LocalSolve> = self
                     .own
                     .par_iter()
@@ -197,7 +197,7 @@ impl March<'_> {
                     .with_min_len(512)
                     .map(|(k, &p)| {
                         let start = local.as_ref().map(|l| &l[k]);
-                        self.model.implicit_local_from(&base[k], math::sym(&g[p]), ti, dt_i, start).map_err(|e| e.0)
+                        self.model.implicit_local_from(&base[k], g[p], ti, dt_i, start).map_err(|e| e.0)
                     })
                     .collect();
                 let mut ys = Vec::with_capacity(n_own);
