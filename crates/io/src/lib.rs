@@ -9,8 +9,8 @@
 pub mod atomic;
 pub mod error;
 pub mod hdf5;
-pub mod text;
 pub mod summary;
+pub mod text;
 pub mod vtkhdf;
 
 pub use error::{Error, Result};
