@@ -1,8 +1,9 @@
 # A 304SS plate with a central circular hole creeping at 650 C under a remote tension of
 # 88.263 MPa (quarter model): the elastic peak of about 3 x 88 MPa at the hole edge relaxes
-# as creep redistributes the stress. Boundary-conforming particles put particles on the hole's
-# edge, so the peak is computed there (issue 7; docs/verification.md, "Kirsch" and "Creep at
-# a hole"); `variational` keeps the creep march in equilibrium (lsmps drifts at holes).
+# as creep redistributes the stress. The default scheme of a body with a hole, `lifted`, and
+# its default layer of boundary-conforming particles put particles on the hole's edge, so the
+# peak is computed there: σ_yy at the hole within 0.4 % of an FE creep reference at 1000 h
+# (docs/verification.md, "The lifted scheme"). About 8000 steps: 15-20 min on 2 cores.
 # Units: m, MPa, h, C.
 version: 1
 title: 304SS plate with a hole, 650 C, remote 88.263 MPa (quarter model)
@@ -13,9 +14,9 @@ geometry:
 particles:
   spacing: 0.0005               # l0 (m): a / l0 = 20
   lattice: square
-  boundary_layers: 1            # particles on the hole's edge, with its normal
+  boundary_layers: 1            # particles on the hole's edge, with its normal (the default here)
 kernel:
-  scheme: variational           # energy-consistent: stable creep redistribution at the hole
+  scheme: lifted                # the default for a curved boundary (second order, stable under creep)
 material:
   plane: stress
   E: 144199                     # Blackburn's E(T) at 650 C (MPa), physics.md 5.1

@@ -999,6 +999,8 @@ fn issue13_collocation_on_conforming_layers_and_lsmps_creep_at_holes_are_refused
         ("paper", 2, true, Some("particles.boundary_layers: 2 with kernel.scheme `paper`")),
         ("lsmps", 1, false, None),
         ("variational", 1, true, None),
+        ("lifted", 1, true, None),
+        ("lifted", 0, false, None),
         ("lsmps", 0, true, Some("kernel.scheme: `lsmps` cannot march creep on a body with a curved free or loaded boundary")),
         ("lsmps", 1, true, Some("kernel.scheme: `lsmps` cannot march creep on a body with a curved free or loaded boundary")),
     ];
@@ -1020,7 +1022,11 @@ fn issue13_collocation_on_conforming_layers_and_lsmps_creep_at_holes_are_refused
         let refused = (scheme == "lsmps" && with_creep) || ((scheme == "consistent" || scheme == "paper") && layers > 0);
         assert_eq!(o.code, Some(if refused { 2 } else { 0 }), "{}", o.describe());
         if refused {
-            assert!(o.stderr.contains("use kernel.scheme") || o.stderr.contains("use `variational`"), "{}", o.describe());
+            assert!(
+                o.stderr.contains("use the default kernel.scheme `lifted`") || o.stderr.contains("use the default `lifted`"),
+                "{}",
+                o.describe()
+            );
         }
         match warning {
             Some(w) if refused => assert!(o.stderr.contains(w) && o.stderr.starts_with("error: "), "{scheme} {layers}:\n{}", o.describe()),

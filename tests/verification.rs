@@ -19,3 +19,6 @@ mod sdirk;
 
 #[path = "verification/lifted.rs"]
 mod lifted;
+
+#[path = "verification/lifted_creep.rs"]
+mod lifted_creep;

@@ -15,13 +15,20 @@ pub struct KernelRaw {
     pub stabilization: Option<f64>,
 }
 
-pub fn validate(ctx: &Ctx, raw: Option<&KernelRaw>) -> Result<KernelSpec, SceneError> {
+/// `curved`: whether the body's boundary has an arc. The default scheme is the accurate and
+/// fast one for the body: `lifted` where the boundary is curved (second order there, elastic
+/// and under creep; `consistent` is 8–14 % off at a hole or bore), `consistent` where it is
+/// straight (exact for the paper's plates and about 9× faster than `lifted` on the creep
+/// plate, docs/verification.md, "Choosing a scheme").
+pub fn validate(ctx: &Ctx, raw: Option<&KernelRaw>, curved: bool) -> Result<KernelSpec, SceneError> {
     let default = KernelRaw::default();
     let raw = raw.unwrap_or(&default);
     let scheme = match raw.scheme.as_deref() {
+        None if curved => SchemeKind::Lifted,
         None => SchemeKind::Consistent,
-        Some(name) => SchemeKind::from_name(name)
-            .ok_or_else(|| ctx.err_at("scheme", format!("expected `paper`, `consistent`, `variational` or `lsmps`, got {name:?}")))?,
+        Some(name) => SchemeKind::from_name(name).ok_or_else(|| {
+            ctx.err_at("scheme", format!("expected `lifted`, `lsmps`, `variational`, `consistent` or `paper`, got {name:?}"))
+        })?,
     };
     let radius =
         ctx.number("radius", raw.radius, Some(schemes::info(scheme).default_radius), 1.0, 6.0, true, false, "units of the spacing")?;

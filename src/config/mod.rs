@@ -478,8 +478,12 @@ impl Scene {
             &ctx.key("geometry"),
             raw.geometry.as_ref().ok_or_else(|| ctx.err_at("geometry", "missing: expected a shape"))?,
         )?;
-        let particles = particles::validate(&ctx.key("particles"), raw.particles.as_ref(), &geometry)?;
-        let kernel = kernel::validate(&ctx.key("kernel"), raw.kernel.as_ref())?;
+        let curved = mpscreep_core::conforming::has_curved_boundary(&geometry);
+        let kernel = kernel::validate(&ctx.key("kernel"), raw.kernel.as_ref(), curved)?;
+        // Curved boundaries get one conforming layer unless the scene says otherwise (the
+        // collocation schemes of the paper allow none).
+        let default_layers = u32::from(curved && !mpscreep_core::schemes::info(kernel.scheme).lattice_only);
+        let particles = particles::validate(&ctx.key("particles"), raw.particles.as_ref(), &geometry, default_layers)?;
         let material = material::validate(&ctx.key("material"), raw.material.as_ref())?;
         let boundary = boundary::validate(&ctx.key("boundary"), raw.boundary.as_deref(), &geometry, &particles)?;
         let (loading, time) = loading::validate(&ctx, raw.loading.as_deref(), raw.time.as_ref(), &material, &boundary)?;
@@ -539,7 +543,7 @@ impl Scene {
                 format!(
                     "{} with kernel.scheme `{}`: the collocation schemes are consistent on lattices only, and the conforming \
                      layers are not a lattice (at a hole `consistent` is 10-17 % off, and +52 % on the Lamé bore \
-                     displacement, docs/verification.md); use kernel.scheme `lsmps` (elastic) or `variational` (creep) with \
+                     displacement, docs/verification.md); use the default kernel.scheme `lifted` (elastic and creep) with \
                      boundary-conforming particles, or boundary_layers: 0",
                     scene.particles.boundary_layers,
                     scene.kernel.scheme.name()
@@ -556,8 +560,8 @@ impl Scene {
                 "kernel.scheme",
                 "`lsmps` cannot march creep on a body with a curved free or loaded boundary (a hole, fillet or notch): its \
                  creep march drifts out of equilibrium there (a plate with a hole loses its mean stress within 100 h, \
-                 docs/verification.md, \"Creep at a hole\"); use `variational` with particles.boundary_layers for creep, \
-                 and lsmps for the elastic peak stress (a scene without material.creep)",
+                 docs/verification.md, \"Creep at a hole\"); use the default `lifted` (second order and stable under creep \
+                 at curved boundaries, docs/verification.md, \"The lifted scheme\")",
             ));
         }
         Ok(scene)

@@ -28,7 +28,9 @@ pub struct GroupRaw {
     pub region: Option<ShapeRaw>,
 }
 
-pub fn validate(ctx: &Ctx, raw: Option<&ParticlesRaw>, geometry: &Shape) -> Result<ParticleSpec, SceneError> {
+/// `default_layers`: the conforming layers of a scene that does not set `boundary_layers`
+/// (one where the boundary is curved and the scheme allows them, else none).
+pub fn validate(ctx: &Ctx, raw: Option<&ParticlesRaw>, geometry: &Shape, default_layers: u32) -> Result<ParticleSpec, SceneError> {
     let raw = raw.ok_or_else(|| ctx.err("missing: expected a section with at least `spacing` (m)"))?;
     let spacing = ctx.positive("spacing", raw.spacing, None, "m")?;
     let size = geometry.bbox().size();
@@ -77,7 +79,7 @@ pub fn validate(ctx: &Ctx, raw: Option<&ParticlesRaw>, geometry: &Shape) -> Resu
         }
     };
     let boundary_layers = match raw.boundary_layers {
-        None => 0,
+        None => default_layers,
         Some(k) if k.fract() == 0.0 && (0.0..=4.0).contains(&k) => k as u32,
         Some(k) => return Err(ctx.err_at("boundary_layers", format!("expected a whole number from 0 to 4 (layers), got {k}"))),
     };

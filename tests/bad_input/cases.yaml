@@ -177,7 +177,7 @@
   command: check
   exit: 2
   message: "particles.boundary_layers: 1 with kernel.scheme `consistent`: the collocation schemes are consistent on lattices only"
-  also: ["use kernel.scheme `lsmps` (elastic) or `variational` (creep)"]
+  also: ["use the default kernel.scheme `lifted` (elastic and creep)"]
 - file: boundary_layers_fraction.yaml
   command: check
   exit: 2
@@ -201,7 +201,7 @@
 - file: unknown_scheme.yaml
   command: check
   exit: 2
-  message: "kernel.scheme: expected `paper`, `consistent`, `variational` or `lsmps`, got \"sph\""
+  message: "kernel.scheme: expected `lifted`, `lsmps`, `variational`, `consistent` or `paper`, got \"sph\""
 - file: unknown_lattice.yaml
   command: check
   exit: 2

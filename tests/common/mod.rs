@@ -262,7 +262,7 @@ pub fn block_yaml(scheme: &str, lattice: &str, nx: usize, ny: usize, hole: f64, 
     format!(
         "version: 1\n\
          geometry: {{rectangle: {{min: [0, 0], max: [{w}, {h}]}}{holes}}}\n\
-         particles: {{spacing: {l0}, lattice: {lattice}, jitter: {jitter}, seed: {seed}}}\n\
+         particles: {{spacing: {l0}, lattice: {lattice}, jitter: {jitter}, seed: {seed}, boundary_layers: 0}}\n\
          kernel: {{radius: {radius}, scheme: {scheme}}}\n\
          material: {{plane: stress, E: 200000, nu: 0.3}}\n\
          boundary:\n  - {{name: clamp, edge: left, clamp: true}}\n"

@@ -61,7 +61,7 @@ fn issue16_misspelt_file_key_suggests_the_key_and_names_the_file() {
 fn issue16_misspelt_value_suggests_the_word_and_names_set() {
     let o = mpscreep(&["check", "base_valid.yaml", "--set", "kernel.scheme=lsmsp"], &corpus_dir());
     assert_one_error_line(&o);
-    assert!(o.stderr.starts_with("error: base_valid.yaml: kernel.scheme: expected `paper`"), "{}", o.describe());
+    assert!(o.stderr.starts_with("error: base_valid.yaml: kernel.scheme: expected `lifted`"), "{}", o.describe());
     assert!(o.stderr.contains("did you mean `lsmps`? (the value came from `--set kernel.scheme=lsmsp`)"), "{}", o.describe());
     // A value of the file: the suggestion, no --set.
     let o = mpscreep(&["check", "solver_lu_unknown.yaml"], &corpus_dir());

@@ -220,3 +220,29 @@ fn issue7_conforming_particles_keep_the_minimum_distance_in_a_slot() {
     assert!(dmin >= 0.6 * 0.001 * (1.0 - 1e-9), "{dmin}");
     assert!((body / area - 1.0).abs() < 1e-10);
 }
+
+/// Issue 13: the default scheme and layers follow the boundary: a body with an arc (a hole)
+/// gets `lifted` with one conforming layer, a straight-sided body `consistent` on the clipped
+/// lattice; a scene that names its scheme keeps it, and a collocation scheme keeps no layer.
+#[test]
+fn issue13_defaults_are_lifted_with_one_layer_at_curved_boundaries() {
+    use mpscreep_core::kernel::SchemeKind;
+    let yaml = |geometry: &str, kernel: &str| {
+        format!(
+            "version: 1\ngeometry: {geometry}\nparticles: {{spacing: 0.002}}\n{kernel}material: {{E: 200000, nu: 0.3}}\n\
+             boundary:\n  - {{name: clamp, edge: left, clamp: true}}\n"
+        )
+    };
+    let hole = "{rectangle: {min: [0, 0], max: [0.04, 0.02]}, holes: [{circle: {center: [0.02, 0.01], radius: 0.005}}]}";
+    let plain = "{rectangle: {min: [0, 0], max: [0.04, 0.02]}}";
+    for (geometry, kernel, scheme, layers) in [
+        (hole, "", SchemeKind::Lifted, 1),
+        (plain, "", SchemeKind::Consistent, 0),
+        (hole, "kernel: {scheme: consistent}\n", SchemeKind::Consistent, 0),
+        (hole, "kernel: {scheme: variational}\n", SchemeKind::Variational, 1),
+        (plain, "kernel: {scheme: lifted}\n", SchemeKind::Lifted, 0),
+    ] {
+        let s = crate::common::scene(&yaml(geometry, kernel));
+        assert_eq!((s.kernel.scheme, s.particles.boundary_layers), (scheme, layers), "{geometry} {kernel}");
+    }
+}

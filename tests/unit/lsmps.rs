@@ -15,7 +15,7 @@ const L0: f64 = 0.001;
 fn block(lattice: &str, jitter: f64, radius: f64) -> String {
     format!(
         "version: 1\ngeometry: {{rectangle: {{min: [0, 0], max: [0.016, 0.012]}}, holes: [{{circle: {{center: [0.008, 0.006], radius: 0.003}}}}]}}\n\
-         particles: {{spacing: {L0}, lattice: {lattice}, jitter: {jitter}, seed: 9}}\nkernel: {{radius: {radius}, scheme: lsmps}}\n\
+         particles: {{spacing: {L0}, lattice: {lattice}, jitter: {jitter}, seed: 9, boundary_layers: 0}}\nkernel: {{radius: {radius}, scheme: lsmps}}\n\
          material: {{E: 200000, nu: 0.3}}\nboundary:\n  - {{name: clamp, edge: left, clamp: true}}\n"
     )
 }

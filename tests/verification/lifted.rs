@@ -85,7 +85,7 @@ fn issue13_lifted_quadratic_patch_test_is_exact() {
     let q = Quadratic::new(PlaneMode::Stress);
     for (lattice, jitter, layers) in [("square", 0.0, 0), ("hex", 0.0, 0), ("square", 0.2, 0), ("square", 0.0, 1), ("hex", 0.2, 1)] {
         let yaml = crate::common::block_yaml("lifted", lattice, 16, 12, 3.0, jitter, 11, 3.1)
-            .replace("seed: 11}", &format!("seed: 11, boundary_layers: {layers}}}"));
+            .replace("boundary_layers: 0}", &format!("boundary_layers: {layers}}}"));
         let m = model(&fast_solver(yaml));
         let exact = |x: Vec2| q.u(x);
         let loads = lifted(&m).load_of(m.particles.len(), |x, n| traction(q.stress(x), n));
@@ -169,25 +169,33 @@ fn issue13_lifted_is_symmetric_and_a_compatible_creep_strain_gives_no_stress() {
     }
 }
 
-/// The quarter tube a = 10 mm, b = 20 mm (plane strain, inner pressure p, symmetry planes),
-/// `nwall` spacings across the wall, one conforming layer: the largest error of the hoop stress
-/// over the bore particles and over the outer-surface particles, relative to Lamé's bore value.
-fn tube(nwall: usize) -> (f64, f64) {
+/// The quarter tube a = 10 mm, b = 20 mm (plane strain, inner pressure 43.2 MPa, symmetry
+/// planes), `nwall` spacings across the wall, one conforming layer, scheme `lifted`, elastic
+/// constants `e`, ν = 0.3; `material` adds keys to the material map and `tail` whole sections.
+pub(crate) fn tube_yaml(nwall: usize, e: f64, material: &str, tail: &str) -> String {
     let (a, b, p) = (0.01, 0.02, 43.2);
     let l0 = (b - a) / nwall as f64;
-    let yaml = format!(
+    format!(
         "version: 1\n\
          geometry: {{circle: {{center: [0, 0], radius: {b}}}, holes: [{{circle: {{center: [0, 0], radius: {a}}}}}, \
          {{rectangle: {{min: [-0.05, -0.05], max: [0, 0.05]}}}}, {{rectangle: {{min: [-0.05, -0.05], max: [0.05, 0]}}}}]}}\n\
          particles: {{spacing: {l0}, boundary_layers: 1}}\n\
          kernel: {{scheme: lifted}}\n\
-         material: {{plane: strain, E: {E}, nu: {NU}}}\n\
+         material: {{plane: strain, E: {e}, nu: {NU}{material}}}\n\
          boundary:\n\
          \x20 - {{name: left, edge: {{segment: [[0, {a}], [0, {b}]]}}, symmetry: true}}\n\
          \x20 - {{name: bottom, edge: {{segment: [[{a}, 0], [{b}, 0]]}}, symmetry: true}}\n\
-         \x20 - {{name: bore, edge: {{arc: {{center: [0, 0], radius: {a}, from: 0, to: 90}}}}, traction: {{normal: {}}}}}\n",
+         \x20 - {{name: bore, edge: {{arc: {{center: [0, 0], radius: {a}, from: 0, to: 90}}}}, traction: {{normal: {}}}}}\n{tail}",
         -p
-    );
+    )
+}
+
+/// The quarter tube of [`tube_yaml`], elastic: the largest error of the hoop stress over the
+/// bore particles and over the outer-surface particles, relative to Lamé's bore value.
+fn tube(nwall: usize) -> (f64, f64) {
+    let (a, b, p) = (0.01, 0.02, 43.2);
+    let l0 = (b - a) / nwall as f64;
+    let yaml = tube_yaml(nwall, E, "", "");
     let m = model(&fast_solver(yaml));
     let s = m.system(None);
     let sol = s.solve();

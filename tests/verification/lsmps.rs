@@ -141,7 +141,7 @@ fn issue7_lsmps_is_exact_for_quadratic_fields_on_conforming_particles() {
         for layers in [1, 2] {
             for jitter in [0.0, 0.2] {
                 let yaml =
-                    block_yaml(lattice, 16, 12, 3.0, jitter, 3.1).replace("seed: 11}", &format!("seed: 11, boundary_layers: {layers}}}"));
+                    block_yaml(lattice, 16, 12, 3.0, jitter, 3.1).replace("boundary_layers: 0}", &format!("boundary_layers: {layers}}}"));
                 assert!(yaml.contains("boundary_layers"));
                 let m = model(&fast_solver(yaml));
                 let on_boundary = m.particles.normal.iter().filter(|n| norm(**n) > 0.0).count();
@@ -188,7 +188,7 @@ fn issue7_surface_stress_is_exact_for_quadratic_fields_every_scheme() {
         for &layers in layer_counts {
             let radius = if scheme == "lsmps" { 3.1 } else { 2.1 };
             let yaml = crate::common::block_yaml(scheme, "square", 16, 12, 3.0, 0.0, 11, radius)
-                .replace("seed: 11}", &format!("seed: 11, boundary_layers: {layers}}}"));
+                .replace("boundary_layers: 0}", &format!("boundary_layers: {layers}}}"));
             let m = model(&yaml);
             let rec = SurfaceRecovery::new(&m.scene.geometry, &m.scene.boundary, &m.particles, &m.table);
             let x = &m.particles.position;
@@ -406,7 +406,7 @@ fn issue7_lsmps_compatible_creep_strain_gives_no_stress() {
     // Linear, compatible with the quadratic field U*.
     let q = Quadratic { a: [0.05, -0.02, 0.03, 1e-3, 0.0], b: [0.01, 0.04, -0.02, 0.0, -4e-4], c: [0.008, 0.006] };
     for (lattice, layers) in [("square", 0), ("hex", 0), ("square", 1), ("hex", 1), ("square", 2)] {
-        let yaml = block_yaml(lattice, 16, 12, 3.0, 0.2, 3.1).replace("seed: 11}", &format!("seed: 11, boundary_layers: {layers}}}"));
+        let yaml = block_yaml(lattice, 16, 12, 3.0, 0.2, 3.1).replace("boundary_layers: 0}", &format!("boundary_layers: {layers}}}"));
         let m = model(&fast_solver(yaml));
         let exact = |x: Vec2| q.u(x);
         let s = m.system(Some(&exact));

@@ -198,6 +198,11 @@ pub fn free_pieces(shape: &Shape, held: &[Held], tol: f64) -> Vec<Piece> {
         .collect()
 }
 
+/// Whether the body's boundary has a circular arc anywhere (a hole, fillet, notch or bore).
+pub fn has_curved_boundary(shape: &Shape) -> bool {
+    shape.boundary_pieces().iter().any(|p| matches!(p.curve, Curve::Arc { .. }))
+}
+
 /// Whether the free and loaded boundary has a circular arc (a hole, fillet or notch).
 pub fn has_curved_free_boundary(shape: &Shape, conditions: &[BoundaryCondition], spacing: f64) -> bool {
     let held = held_curves(conditions);

@@ -41,8 +41,15 @@
 //! creep strain that is linear in a cell is followed exactly. A state per particle is not
 //! enough: it cannot follow the strain's variation inside a cell, and the march drifts
 //! (REPORT2 § 6: +474 % with a constant, −282 % with a linear creep strain per particle, tube
-//! 10 across, n = 1, 200 τ). Particle fields are the linear interpolation of the three point
-//! values to $\mathbf x_i$.
+//! 10 across, n = 1, 200 τ).
+//!
+//! **Particle values.** The strain, creep strain and so the stress of a particle (its output,
+//! and the stress on the boundary when the particle lies on it) are recovered from the strain
+//! points of its patch (the cells of the particles within 2.7 l0) by a least-squares
+//! quadratic evaluated at $\mathbf x_i$ (superconvergent patch recovery). The cell's own linear
+//! field evaluated at a boundary particle is an extrapolation: at a bore 20 spacings across it
+//! is 1.5 % off Lamé's hoop stress, the recovery 0.4 % (docs/verification.md, "The lifted
+//! scheme"). The march itself uses only the points' values.
 
 use super::{Reduction, RowAccumulator, Scheme, SchemeInfo, SchemeInput, StrainPoints};
 use crate::boundary::{BoundaryKind, Selection, Traction, TractionRule};
@@ -90,10 +97,9 @@ struct CellOp {
     /// $\hat B_r = \sum_k L_{kr} E_k$ with $b M = L L^\top$, then $C \hat B_r$: [r][s][2m].
     bhat: Vec<f64>,
     cbhat: Vec<f64>,
-    /// $E_k$: [k][s][2m]; and the gradient rows at the particle
-    /// (∂x u_x, ∂y u_x, ∂x u_y, ∂y u_y): [4][2m].
+    /// $E_k$: [k][s][2m]; and the rotation rows $\omega_k$ of $\omega = \partial_y u_x - \partial_x u_y$: [k][2m].
     emat: Vec<f64>,
-    g0: Vec<f64>,
+    wrot: Vec<f64>,
     /// The cell's three strain points: $\mathbf p$ there, and the weights $\alpha_q$ of the
     /// linear interpolation of point values to the particle.
     pts: [[f64; 3]; 3],
@@ -130,7 +136,15 @@ pub struct Lifted {
     touching: Vec<Vec<(u32, u32)>>,
     /// Consistent traction forces at load factor 1 (MN).
     traction: Vec<Vec2>,
+    /// For every particle: the patch-recovery weights (strain point, β) of its values
+    /// (module docs, "Particle values").
+    recovery: Vec<Vec<(u32, f64)>>,
 }
+
+/// The radius of the recovery patch (units of l0): the particles within it lend their strain
+/// points to the fit (docs/verification.md, "The lifted scheme": 2.7 l0 gave the smallest bore
+/// error among 1.6, 2.2, 2.7 and 3.2 l0).
+const PATCH: f64 = 2.7;
 
 /// Voigt stiffness [[λ+2μ, λ, 0], [λ, λ+2μ, 0], [0, 0, μ]].
 fn voigt(el: &Elastic) -> [[f64; 3]; 3] {
@@ -243,7 +257,18 @@ impl Lifted {
             ops.push(op);
         }
         first_point.push(points.owner.len() as u32);
-        Ok(Lifted { cells: ops, points, first_point, surface, psi, touching, traction })
+        let recovery = (0..n)
+            .into_par_iter()
+            .with_min_len(256)
+            .map(|i| {
+                if particles.kind[i] == Kind::Free {
+                    recovery_weights(particles, table, &points, &first_point, &ops[i], i)
+                } else {
+                    Vec::new()
+                }
+            })
+            .collect();
+        Ok(Lifted { cells: ops, points, first_point, surface, psi, touching, traction, recovery })
     }
 }
 
@@ -257,12 +282,12 @@ struct Built {
     points: Vec<(Vec2, f64)>,
 }
 
-/// A cell before its factors: its columns, strain rows $E_k$ [k][s][2m], the off-diagonal
-/// gradient rows at the particle (∂y u_x, ∂x u_y) [2][2m], its moments, loads and surface points.
+/// A cell before its factors: its columns, strain rows $E_k$ [k][s][2m], rotation rows
+/// $\omega_k$ [k][2m], its moments, loads and surface points.
 struct Stage1 {
     cols: Vec<u32>,
     emat: Vec<f64>,
-    goff: Vec<f64>,
+    wrot: Vec<f64>,
     mm: nalgebra::Matrix3<f64>,
     loads: Vec<(u32, Vec2)>,
     surface: Vec<(SurfacePoint, Vec<(u32, f64)>)>,
@@ -494,12 +519,13 @@ impl Ctx<'_> {
                 emat[ei(k, 2) + col] = dmat[at(0, 1, k) + col] + dmat[at(1, 0, k) + col];
             }
         }
-        let mut goff = vec![0.0; 2 * nd];
-        for col in 0..nd {
-            goff[col] = dmat[at(0, 1, 0) + col];
-            goff[nd + col] = dmat[at(1, 0, 0) + col];
+        let mut wrot = vec![0.0; 3 * nd];
+        for k in 0..3 {
+            for col in 0..nd {
+                wrot[k * nd + col] = dmat[at(0, 1, k) + col] - dmat[at(1, 0, k) + col];
+            }
         }
-        Ok(Stage1 { cols, emat, goff, mm, loads, surface })
+        Ok(Stage1 { cols, emat, wrot, mm, loads, surface })
     }
 
     /// Completes cell i: in plane strain the B-bar dilatation (module docs), then the factors
@@ -508,7 +534,7 @@ impl Ctx<'_> {
         let p = self.particles;
         let h = p.spacing;
         let xi = p.position[i];
-        let Stage1 { cols, mut emat, goff, mm, loads, surface } = c;
+        let Stage1 { cols, mut emat, wrot, mm, loads, surface } = c;
         let nd = 2 * cols.len();
         let ei = |k: usize, s: usize| (k * 3 + s) * nd;
         if self.elastic.plane == PlaneMode::Strain {
@@ -556,13 +582,6 @@ impl Ctx<'_> {
                 }
             }
         }
-        let mut g0 = vec![0.0; 4 * nd];
-        for col in 0..nd {
-            g0[col] = emat[ei(0, 0) + col];
-            g0[nd + col] = goff[col];
-            g0[2 * nd + col] = goff[nd + col];
-            g0[3 * nd + col] = emat[ei(0, 1) + col];
-        }
         // Three strain points exact for the cell's moments up to degree 2: with the mean μ
         // and covariance Σ = L Lᵀ of the cell (in p coordinates), z_q = μ + √2 L e_q, e_q three
         // unit vectors 120° apart, weights b|Ω_i|/3 (Σ_q e_q = 0, Σ_q e_q e_qᵀ = 3/2 I).
@@ -593,7 +612,7 @@ impl Ctx<'_> {
         })?;
         // f(x_i) = c_0 with P c = f: α_q = (P⁻¹)_{0q}.
         let alpha = [pinv[(0, 0)], pinv[(0, 1)], pinv[(0, 2)]];
-        Ok(Built { op: CellOp { cols, bhat, cbhat, emat, g0, pts, alpha }, loads, surface, points })
+        Ok(Built { op: CellOp { cols, bhat, cbhat, emat, wrot, pts, alpha }, loads, surface, points })
     }
 }
 
@@ -612,23 +631,86 @@ impl Lifted {
         f
     }
 
-    /// The strain of every body particle's cell at the particle, for displacements `u`.
-    fn at_particles(&self, u: &[Vec2], rows: impl Fn(&CellOp) -> (&[f64], usize) + Sync) -> Vec<Vec<f64>> {
-        self.cells
+    /// (ε_xx, ε_yy, γ_xy, ω) at every strain point for displacements `u` (ω, the rotation
+    /// ∂y u_x − ∂x u_y, only with `rotation`, else 0).
+    fn at_points(&self, u: &[Vec2], rotation: bool) -> Vec<[f64; 4]> {
+        let per: Vec<[[f64; 4]; 3]> = self
+            .cells
             .par_iter()
             .with_min_len(256)
+            .filter(|op| !op.cols.is_empty())
             .map(|op| {
-                let (r, count) = rows(op);
                 let nd = 2 * op.m();
-                (0..count)
-                    .map(|s| {
-                        let row = &r[s * nd..(s + 1) * nd];
-                        op.cols.iter().enumerate().map(|(k, &c)| row[2 * k] * u[c as usize][0] + row[2 * k + 1] * u[c as usize][1]).sum()
-                    })
-                    .collect()
+                let dot = |row: &[f64]| -> f64 {
+                    op.cols.iter().enumerate().map(|(l, &c)| row[2 * l] * u[c as usize][0] + row[2 * l + 1] * u[c as usize][1]).sum()
+                };
+                // E_k u (engineering shear) and ω_k u for k = 0, 1, 2.
+                let eu: [[f64; 4]; 3] = std::array::from_fn(|k| {
+                    let e = |s: usize| dot(&op.emat[(k * 3 + s) * nd..(k * 3 + s + 1) * nd]);
+                    [e(0), e(1), e(2), if rotation { dot(&op.wrot[k * nd..(k + 1) * nd]) } else { 0.0 }]
+                });
+                std::array::from_fn(|q| {
+                    let p = op.pts[q];
+                    std::array::from_fn(|s| p[0] * eu[0][s] + p[1] * eu[1][s] + p[2] * eu[2][s])
+                })
             })
-            .collect()
+            .collect();
+        per.into_iter().flatten().collect()
     }
+
+    /// Values at the strain points carried to every particle by its recovery weights (zero
+    /// at particles that are not in the body).
+    fn recover<T: Copy + Send + Sync>(&self, v: &[T], zero: T, add: impl Fn(T, f64, &T) -> T + Sync) -> Vec<T> {
+        self.recovery.par_iter().with_min_len(256).map(|w| w.iter().fold(zero, |acc, &(q, b)| add(acc, b, &v[q as usize]))).collect()
+    }
+}
+
+/// The patch-recovery weights of body particle i: the least-squares quadratic
+/// $\hat v(\mathbf x) = \sum_{|\alpha| \le 2} c_\alpha\,((\mathbf x - \mathbf x_i)/l_0)^\alpha$ through the values at
+/// the strain points of the cells of i and of its neighbours within [`PATCH`] l0, evaluated at
+/// $\mathbf x_i$: $\hat v(\mathbf x_i) = c_0 = \sum_q \beta_q v_q$ with $\beta = e_0^\top (A^\top A)^{-1} A^\top$. It is exact
+/// for quadratic fields (superconvergent patch recovery, Zienkiewicz & Zhu 1992). Where the
+/// patch cannot carry a quadratic (fewer than 12 points, or a reciprocal condition of
+/// $A^\top A$ below 1e-10) the cell's own linear interpolation is used.
+fn recovery_weights(
+    particles: &ParticleSet,
+    table: &NeighborTable,
+    points: &StrainPoints,
+    first: &[u32],
+    op: &CellOp,
+    i: usize,
+) -> Vec<(u32, f64)> {
+    let x = &particles.position;
+    let h = particles.spacing;
+    let own = first[i]..first[i + 1];
+    let linear = || own.clone().zip(op.alpha).collect::<Vec<_>>();
+    let mut patch: Vec<u32> = own.clone().collect();
+    for &j in table.of(i) {
+        let j = j as usize;
+        if j != i && particles.kind[j] == Kind::Free && math::norm(math::sub(x[j], x[i])) <= PATCH * h {
+            patch.extend(first[j]..first[j + 1]);
+        }
+    }
+    if patch.len() < 12 {
+        return linear();
+    }
+    let mut ata = nalgebra::Matrix6::<f64>::zeros();
+    let basis = |q: u32| {
+        let d = math::sub(points.position[q as usize], x[i]);
+        let (a, b) = (d[0] / h, d[1] / h);
+        nalgebra::Vector6::new(1.0, a, b, a * a, a * b, b * b)
+    };
+    for &q in &patch {
+        let r = basis(q);
+        ata += r * r.transpose();
+    }
+    let Some(inv) = ata.try_inverse() else { return linear() };
+    let rcond = 1.0 / (ata.norm() * inv.norm());
+    if !(rcond > 1e-10) {
+        return linear();
+    }
+    let e0 = inv.row(0).transpose();
+    patch.into_iter().map(|q| (q, e0.dot(&basis(q)))).collect()
 }
 
 impl Scheme for Lifted {
@@ -693,47 +775,21 @@ impl Scheme for Lifted {
     }
 
     fn point_strains(&self, u: &[Vec2]) -> Vec<Sym2> {
-        let per: Vec<[Sym2; 3]> = self
-            .cells
-            .par_iter()
-            .with_min_len(256)
-            .filter(|op| !op.cols.is_empty())
-            .map(|op| {
-                let nd = 2 * op.m();
-                // E_k u for k = 0, 1, 2 (engineering shear).
-                let eu: [[f64; 3]; 3] = std::array::from_fn(|k| {
-                    std::array::from_fn(|s| {
-                        let row = &op.emat[(k * 3 + s) * nd..(k * 3 + s + 1) * nd];
-                        op.cols.iter().enumerate().map(|(l, &c)| row[2 * l] * u[c as usize][0] + row[2 * l + 1] * u[c as usize][1]).sum()
-                    })
-                });
-                std::array::from_fn(|q| {
-                    let p = op.pts[q];
-                    let e: [f64; 3] = std::array::from_fn(|s| p[0] * eu[0][s] + p[1] * eu[1][s] + p[2] * eu[2][s]);
-                    [e[0], e[1], 0.5 * e[2]]
-                })
-            })
-            .collect();
-        per.into_iter().flatten().collect()
+        self.at_points(u, false).into_iter().map(|v| [v[0], v[1], 0.5 * v[2]]).collect()
     }
 
     fn to_particles(&self, v: &[Sym2]) -> Vec<Sym2> {
-        self.cells
-            .iter()
-            .enumerate()
-            .map(|(i, op)| {
-                if op.cols.is_empty() {
-                    return [0.0; 3];
-                }
-                let q0 = self.first_point[i] as usize;
-                std::array::from_fn(|s| (0..3).map(|q| op.alpha[q] * v[q0 + q][s]).sum())
-            })
-            .collect()
+        self.recover(v, [0.0; 3], |acc, w, x| std::array::from_fn(|s| acc[s] + w * x[s]))
     }
 
+    /// ∇U at every body particle: the patch recovery of the gradients at the strain points
+    /// (the B-bar strain and the rotation of each cell's fit there), so that the particle's
+    /// stress is the recovery of the points' stresses.
     fn gradients(&self, u: &[Vec2]) -> Option<Vec<Mat2>> {
-        let g = self.at_particles(u, |op| (&op.g0, if op.cols.is_empty() { 0 } else { 4 }));
-        Some(g.into_iter().map(|v| if v.is_empty() { math::ZERO } else { [[v[0], v[1]], [v[2], v[3]]] }).collect())
+        // ε_xy = γ/2, ω = ∂y u_x − ∂x u_y.
+        let at_points: Vec<Mat2> =
+            self.at_points(u, true).into_iter().map(|v| [[v[0], 0.5 * (v[2] + v[3])], [0.5 * (v[2] - v[3]), v[1]]]).collect();
+        Some(self.recover(&at_points, math::ZERO, |acc, w, g| math::mat_add(&acc, &math::mat_scale(g, w))))
     }
 
     fn traction_forces(&self) -> Option<&[Vec2]> {
