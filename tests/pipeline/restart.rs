@@ -455,3 +455,47 @@ fn issue14_dirk_restart_and_threads_are_bit_identical() {
         assert!(fs::read(a.join("history.csv")).unwrap() == fs::read(c.join("history.csv")).unwrap(), "{integrator}: history.csv");
     }
 }
+
+/// Issue 13: with `lifted` (creep state at the strain points) on the plate with a hole, a run
+/// stopped at 3.7 h of a 10 h hold and resumed equals the uninterrupted run bit for bit, and 1
+/// and 2 threads give identical files, with the default integrator and with `trbdf2`.
+#[test]
+fn issue13_lifted_restart_and_threads_are_bit_identical() {
+    for integrator in ["exponential", "trbdf2"] {
+        let tmp = TempDir::new(&format!("issue13-lifted-{integrator}"));
+        let with = |dir: &Path, threads: &str| -> Vec<String> {
+            let mut v: Vec<String> = vec![
+                "run".into(),
+                "configs/plate_hole_creep_650C.yaml".into(),
+                "--out".into(),
+                dir.display().to_string(),
+                "--quiet".into(),
+            ];
+            for s in [
+                "particles.spacing=0.002".to_string(),
+                "loading.1.hold.duration=10".into(),
+                "output.times=[1, 5, 10]".into(),
+                "output.checkpoint_every.steps=7".into(),
+                format!("time.integrator={integrator}"),
+            ] {
+                v.extend(["--set".into(), s]);
+            }
+            v.extend(["--threads".into(), threads.into()]);
+            v
+        };
+        let a = tmp.join("a");
+        ok(mpscreep(&with(&a, "1"), &manifest()));
+        let b = tmp.join("b");
+        let mut args = with(&b, "1");
+        args.extend(["--stop-at".into(), "3.7".into()]);
+        ok(mpscreep(&args, &manifest()));
+        assert!(!b.join("creep.h5").exists(), "{integrator}: stopped");
+        let bs = b.display().to_string();
+        let o = ok(mpscreep(&["resume", &bs, "--threads", "2"], &manifest()));
+        assert!(o.stdout.contains("continued from the checkpoint"), "{}", o.describe());
+        assert_same_creep(&a, &b, &format!("lifted, {integrator}: stop at 3.7 h (1 thread), resume (2 threads)"));
+        let c = tmp.join("c");
+        ok(mpscreep(&with(&c, "2"), &manifest()));
+        assert_same_datasets(&a.join("creep.h5"), &c.join("creep.h5"), &format!("lifted, {integrator}: threads 1 vs 2"));
+    }
+}
