@@ -456,7 +456,8 @@ fn issue14_dirk_restart_and_threads_are_bit_identical() {
     }
 }
 
-/// Issue 13: with `lifted` (creep state at the strain points) on the plate with a hole, a run
+/// Issue 13: with `lifted` (creep state at the strain points) on the plate with a hole (Norton
+/// n = 5, so that the test is short), a run
 /// stopped at 3.7 h of a 10 h hold and resumed equals the uninterrupted run bit for bit, and 1
 /// and 2 threads give identical files, with the default integrator and with `trbdf2`.
 #[test]
@@ -473,6 +474,7 @@ fn issue13_lifted_restart_and_threads_are_bit_identical() {
             ];
             for s in [
                 "particles.spacing=0.002".to_string(),
+                "material.creep={law: norton, A: 1.8668377585e-15, n: 5}".into(),
                 "loading.1.hold.duration=10".into(),
                 "output.times=[1, 5, 10]".into(),
                 "output.checkpoint_every.steps=7".into(),

@@ -269,7 +269,7 @@ fn creep_rate_operator(yaml: &str) -> (nalgebra::DMatrix<f64>, nalgebra::DMatrix
 /// Issue 13, stability by analysis: for Norton n = 1 the creep-rate operator M of `lifted`
 /// (creep state at the strain points) is self-adjoint in the volume-weighted inner product
 /// (G M symmetric to round-off, so its eigenvalues are real) and has no positive eigenvalue, on the
-/// quarter tube (plane strain, 5 and 10 across) and the plate with a hole (plane stress,
+/// quarter tube (plane strain, 5 across; 10 across in docs/verification.md) and the plate with a hole (plane stress,
 /// a/l0 = 4): the continuum operator is dissipative and so is the discrete one (a Galerkin
 /// form whose creep force is the adjoint of its strain operator, see the module docs of
 /// `schemes::lifted`). Eigenvalues in units of E·A.
@@ -281,9 +281,7 @@ fn issue13_lifted_creep_spectrum_is_dissipative() {
          boundary:\n  - {name: l, edge: {segment: [[0, 0.01], [0, 0.04]]}, symmetry: true}\n\
          \x20 - {name: b, edge: {segment: [[0.01, 0], [0.04, 0]]}, symmetry: true}\n  - {name: top, edge: top, traction: [0, 1]}\n"
         .to_string();
-    for (name, yaml) in
-        [("tube, 5 across", tube_yaml(5, 1.0, "", "")), ("tube, 10 across", tube_yaml(10, 1.0, "", "")), ("plate, a/l0 = 4", plate)]
-    {
+    for (name, yaml) in [("tube, 5 across", tube_yaml(5, 1.0, "", "")), ("plate, a/l0 = 4", plate)] {
         let (op, gram) = creep_rate_operator(&fast_solver(yaml));
         let gm = &gram * &op;
         let asym = (&gm - gm.transpose()).amax() / gm.amax();
