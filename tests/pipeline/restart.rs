@@ -438,20 +438,7 @@ fn issue14_dirk_restart_and_threads_are_bit_identical() {
             args.extend(["--set".into(), format!("time.integrator={integrator}"), "--threads".into(), threads.into()]);
             args
         };
-        let a = tmp.join("a");
-        ok(mpscreep(&with(&a, "1"), &manifest()));
-        let b = tmp.join("b");
-        let mut args = with(&b, "1");
-        args.extend(["--stop-at".into(), "37".into()]);
-        ok(mpscreep(&args, &manifest()));
-        assert!(!b.join("creep.h5").exists(), "{integrator}: stopped");
-        let bs = b.display().to_string();
-        let o = ok(mpscreep(&["resume", &bs, "--threads", "2"], &manifest()));
-        assert!(o.stdout.contains("continued from the checkpoint"), "{}", o.describe());
-        assert_same_creep(&a, &b, &format!("{integrator}: stop at 37 h (1 thread), resume (2 threads)"));
-        let c = tmp.join("c");
-        ok(mpscreep(&with(&c, "2"), &manifest()));
-        assert_same_datasets(&a.join("creep.h5"), &c.join("creep.h5"), &format!("{integrator}: threads 1 vs 2"));
+        let (a, c) = stop_resume_and_threads(&tmp, &with, "37", integrator);
         assert!(fs::read(a.join("history.csv")).unwrap() == fs::read(c.join("history.csv")).unwrap(), "{integrator}: history.csv");
     }
 }
@@ -485,19 +472,27 @@ fn issue13_lifted_restart_and_threads_are_bit_identical() {
             v.extend(["--threads".into(), threads.into()]);
             v
         };
-        let a = tmp.join("a");
-        ok(mpscreep(&with(&a, "1"), &manifest()));
-        let b = tmp.join("b");
-        let mut args = with(&b, "1");
-        args.extend(["--stop-at".into(), "3.7".into()]);
-        ok(mpscreep(&args, &manifest()));
-        assert!(!b.join("creep.h5").exists(), "{integrator}: stopped");
-        let bs = b.display().to_string();
-        let o = ok(mpscreep(&["resume", &bs, "--threads", "2"], &manifest()));
-        assert!(o.stdout.contains("continued from the checkpoint"), "{}", o.describe());
-        assert_same_creep(&a, &b, &format!("lifted, {integrator}: stop at 3.7 h (1 thread), resume (2 threads)"));
-        let c = tmp.join("c");
-        ok(mpscreep(&with(&c, "2"), &manifest()));
-        assert_same_datasets(&a.join("creep.h5"), &c.join("creep.h5"), &format!("lifted, {integrator}: threads 1 vs 2"));
+        stop_resume_and_threads(&tmp, &with, "3.7", &format!("lifted, {integrator}"));
     }
+}
+
+/// Runs `with(dir, threads)` uninterrupted on 1 thread (a), stopped at `stop` hours on 1 thread
+/// and resumed on 2 (b), and uninterrupted on 2 threads (c); asserts that b and c equal a bit
+/// for bit and returns a and c.
+fn stop_resume_and_threads(tmp: &TempDir, with: &dyn Fn(&Path, &str) -> Vec<String>, stop: &str, what: &str) -> (PathBuf, PathBuf) {
+    let a = tmp.join("a");
+    ok(mpscreep(&with(&a, "1"), &manifest()));
+    let b = tmp.join("b");
+    let mut args = with(&b, "1");
+    args.extend(["--stop-at".into(), stop.into()]);
+    ok(mpscreep(&args, &manifest()));
+    assert!(!b.join("creep.h5").exists(), "{what}: stopped");
+    let bs = b.display().to_string();
+    let o = ok(mpscreep(&["resume", &bs, "--threads", "2"], &manifest()));
+    assert!(o.stdout.contains("continued from the checkpoint"), "{}", o.describe());
+    assert_same_creep(&a, &b, &format!("{what}: stop at {stop} h (1 thread), resume (2 threads)"));
+    let c = tmp.join("c");
+    ok(mpscreep(&with(&c, "2"), &manifest()));
+    assert_same_datasets(&a.join("creep.h5"), &c.join("creep.h5"), &format!("{what}: threads 1 vs 2"));
+    (a, c)
 }
