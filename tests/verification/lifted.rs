@@ -7,7 +7,7 @@ use crate::common::{fast_solver, model, norm, tension_yaml, uniaxial, Model, Ten
 use mpscreep::config::PlaneMode;
 use mpscreep_core::math::Vec2;
 use mpscreep_core::schemes::lifted::Lifted;
-use mpscreep_core::schemes::SchemeInput;
+use mpscreep_core::schemes::{Scheme, SchemeInput};
 
 const E: f64 = 200000.0;
 const NU: f64 = 0.3;
@@ -166,6 +166,30 @@ fn issue13_lifted_is_symmetric_and_a_compatible_creep_strain_gives_no_stress() {
         println!("lifted plane {plane}: |K - Kᵀ| / max|K| = {:.1e}; C3 max |stress| / |C:eps_c| = {worst:.1e}", asym / big);
         assert!(asym <= 1e-12 * big, "plane {plane}: asymmetry {:.2e}", asym / big);
         assert!(worst <= 1e-9, "plane {plane}: C3 {worst:.2e}");
+    }
+}
+
+/// The batch creep forces (one contraction per cell, then a gather) are the per-particle sums
+/// of B(x_q)ᵀ σ_c,q w_q, for a creep stress that varies from point to point.
+#[test]
+fn lifted_batch_creep_forces_equal_the_per_particle_sums() {
+    let yaml =
+        "version: 1\ngeometry: {rectangle: {min: [0, 0], max: [0.02, 0.04]}, holes: [{circle: {center: [0.01, 0.02], radius: 0.004}}]}\n\
+                particles: {spacing: 0.002, boundary_layers: 1}\nkernel: {scheme: lifted}\n\
+                material: {plane: stress, E: 150000, nu: 0.3}\nboundary:\n\
+                \x20 - {name: left, edge: left, symmetry: true}\n  - {name: bottom, edge: bottom, symmetry: true}\n";
+    let m = model(yaml);
+    let scheme = lifted(&m);
+    let n = scheme.strain_points().expect("lifted has strain points").len();
+    let sc: Vec<[f64; 3]> = (0..n).map(|q| [(q as f64 * 0.37).sin(), (q as f64 * 0.11).cos(), 0.3 * (q as f64 * 0.05).sin()]).collect();
+    let batch = scheme.creep_forces(m.particles.len(), &sc);
+    let scale = batch.iter().flatten().fold(0.0f64, |a, v| a.max(v.abs()));
+    assert!(scale > 0.0);
+    for (p, f) in batch.iter().enumerate() {
+        let one = scheme.creep_force(p, &sc);
+        for a in 0..2 {
+            assert!((f[a] - one[a]).abs() <= 1e-12 * scale, "particle {p}: batch {f:?}, per particle {one:?}");
+        }
     }
 }
 

@@ -524,7 +524,8 @@ impl<'a> ElasticSystem<'a> {
 
     /// The reduced creep pseudo-force for creep stresses of every particle.
     pub fn creep_rhs(&self, sigma_c: &[Sym2]) -> Vec<f64> {
-        self.dofs.reduce(|p| self.scheme.creep_force(p, sigma_c))
+        let f = self.scheme.creep_forces(self.dofs.first.len(), sigma_c);
+        self.dofs.reduce(|p| f[p])
     }
 
     /// The number of solves so far.

@@ -641,9 +641,8 @@ impl Lifted {
             .filter(|op| !op.cols.is_empty())
             .map(|op| {
                 let nd = 2 * op.m();
-                let dot = |row: &[f64]| -> f64 {
-                    op.cols.iter().enumerate().map(|(l, &c)| row[2 * l] * u[c as usize][0] + row[2 * l + 1] * u[c as usize][1]).sum()
-                };
+                let ul: Vec<f64> = op.cols.iter().flat_map(|&c| u[c as usize]).collect();
+                let dot = |row: &[f64]| -> f64 { row.iter().zip(&ul).map(|(a, b)| a * b).sum() };
                 // E_k u (engineering shear) and ω_k u for k = 0, 1, 2.
                 let eu: [[f64; 4]; 3] = std::array::from_fn(|k| {
                     let e = |s: usize| dot(&op.emat[(k * 3 + s) * nd..(k * 3 + s + 1) * nd]);
@@ -768,6 +767,59 @@ impl Scheme for Lifted {
             }
         }
         f
+    }
+
+    /// The same sums as [`Lifted::creep_force`], contracted once per cell first:
+    /// $v_k = \sum_q w_q\,p_k(\mathbf x_q)\,\boldsymbol\sigma_{c,q}$, then
+    /// $f_{p} \mathrel{+}= \sum_k E_k^\top v_k$ over the cells that touch p (a third of the
+    /// products, and the stresses read once).
+    fn creep_forces(&self, n: usize, sigma_c: &[Sym2]) -> Vec<Vec2> {
+        // Per cell: v_k, then its local force vector Σ_k E_kᵀ v_k over the cell's columns
+        // (the rows of E_k read in order), gathered by particle in a fixed order.
+        let local: Vec<Vec<f64>> = (0..self.cells.len())
+            .into_par_iter()
+            .with_min_len(256)
+            .map(|c| {
+                let op = &self.cells[c];
+                if op.cols.is_empty() {
+                    return Vec::new();
+                }
+                let nd = 2 * op.m();
+                let q0 = self.first_point[c] as usize;
+                let mut v = [[0.0; 3]; 3];
+                for (q, pq) in op.pts.iter().enumerate() {
+                    let (s, w) = (sigma_c[q0 + q], self.points.weight[q0 + q]);
+                    for (vk, &pk) in v.iter_mut().zip(pq) {
+                        for (a, &sa) in vk.iter_mut().zip(&s) {
+                            *a += w * pk * sa;
+                        }
+                    }
+                }
+                let mut out = vec![0.0; nd];
+                for (kk, vk) in v.iter().enumerate() {
+                    for (s, &vs) in vk.iter().enumerate() {
+                        let row = &op.emat[(kk * 3 + s) * nd..(kk * 3 + s + 1) * nd];
+                        for (o, &e) in out.iter_mut().zip(row) {
+                            *o += e * vs;
+                        }
+                    }
+                }
+                out
+            })
+            .collect();
+        (0..n)
+            .into_par_iter()
+            .with_min_len(256)
+            .map(|p| {
+                let mut f = [0.0; 2];
+                for &(c, k) in self.touching.get(p).map(Vec::as_slice).unwrap_or(&[]) {
+                    let l = &local[c as usize];
+                    f[0] += l[2 * k as usize];
+                    f[1] += l[2 * k as usize + 1];
+                }
+                f
+            })
+            .collect()
     }
 
     fn strain_points(&self) -> Option<&StrainPoints> {

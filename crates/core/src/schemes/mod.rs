@@ -33,6 +33,7 @@ use crate::math::{Mat2, Sym2, Vec2};
 use crate::neighbors::{GradientWeight, NeighborTable};
 use crate::particles::ParticleSet;
 use crate::problem::Problem;
+use rayon::prelude::*;
 
 /// How the rows of a scheme are reduced to the unknowns.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -200,6 +201,11 @@ pub trait Scheme: Send + Sync {
     /// particle (mirror particles carrying the mirrored tensor), or of every strain point
     /// when the scheme has them ([`Scheme::strain_points`]).
     fn creep_force(&self, p: usize, sigma_c: &[Sym2]) -> Vec2;
+    /// The creep pseudo-forces of particles `0..n` at once ([`Scheme::creep_force`] of each);
+    /// a scheme overrides it when a shared contraction makes the batch cheaper.
+    fn creep_forces(&self, n: usize, sigma_c: &[Sym2]) -> Vec<Vec2> {
+        (0..n).into_par_iter().with_min_len(1024).map(|p| self.creep_force(p, sigma_c)).collect()
+    }
     /// The points that carry the creep state, when they are not the particles.
     fn strain_points(&self) -> Option<&StrainPoints> {
         None
