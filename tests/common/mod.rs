@@ -247,6 +247,40 @@ pub fn tension_yaml(layout: TensionLayout, scheme: &str, lattice: &str, plane: &
     )
 }
 
+/// The tension patch of [`tension_yaml`] (`nx` = 10, σ = 100 MPa) solved with `scheme` at
+/// its default radius for every layout, lattice and plane mode: (case, largest relative
+/// displacement error over the body's particles, largest stress error
+/// max(|(σ_xx, σ_yy − σ)|, |σ_xy|) / σ), each printed on one line.
+pub fn tension_patch_errors(scheme: &str) -> Vec<(String, f64, f64)> {
+    let sigma = 100.0;
+    let mut out = Vec::new();
+    for layout in [TensionLayout::Symmetry, TensionLayout::Ghost] {
+        for lattice in ["square", "hex"] {
+            for (plane, name) in [(PlaneMode::Stress, "stress"), (PlaneMode::Strain, "strain")] {
+                let m = model(&fast_solver(tension_yaml(layout, scheme, lattice, name, 10, sigma).replace("radius: 2.1, ", "")));
+                let exact = |x: Vec2| uniaxial(plane, 200000.0, 0.3, sigma, x);
+                let s = m.system(Some(&exact));
+                let sol = s.solve();
+                let err = m.max_rel_error(&sol.u, exact);
+                let fields = s.sys.fields(sol.u.clone(), None);
+                let serr = m
+                    .body()
+                    .iter()
+                    .map(|&p| {
+                        let t = fields.stress[p];
+                        norm([t[0], t[1] - sigma]).max(t[2].abs())
+                    })
+                    .fold(0.0, f64::max)
+                    / sigma;
+                let case = format!("{layout:?} {lattice} {name}");
+                println!("{scheme} tension {case}: U {err:.1e}, stress {serr:.1e}");
+                out.push((case, err, serr));
+            }
+        }
+    }
+    out
+}
+
 /// A block `nx` × `ny` l0 (l0 = 1 mm) clamped on the left (ghost layers), free elsewhere,
 /// optionally with a centred hole of radius `hole` l0 and jittered interior particles;
 /// E = 200 GPa, ν = 0.3, plane stress.

@@ -3,7 +3,7 @@
 //! the uniaxial-stress solution, Lamé's thick tube and Kirsch's plate with a hole (their
 //! tractions applied exactly through the scheme's consistent loads).
 
-use crate::common::{fast_solver, model, norm, tension_yaml, uniaxial, Model, TensionLayout};
+use crate::common::{fast_solver, model, norm, tension_patch_errors, Model};
 use mpscreep::config::PlaneMode;
 use mpscreep_core::math::Vec2;
 use mpscreep_core::schemes::lifted::Lifted;
@@ -100,29 +100,8 @@ fn issue13_lifted_quadratic_patch_test_is_exact() {
 /// dilatation of plane strain is exact for a uniform strain), with symmetry planes or ghosts.
 #[test]
 fn issue13_lifted_tension_patch_is_exact() {
-    let sigma = 100.0;
-    for layout in [TensionLayout::Symmetry, TensionLayout::Ghost] {
-        for lattice in ["square", "hex"] {
-            for (plane, name) in [(PlaneMode::Stress, "stress"), (PlaneMode::Strain, "strain")] {
-                let m = model(&fast_solver(tension_yaml(layout, "lifted", lattice, name, 10, sigma).replace("radius: 2.1, ", "")));
-                let exact = |x: Vec2| uniaxial(plane, E, NU, sigma, x);
-                let s = m.system(Some(&exact));
-                let sol = s.solve();
-                let err = m.max_rel_error(&sol.u, exact);
-                let fields = s.sys.fields(sol.u.clone(), None);
-                let serr = m
-                    .body()
-                    .iter()
-                    .map(|&p| {
-                        let t = fields.stress[p];
-                        norm([t[0], t[1] - sigma]).max(t[2].abs())
-                    })
-                    .fold(0.0, f64::max)
-                    / sigma;
-                println!("lifted tension {layout:?} {lattice} {name}: U {err:.1e}, stress {serr:.1e}");
-                assert!(err <= 1e-9 && serr <= 1e-9, "{layout:?} {lattice} {name}: {err:.2e}, {serr:.2e}");
-            }
-        }
+    for (case, err, serr) in tension_patch_errors("lifted") {
+        assert!(err <= 1e-9 && serr <= 1e-9, "{case}: {err:.2e}, {serr:.2e}");
     }
 }
 

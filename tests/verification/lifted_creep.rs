@@ -212,23 +212,31 @@ fn issue13_lifted_creep_plate_norton1_matches_fe() {
 
 /// Issue 13 acceptance: the 304H unit model at 650 °C on the plate with a hole, 1000 h:
 /// σ_yy at the hole and the mean top displacement within 1 % of the FE reference at a/l0 = 20,
-/// observed order ≥ 1.5 from a/l0 = 10. About 8000 steps each (the exponential integrator at
-/// creep ratio 0.1), 6 and 19 minutes on 2 cores: too long for the CI budget, so it runs only
-/// with `MPSCREEP_LONG=1` (docs/verification.md, "The lifted scheme", has its numbers).
+/// observed order ≥ 1.5 over a/l0 = 10, 20 and 40 (the least-squares slope of log|error|
+/// against log l0; the two pairwise orders are printed). Thousands of exponential steps each
+/// (creep ratio 0.1): about 1.5 hours on 2 cores in all, far beyond the CI budget, so it runs
+/// only with `MPSCREEP_LONG=1` (docs/verification.md, "The lifted scheme", has its numbers).
 #[test]
-#[ignore = "release: long verification run (25 minutes; runs with MPSCREEP_LONG=1)"]
+#[ignore = "release: long verification run (about 1.5 hours; runs with MPSCREEP_LONG=1)"]
 fn issue13_lifted_creep_plate_ornl_converges() {
     if std::env::var_os("MPSCREEP_LONG").is_none() {
-        println!("skipped: set MPSCREEP_LONG=1 to run the 25-minute 304H plate-with-a-hole verification");
+        println!("skipped: set MPSCREEP_LONG=1 to run the 1.5-hour 304H plate-with-a-hole verification");
         return;
     }
-    let runs: Vec<Vec<(f64, [f64; 3])>> =
-        [10, 20].iter().map(|&res| plate_creep(res, "{law: ornl-304h}", "plate_ornl.csv", &[1.0, 10.0, 100.0, 1000.0], "{}")).collect();
-    let (coarse, fine) = (runs[0][3].1, runs[1][3].1);
+    let res = [10, 20, 40];
+    let runs: Vec<[f64; 3]> =
+        res.iter().map(|&r| plate_creep(r, "{law: ornl-304h}", "plate_ornl.csv", &[1.0, 10.0, 100.0, 1000.0], "{}")[3].1).collect();
+    let fine = runs[1];
     assert!(fine[0].abs() <= 0.01 && fine[2].abs() <= 0.01, "a/l0 = 20 at 1000 h: {fine:?}");
-    let order = |k: usize| (coarse[k] / fine[k]).abs().log2();
-    println!("lifted plate 304H: orders at 1000 h (a/l0 10 → 20): σ_yy {:.2}, u_y {:.2}", order(0), order(2));
-    assert!(order(0) >= 1.5 && order(2) >= 1.5, "orders {:.2} {:.2}", order(0), order(2));
+    for k in [0, 2] {
+        let (x, y): (Vec<f64>, Vec<f64>) = res.iter().zip(&runs).map(|(&r, e)| ((1.0 / r as f64).ln(), e[k].abs().ln())).unzip();
+        let (mx, my) = (x.iter().sum::<f64>() / 3.0, y.iter().sum::<f64>() / 3.0);
+        let slope = x.iter().zip(&y).map(|(a, b)| (a - mx) * (b - my)).sum::<f64>() / x.iter().map(|a| (a - mx).powi(2)).sum::<f64>();
+        let pair = |i: usize| (runs[i][k] / runs[i + 1][k]).abs().log2();
+        let name = if k == 0 { "σ_yy at (a, 0)" } else { "mean top u_y" };
+        println!("lifted plate 304H, {name} at 1000 h: order {slope:.2} over a/l0 10, 20, 40 (pairs {:.2}, {:.2})", pair(0), pair(1));
+        assert!(slope >= 1.5, "{name}: order {slope:.2}");
+    }
 }
 
 /// The discrete creep-rate operator of Norton's law with n = 1 (A = 1 /(MPa h)) for the

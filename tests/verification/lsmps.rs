@@ -2,7 +2,9 @@
 //! closed forms: the Navier operator and the tractions of a quadratic field, rigid motions,
 //! the uniaxial-stress solution, Timoshenko & Goodier's cantilever, Kirsch's plate.
 
-use crate::common::{cantilever_yaml, fast_solver, model, norm, tension_yaml, timoshenko_goodier, uniaxial, Model, TensionLayout};
+use crate::common::{
+    cantilever_yaml, fast_solver, model, norm, tension_patch_errors, tension_yaml, timoshenko_goodier, uniaxial, Model, TensionLayout,
+};
 use mpscreep::config::PlaneMode;
 use mpscreep_core::boundary::surface_feet;
 use mpscreep_core::math::Vec2;
@@ -265,29 +267,8 @@ fn issue7_lsmps_rigid_motions_cost_no_force() {
 /// stress and strain).
 #[test]
 fn issue7_lsmps_tension_patch_is_exact() {
-    let sigma = 100.0;
-    for layout in [TensionLayout::Symmetry, TensionLayout::Ghost] {
-        for lattice in LATTICES {
-            for (plane, name) in [(PlaneMode::Stress, "stress"), (PlaneMode::Strain, "strain")] {
-                let m = model(&fast_solver(tension_yaml(layout, "lsmps", lattice, name, 10, sigma).replace("radius: 2.1, ", "")));
-                let exact = |x: Vec2| uniaxial(plane, E, NU, sigma, x);
-                let s = m.system(Some(&exact));
-                let sol = s.solve();
-                let err = m.max_rel_error(&sol.u, exact);
-                let fields = s.sys.fields(sol.u.clone(), None);
-                let serr = m
-                    .body()
-                    .iter()
-                    .map(|&p| {
-                        let t = fields.stress[p];
-                        norm([t[0], t[1] - sigma]).max(t[2].abs())
-                    })
-                    .fold(0.0, f64::max)
-                    / sigma;
-                println!("lsmps tension {layout:?} {lattice} {name}: U {err:.1e}, stress {serr:.1e}");
-                assert!(err <= 1e-10 && serr <= 1e-9, "{layout:?} {lattice} {name}: {err:.2e}, {serr:.2e}");
-            }
-        }
+    for (case, err, serr) in tension_patch_errors("lsmps") {
+        assert!(err <= 1e-10 && serr <= 1e-9, "{case}: {err:.2e}, {serr:.2e}");
     }
 }
 
