@@ -38,6 +38,7 @@ import os
 import sys
 import xml.etree.ElementTree as ET
 
+import mpspost  # noqa: F401  (first: with the wrong interpreter it says how to run this script)
 import numpy as np
 
 from mpspost.cli import ArgumentParser, main_wrapper

@@ -23,6 +23,7 @@ import sys
 import tempfile
 import time
 
+import mpspost  # noqa: F401  (first: with the wrong interpreter it says how to run this script)
 import numpy as np
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent

@@ -27,6 +27,7 @@ import argparse
 import os
 import sys
 
+import mpspost  # noqa: F401  (first: with the wrong interpreter it says how to run this script)
 import numpy as np
 
 from mpspost.cli import ArgumentParser, main_wrapper

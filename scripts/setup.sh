@@ -1,7 +1,10 @@
 # shellcheck shell=bash
-# Installs what mpscreep needs and is missing; sourced by scripts/run and scripts/test.
+# Installs what mpscreep needs and is missing; sourced by scripts/run, scripts/py and
+# scripts/test.
 #
-#   source scripts/setup.sh && mps_setup
+#   source scripts/setup.sh && mps_setup           # everything (scripts/test)
+#   source scripts/setup.sh && mps_setup_build     # steps 1 and 3 (scripts/run)
+#   source scripts/setup.sh && mps_setup_python    # steps 2 and 4 (scripts/py)
 #
 # Prints one line per thing it installs and nothing when everything is present. Installer
 # output goes to a log file that is shown (its last lines) only when the install fails.
@@ -225,13 +228,25 @@ mps_ensure_venv_vtk93() {
     fi
 }
 
-# Everything the two commands need.
-mps_setup() {
+# What the build and the main job need (scripts/run): the system libraries the binary links
+# and cargo. No Python: the main job does not use it.
+mps_setup_build() {
     mps_ensure_hdf5
     mps_ensure_suitesparse
-    mps_ensure_egl
     mps_ensure_cargo
+}
+
+# What the Python scripts need (scripts/py, on their first use, and scripts/test): EGL for
+# off-screen rendering and the virtual environment .venv.
+mps_setup_python() {
+    mps_ensure_egl
     mps_ensure_venv
     PATH="$MPS_VENV/bin:$PATH"
     export PATH
+}
+
+# Everything scripts/test needs.
+mps_setup() {
+    mps_setup_build
+    mps_setup_python
 }

@@ -37,6 +37,7 @@ import tempfile
 import time
 from pathlib import Path
 
+import mpspost  # noqa: F401  (first: with the wrong interpreter it says how to run this script)
 import numpy as np
 
 ROOT = Path(__file__).resolve().parent.parent

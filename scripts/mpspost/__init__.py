@@ -21,7 +21,25 @@ file that cannot be written, a comparison outside a requested tolerance) and 2 o
 (a missing or foreign directory or file, a bad option).
 """
 
-from .errors import Failure, InputError
-from .run import Run
+import os as _os
+import sys as _sys
+
+# The scripts import this package before numpy, so that a run with an interpreter that lacks
+# the packages of scripts/requirements.txt (the system python3) ends with one line that says
+# how to run them, not a traceback.
+try:
+    import h5py as _h5py  # noqa: F401
+    import numpy as _np  # noqa: F401
+except ModuleNotFoundError as _e:
+    _prog = _os.path.basename(_sys.argv[0]) or "mpspost"
+    print(
+        f"{_prog}: error: the Python package '{_e.name}' is not installed for {_sys.executable}; run the script as "
+        f"`scripts/py {_prog} ...` (it creates the virtual environment .venv on first use) or with .venv/bin/python",
+        file=_sys.stderr,
+    )
+    raise SystemExit(2) from None
+
+from .errors import Failure, InputError  # noqa: E402
+from .run import Run  # noqa: E402
 
 __all__ = ["Failure", "InputError", "Run"]

@@ -6,8 +6,11 @@ from __future__ import annotations
 import importlib
 import importlib.metadata
 import re
+from pathlib import Path
 
 import pytest
+
+REPO = Path(__file__).resolve().parents[2]
 
 # (distribution name in requirements.txt, module to import)
 PACKAGES = [
@@ -101,3 +104,65 @@ def test_release_binary_answers_version(release_binary, mpscreep, repo_root):
     assert re.fullmatch(
         rf"mpscreep {re.escape(version)} \(git commit ([0-9a-f]{{40}}(-dirty)?|unknown)\)", out.stdout.strip()
     ), out.stdout
+
+
+def _python_without_packages():
+    """A python3 on PATH (outside .venv) that lacks h5py or numpy, or None."""
+    import os
+    import shutil
+    import subprocess
+
+    venv_bin = str(REPO / ".venv" / "bin")
+    path = os.pathsep.join(p for p in os.environ.get("PATH", "").split(os.pathsep) if p and p != venv_bin)
+    exe = shutil.which("python3", path=path)
+    if exe is None:
+        return None
+    probe = subprocess.run([exe, "-c", "import h5py, numpy"], capture_output=True)
+    return exe if probe.returncode != 0 else None
+
+
+
+@pytest.mark.parametrize("script", ["plot_history.py", "render_fields.py", "export_xdmf.py", "compare_runs.py"])
+def test_issue16_scripts_say_how_to_run_them_with_the_wrong_python(script, tmp_path):
+    """Issue 16 item 3: with an interpreter that lacks the packages (the system python3), a
+    script ends with exit 2 and one line naming scripts/py, not a ModuleNotFoundError traceback."""
+    import subprocess
+
+    exe = _python_without_packages()
+    if exe is None:
+        pytest.skip("every python3 on PATH has h5py and numpy: no interpreter to show the message with")
+    out = subprocess.run([exe, str(REPO / "scripts" / script), "x"], cwd=tmp_path, capture_output=True, text=True)
+    assert out.returncode == 2, out.stderr
+    lines = out.stderr.strip().splitlines()
+    assert len(lines) == 1 and "scripts/py" in lines[0] and "Traceback" not in out.stderr, out.stderr
+
+
+def test_issue16_scripts_py_runs_a_script_from_another_directory(tmp_path):
+    """Issue 16 item 8: scripts/py runs a script with .venv's interpreter from any directory
+    (relative arguments from the calling directory); an unknown script is exit 2."""
+    import subprocess
+
+    py = str(REPO / "scripts" / "py")
+    ok = subprocess.run([py, "plot_history", "missing-run"], cwd=tmp_path, capture_output=True, text=True, timeout=600)
+    # The script itself ran (its own bad-input message for the relative path), exit 2.
+    assert ok.returncode == 2 and "missing-run" in ok.stderr and "no script" not in ok.stderr, ok.stderr
+    help_ = subprocess.run([py, "plot_history.py", "--help"], cwd=tmp_path, capture_output=True, text=True, timeout=600)
+    assert help_.returncode == 0 and "usage" in help_.stdout.lower(), help_.stderr
+    bad = subprocess.run([py, "no_such_script"], cwd=tmp_path, capture_output=True, text=True)
+    assert bad.returncode == 2 and "no script 'no_such_script.py'" in bad.stderr, bad.stderr
+    listed = subprocess.run([py, "--list"], capture_output=True, text=True)
+    assert listed.returncode == 0 and "plot_history.py" in listed.stdout.split()
+
+
+def test_issue16_scripts_run_installs_no_python():
+    """Issue 16 item 8: scripts/run sets up only the build (mps_setup_build: HDF5, SuiteSparse,
+    cargo); the Python environment is made by scripts/py and scripts/test."""
+    import subprocess
+
+    run = (REPO / "scripts" / "run").read_text()
+    assert "mps_setup_build" in run and "mps_setup\n" not in run and "mps_ensure_venv" not in run
+    body = subprocess.run(
+        ["bash", "-c", "source scripts/setup.sh && declare -f mps_setup_build"], cwd=REPO, capture_output=True, text=True
+    )
+    assert body.returncode == 0, body.stderr
+    assert "venv" not in body.stdout and "egl" not in body.stdout.lower(), body.stdout
