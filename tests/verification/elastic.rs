@@ -463,9 +463,14 @@ fn e3_cantilever_with_zero_clamp_as_in_the_config() {
 fn e3_cantilever_refinement_every_scheme() {
     let mut table = Vec::new();
     for scheme in SCHEMES {
+        // `paper` only to nh = 40: its answer is far too stiff at every spacing, which 40
+        // shows as well as 80; the nh = 80 level (5·10⁴ particles, faer's LU: 35 s of CPU
+        // for `consistent`, measured) is the costliest of the test.
+        let levels: &[usize] = if scheme == "paper" { &[10, 20, 40] } else { &[10, 20, 40, 80] };
         for exact in [true, false] {
-            let r: Vec<f64> = [10, 20, 40, 80].iter().map(|&nh| cantilever_ratio(scheme, nh, exact)).collect();
-            println!("E3 {scheme} exact ghosts {exact}: 10/20/40/80: {:.5} {:.5} {:.5} {:.5}", r[0], r[1], r[2], r[3]);
+            let r: Vec<f64> = levels.iter().map(|&nh| cantilever_ratio(scheme, nh, exact)).collect();
+            let shown: Vec<String> = levels.iter().zip(&r).map(|(n, v)| format!("{n}: {v:.5}")).collect();
+            println!("E3 {scheme} exact ghosts {exact}: {}", shown.join(", "));
             table.push((scheme, exact, r));
         }
     }
@@ -480,7 +485,7 @@ fn e3_cantilever_refinement_every_scheme() {
             }
             ("consistent", false) => assert!(e[3] < e[2] && e[2] < e[1] && e[3] < 0.02, "{r:?}"),
             ("variational", _) => assert!(e[3] < e[2] && e[2] < e[1] && e[1] < e[0] && e[3] < 0.003, "{r:?}"),
-            ("paper", _) => assert!(r.windows(2).all(|w| w[1] > w[0]) && r[3] < 0.4, "paper: far too stiff {r:?}"),
+            ("paper", _) => assert!(r.windows(2).all(|w| w[1] > w[0]) && r[2] < 0.4, "paper: far too stiff {r:?}"),
             _ => unreachable!(),
         }
     }
