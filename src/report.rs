@@ -110,8 +110,11 @@ pub struct MemoryEstimate {
     pub solver: &'static str,
     /// `solver.lu` when the solver is `lu` (`faer` or `umfpack`), else `null`.
     pub lu_library: Option<String>,
-    /// Estimated peak memory of the preload (MiB, [`memory_model`]).
+    /// Estimated peak memory of the preload (MiB, [`memory_model`] + `scheme_mib`).
     pub peak_mib: f64,
+    /// The part of `peak_mib` that the scheme keeps besides the matrix: `lifted`'s cell
+    /// operators ([`lifted_bytes`]); 0 for the other schemes.
+    pub scheme_mib: f64,
     /// With `solver.linear: direct`, the estimate with `solver.linear: iterative`, else `null`.
     pub iterative: Option<IterativeAlternative>,
 }
@@ -173,6 +176,9 @@ impl CheckReport {
             m.solver,
             if m.lu_library.as_deref() == Some("umfpack") { ", umfpack" } else { "" }
         );
+        if m.scheme_mib > 0.0 {
+            let _ = writeln!(s, "memory of the scheme's cell operators: about {:.0} MiB of it (lifted)", m.scheme_mib);
+        }
         if let Some(alt) = &m.iterative {
             let _ = writeln!(s, "memory with solver.linear: iterative: about {:.0} MiB ({})", alt.peak_mib, alt.solver);
         }
@@ -242,8 +248,19 @@ pub struct Estimate {
     /// The linear solver the scene will use: `lu`, `cholesky`, `cg+amg`, `bicgstab+amg` or
     /// `bicgstab+ilu0`.
     pub solver: &'static str,
-    /// Estimated peak memory of the preload (MiB), by [`memory_model`].
+    /// Bytes the scheme keeps besides the matrix: `lifted`'s cells ([`lifted_bytes`]); 0 for
+    /// the other schemes, whose operators are the neighbour table's.
+    pub scheme_bytes: f64,
+    /// Estimated peak memory of the preload (MiB): [`memory_model`] + `scheme_bytes`.
     pub memory_mib: f64,
+}
+
+impl Estimate {
+    /// The peak memory (MiB) of the preload with `solver.linear: iterative` and AMG.
+    pub fn iterative_mib(&self, galerkin: bool) -> f64 {
+        let alt = if galerkin { "cg+amg" } else { "bicgstab+amg" };
+        memory_model(alt, self.dofs, self.matrix_bytes, self.particles) + self.scheme_bytes / 1048576.0
+    }
 }
 
 /// Peak memory of a preload (MiB) for `dofs` unknowns, a matrix of `matrix_bytes` and
@@ -262,6 +279,14 @@ pub struct Estimate {
 /// operators), linear in the size: 1.95 × the estimated matrix bytes, fitted to the peak RSS of
 /// the plate's preload (docs/benchmarks/2026-12-16/amg: 569 / 618 MiB measured at 200 256
 /// unknowns for `variational` / `consistent`, 5491 MiB at 1 999 396 unknowns, `variational`).
+/// The Cholesky of `lifted` (`cholesky-lifted`) factors a wider matrix (a row couples the
+/// columns of every cell that touches the particle: 181 particles on the square lattice at the
+/// default radius 3.1, against the 55 counted for `variational` at its 2.1): $M_0 = 436$ MiB, $b = 1.17$,
+/// fitted to the preload peaks of the plate with a hole at 19 248 and 76 536 unknowns less
+/// its cell operators ([`lifted_bytes`], added by [`estimate_of`]), times the row's particle
+/// count (`matrix_bytes` / (24 · `dofs`)) over the fit's 181: the nested-dissection factor's
+/// fill grows with the square of the separators' width, i.e. with the row (checked on the hex
+/// lattice and at r_e = 2.5 l0, docs/benchmarks.md).
 /// 20 MiB and 600 bytes per particle are added for the process and the particle data.
 pub fn memory_model(solver: &str, dofs: usize, matrix_bytes: f64, particles: usize) -> f64 {
     let n = dofs as f64 / 19800.0;
@@ -270,10 +295,110 @@ pub fn memory_model(solver: &str, dofs: usize, matrix_bytes: f64, particles: usi
         "lu" => 630.0 * n.powf(1.34),
         "lu-umfpack" => 312.0 * n.powf(1.19),
         "cholesky" => 145.0 * n.powf(1.14),
+        "cholesky-lifted" => {
+            // The factor's fill grows with the separators' width, whose square is the row's
+            // particle count: scaled from the fit's 181 (square lattice, r_e = 3.1 l0).
+            let row = if dofs > 0 { matrix_bytes / (24.0 * dofs as f64) } else { 181.0 };
+            436.0 * n.powf(1.17) * row / 181.0
+        }
         "cg+amg" | "bicgstab+amg" => 1.95 * matrix_bytes / 1048576.0 + vectors,
         _ => 2.0 * matrix_bytes / 1048576.0 + vectors,
     };
     20.0 + solve + particles as f64 * 600.0 / 1048576.0
+}
+
+/// The sizes of `lifted`'s cell of an interior particle on the ideal lattice (counts of
+/// lattice points, the particle itself included where it is one of them).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct LiftedSizes {
+    /// The particle's stencil: the particles within r_e (its neighbours and itself).
+    pub stencil: usize,
+    /// The cell's columns m: its own stencil and the stencils of the particles across its
+    /// edges (4 on the square lattice, 6 on the hex), the union (`CellOp::cols`).
+    pub columns: usize,
+    /// The particles a row of K couples: the columns of every cell whose columns hold the
+    /// particle (the difference set of the columns with themselves).
+    pub row: usize,
+    /// The cells of the recovery patch: the particle and its neighbours within 2.7 l0 (and
+    /// r_e).
+    pub patch: usize,
+}
+
+/// [`LiftedSizes`] for `lattice` and the kernel radius `radius` (r_e / l0), counted on the
+/// lattice (neighbours at a distance < r_e, as the neighbour table takes them).
+pub fn lifted_sizes(lattice: crate::config::Lattice, radius: f64) -> LiftedSizes {
+    use std::collections::HashSet;
+    // Lattice coordinates (i, j) of the point i e1 + j e2.
+    let (e1, e2) = match lattice {
+        crate::config::Lattice::Square => ([1.0, 0.0], [0.0, 1.0]),
+        crate::config::Lattice::Hex => ([1.0, 0.0], [0.5, 0.75f64.sqrt()]),
+    };
+    let at = |(i, j): (i64, i64)| [i as f64 * e1[0] + j as f64 * e2[0], i as f64 * e1[1] + j as f64 * e2[1]];
+    let dist = |a: (i64, i64)| {
+        let x = at(a);
+        (x[0] * x[0] + x[1] * x[1]).sqrt()
+    };
+    let reach = (2.0 * radius + 4.0).ceil() as i64;
+    let within = |r: f64, inclusive: bool| -> Vec<(i64, i64)> {
+        let mut out = Vec::new();
+        for i in -reach..=reach {
+            for j in -reach..=reach {
+                let d = dist((i, j));
+                if d < r - 1e-9 || (inclusive && d <= r + 1e-9) {
+                    out.push((i, j));
+                }
+            }
+        }
+        out
+    };
+    let disk = within(radius, false);
+    // The Voronoi neighbours: the nearest lattice points (distance 1).
+    let voronoi: Vec<(i64, i64)> = within(1.0, true).into_iter().filter(|&a| a != (0, 0)).collect();
+    let mut cols: HashSet<(i64, i64)> = disk.iter().copied().collect();
+    for v in &voronoi {
+        cols.extend(disk.iter().map(|d| (d.0 + v.0, d.1 + v.1)));
+    }
+    let mut row: HashSet<(i64, i64)> = HashSet::new();
+    for a in &cols {
+        row.extend(cols.iter().map(|b| (a.0 - b.0, a.1 - b.1)));
+    }
+    let patch = disk.iter().filter(|&&a| dist(a) <= 2.7 + 1e-9).count();
+    LiftedSizes { stencil: disk.len(), columns: cols.len(), row: row.len(), patch }
+}
+
+/// Bytes that `lifted` (crates/core/src/schemes/lifted.rs) keeps for one body particle whose
+/// cell has `m` columns and whose recovery patch has `patch` cells, from its data structures
+/// (f64: 8 bytes, u32: 4, a `Vec` header: 24):
+/// - `CellOp`: the strain rows E_k [3 × 3 × 2m], B̂ and C B̂ [3 × 3 × 2m] each, the rotation
+///   rows ω_k [3 × 2m] (480 m), the columns (4 m), the three strain points and weights and
+///   five headers (216);
+/// - `touching`: a (cell, column) pair of 8 bytes for every cell column, m per particle on
+///   average, and its header (8 m + 24);
+/// - `recovery`: (strain point, β) pairs of 16 bytes for the three strain points of each
+///   patch cell, and its header (48 patch + 24);
+/// - the strain points (owner 4, position 16, weight 8, three of them: 84), `first_point` (4)
+///   and the consistent traction forces (16).
+///
+/// That is 492 m + 48 patch + 368 bytes: 25 484 at m = 49, patch = 21 (square lattice, r_e =
+/// 3.1 l0). The matrix is not included (it is in [`memory_model`]), nor the surface rows
+/// ([`lifted_bytes`] adds them).
+pub fn lifted_cell_bytes(m: usize, patch: usize) -> f64 {
+    let cell = 8.0 * (9.0 + 9.0 + 9.0 + 3.0) * 2.0 * m as f64 + 4.0 * m as f64 + 5.0 * 24.0 + 72.0 + 24.0;
+    let touching = 8.0 * m as f64 + 24.0;
+    let recovery = 16.0 * 3.0 * patch as f64 + 24.0;
+    let rest = 3.0 * (4.0 + 16.0 + 8.0) + 4.0 + 16.0;
+    cell + touching + recovery + rest
+}
+
+/// Bytes of `lifted`'s storage for a scene: [`lifted_cell_bytes`] per body particle (sizes of
+/// the interior cell, [`lifted_sizes`]), the empty cell, lists and index entries of the other
+/// particles (284 bytes each), and the surface rows: the edge points of the boundary (two per
+/// sub-edge; counted as 8 per spacing of the whole perimeter, as where an arc is cut into
+/// chords of 0.25 l0: an upper bound), each 56 bytes and a shape row of (stencil) 16-byte
+/// entries.
+pub fn lifted_bytes(sizes: LiftedSizes, body: usize, others: usize, perimeter_spacings: f64) -> f64 {
+    let surface = 8.0 * perimeter_spacings * (56.0 + 16.0 * sizes.stencil as f64);
+    body as f64 * lifted_cell_bytes(sizes.columns, sizes.patch) + others as f64 * 284.0 + surface
 }
 
 /// Generates the particles and the neighbour table in memory and estimates the size of a
@@ -303,7 +428,14 @@ pub fn estimate_of(scene: &Scene, p: &mpscreep_core::particles::ParticleSet) -> 
     };
     // One-ring stencil (`lsmps`): the particles within r_e.
     let ring1 = (ring2 as f64 / 4.0) as usize;
-    let stencil = if mpscreep_core::schemes::info(scene.kernel.scheme).one_ring { ring1 } else { ring2 };
+    let lifted = (scene.kernel.scheme == SchemeKind::Lifted).then(|| lifted_sizes(p.lattice, scene.kernel.radius));
+    let stencil = if let Some(sizes) = lifted {
+        sizes.row
+    } else if mpscreep_core::schemes::info(scene.kernel.scheme).one_ring {
+        ring1
+    } else {
+        ring2
+    };
     let nnz = dofs * 2 * stencil;
     let matrix_bytes = nnz as f64 * 12.0;
     let solver = mpscreep_core::system::solver_method(
@@ -311,9 +443,17 @@ pub fn estimate_of(scene: &Scene, p: &mpscreep_core::particles::ParticleSet) -> 
         scene.solver.preconditioner,
         mpscreep_core::schemes::info(scene.kernel.scheme).reduction == mpscreep_core::schemes::Reduction::Galerkin,
     );
-    let model = if solver == "lu" && scene.solver.lu == mpscreep_core::solve::LuLibrary::Umfpack { "lu-umfpack" } else { solver };
-    let memory_mib = memory_model(model, dofs, matrix_bytes, p.len());
-    Estimate { particles: p.len(), free, fixed, mirror, rollers, dofs, nnz, matrix_bytes, solver, memory_mib }
+    let model = match solver {
+        "lu" if scene.solver.lu == mpscreep_core::solve::LuLibrary::Umfpack => "lu-umfpack",
+        "cholesky" if lifted.is_some() => "cholesky-lifted",
+        s => s,
+    };
+    let scheme_bytes = lifted.map_or(0.0, |sizes| {
+        let perimeter: f64 = scene.geometry.boundary_pieces().iter().map(|c| c.length()).sum();
+        lifted_bytes(sizes, free, p.len() - free, perimeter / p.spacing)
+    });
+    let memory_mib = memory_model(model, dofs, matrix_bytes, p.len()) + scheme_bytes / 1048576.0;
+    Estimate { particles: p.len(), free, fixed, mirror, rollers, dofs, nnz, matrix_bytes, solver, scheme_bytes, memory_mib }
 }
 
 /// The memory this machine has available (MiB): `MemAvailable` + `SwapFree` of
@@ -356,7 +496,7 @@ fn check_inner(scene: &Scene) -> Result<CheckReport> {
         let galerkin = mpscreep_core::schemes::info(scene.kernel.scheme).reduction == mpscreep_core::schemes::Reduction::Galerkin;
         let alt =
             mpscreep_core::system::solver_method(crate::config::LinearMethod::Iterative, crate::config::PreconditionerKind::Amg, galerkin);
-        IterativeAlternative { solver: alt, peak_mib: memory_model(alt, dofs, k_bytes, p.len()) }
+        IterativeAlternative { solver: alt, peak_mib: memory_model(alt, dofs, k_bytes, p.len()) + e.scheme_bytes / 1048576.0 }
     });
     let creep = scene.material.creep.as_ref().map(|c| {
         let phases = mpscreep_core::schedule::expand(&scene.loading);
@@ -382,7 +522,7 @@ fn check_inner(scene: &Scene) -> Result<CheckReport> {
         scheme: scene.kernel.scheme.name().to_string(),
         unknowns: dofs,
         matrix: MatrixEstimate { nonzeros: nnz, mib: k_bytes / 1048576.0 },
-        memory: MemoryEstimate { solver: e.solver, lu_library, peak_mib: memory_mib, iterative },
+        memory: MemoryEstimate { solver: e.solver, lu_library, peak_mib: memory_mib, scheme_mib: e.scheme_bytes / 1048576.0, iterative },
         creep,
         output: scene.output.dir.display().to_string(),
         warnings: warnings(scene),

@@ -349,7 +349,8 @@ fn check_memory(scene: &Scene, p: &ParticleSet, opts: &Options) -> Result<()> {
             e.dofs,
             e.solver,
             available / 1024.0,
-            crate::report::memory_model("cg+amg", e.dofs, e.matrix_bytes, e.particles) / 1024.0
+            e.iterative_mib(mpscreep_core::schemes::info(scene.kernel.scheme).reduction == mpscreep_core::schemes::Reduction::Galerkin)
+                / 1024.0
         )));
     }
     Ok(())

@@ -233,7 +233,8 @@ impl Lifted {
         let mut touching: Vec<Vec<(u32, u32)>> = vec![Vec::new(); n];
         let mut ops = Vec::with_capacity(n);
         let (mut surface, mut psi) = (Vec::new(), Vec::new());
-        let mut points = StrainPoints::default();
+        let nq: usize = built.iter().map(|b| b.points.len()).sum();
+        let mut points = StrainPoints { owner: Vec::with_capacity(nq), position: Vec::with_capacity(nq), weight: Vec::with_capacity(nq) };
         let mut first_point = Vec::with_capacity(n + 1);
         for (i, Built { op, loads, surface: pts, points: qs }) in built.into_iter().enumerate() {
             first_point.push(points.owner.len() as u32);
@@ -257,6 +258,9 @@ impl Lifted {
             ops.push(op);
         }
         first_point.push(points.owner.len() as u32);
+        for t in &mut touching {
+            t.shrink_to_fit();
+        }
         let recovery = (0..n)
             .into_par_iter()
             .with_min_len(256)
@@ -410,6 +414,10 @@ impl Ctx<'_> {
         }
         cols.sort_unstable();
         cols.dedup();
+        // The list grew with a stencil per edge point (8 pushes of a stencil in an interior
+        // square cell): keep its length only, as the cell keeps it (the memory model of
+        // `check` counts 4 m bytes).
+        cols.shrink_to_fit();
         let m = cols.len();
         let nd = 2 * m;
         let loc = Local { cols: &cols };
