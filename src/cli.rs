@@ -53,7 +53,7 @@ pub enum Command {
         /// Worker threads (default: all cores; at most 8 × the cores).
         #[arg(long, value_name = "N")]
         threads: Option<usize>,
-        /// No progress bars and no stage lines (errors and warnings are still printed, to stderr).
+        /// No progress display and no stage lines (warnings and errors are still printed, to stderr).
         #[arg(long, short)]
         quiet: bool,
         /// Override a scene value, e.g. `--set particles.spacing=0.0005` (repeatable).
@@ -82,7 +82,7 @@ pub enum Command {
         /// Worker threads (default: all cores; the results do not depend on it).
         #[arg(long, value_name = "N")]
         threads: Option<usize>,
-        /// No progress bars and no stage lines (errors and warnings are still printed, to stderr).
+        /// No progress display and no stage lines (warnings and errors are still printed, to stderr).
         #[arg(long, short)]
         quiet: bool,
         /// Run even when the preload's estimated peak memory (`mpscreep check`) exceeds the memory

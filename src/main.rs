@@ -13,6 +13,7 @@ use std::sync::Arc;
 
 use cli::{Cli, Command, StageArg};
 use mpscreep::config::load_scene;
+use mpscreep::pipeline::progress::{Mode, Progress};
 use mpscreep::pipeline::{self, Action, Options, Stage, StopRequest};
 
 fn stage(s: StageArg) -> Stage {
@@ -67,9 +68,11 @@ fn say(text: &str) {
 }
 
 /// The logger of `-v`: solver diagnostics of the driver (the numerical core never prints) as
-/// `debug: ...` lines on stderr. Records of other crates only at `-vvv`.
+/// `debug: ...` lines on stderr, printed above the progress bar. Records of other crates only
+/// at `-vvv`.
 struct Logger {
     level: log::LevelFilter,
+    progress: Progress,
 }
 
 impl log::Log for Logger {
@@ -78,7 +81,7 @@ impl log::Log for Logger {
     }
     fn log(&self, record: &log::Record) {
         if self.enabled(record.metadata()) {
-            eprintln!("{}: {}", record.level().as_str().to_lowercase(), record.args());
+            self.progress.eline(&format!("{}: {}", record.level().as_str().to_lowercase(), record.args()));
         }
     }
     fn flush(&self) {}
@@ -86,14 +89,14 @@ impl log::Log for Logger {
 
 /// Installs the logger for `-v` (info), `-vv` (debug), `-vvv` (trace); without `-v` nothing is
 /// logged (warnings are not log records: they are printed whatever the verbosity).
-fn init_logging(verbose: u8) {
+fn init_logging(verbose: u8, progress: &Progress) {
     let level = match verbose {
         0 => log::LevelFilter::Off,
         1 => log::LevelFilter::Info,
         2 => log::LevelFilter::Debug,
         _ => log::LevelFilter::Trace,
     };
-    if log::set_logger(Box::leak(Box::new(Logger { level }))).is_ok() {
+    if log::set_logger(Box::leak(Box::new(Logger { level, progress: progress.clone() }))).is_ok() {
         log::set_max_level(level);
     }
 }
@@ -120,20 +123,21 @@ fn parse() -> Cli {
 }
 
 /// Runs the pipeline and reports; exit 130 when a signal stopped the march.
-fn drive(scene: &mpscreep::config::Scene, opts: Options, quiet: bool) -> anyhow::Result<u8> {
+fn drive(scene: &mpscreep::config::Scene, opts: Options) -> anyhow::Result<u8> {
     let flag = opts.stop.flag.clone();
-    // `--quiet` silences progress and stage lines, never a warning (it goes to stderr then).
+    // Stage lines to stdout (not with `--quiet`), warnings always to stderr; both above the bar.
+    let progress = opts.progress.clone();
     let mut log = |line: &str| {
-        if !quiet {
-            say(&format!("{line}\n"));
-        } else if line.starts_with("warning: ") {
-            eprintln!("{line}");
+        if line.starts_with("warning: ") {
+            progress.eline(line);
+        } else {
+            progress.line(line);
         }
     };
     let reports = pipeline::run(scene, &opts, &mut log)?;
     let stopped = reports.iter().any(|r| matches!(r.action, Action::Stopped { .. }));
-    if !quiet && !stopped {
-        say(&format!("results in {}\n", scene.output.dir.display()));
+    if !stopped {
+        progress.line(&format!("results in {}", scene.output.dir.display()));
     }
     let signalled = flag.is_some_and(|f| f.load(std::sync::atomic::Ordering::Relaxed));
     Ok(if stopped && signalled { 130 } else { 0 })
@@ -178,11 +182,21 @@ fn gather_python(given: Option<std::path::PathBuf>) -> anyhow::Result<std::path:
     Ok(python)
 }
 
-fn run(cli: Cli) -> anyhow::Result<u8> {
-    // The log lines of -v replace the progress bar (the two would share stderr's last line).
-    let bars = cli.verbose == 0 && std::io::stderr().is_terminal();
+/// The output of a command: for `run` and `resume` a bar on a terminal, plain lines on any other
+/// stderr, nothing but warnings with `--quiet` (docs/cli.md, "Progress").
+fn progress_of(cli: &Cli) -> Progress {
     match cli.command {
-        Command::Run { scene, out, until, force, threads: t, quiet, mut set, stop_at: sa, no_memory_check } => {
+        Command::Run { quiet: false, .. } | Command::Resume { quiet: false, .. } => {
+            Progress::new(if std::io::stderr().is_terminal() { Mode::Bar } else { Mode::Plain }, true)
+        }
+        Command::Run { quiet: true, .. } | Command::Resume { quiet: true, .. } => Progress::new(Mode::Off, false),
+        _ => Progress::new(Mode::Off, true),
+    }
+}
+
+fn run(cli: Cli, progress: Progress) -> anyhow::Result<u8> {
+    match cli.command {
+        Command::Run { scene, out, until, force, threads: t, quiet: _, mut set, stop_at: sa, no_memory_check } => {
             if let Some(dir) = out {
                 set.push(format!("output.dir={}", serde_yaml::to_string(&dir.display().to_string())?.trim()));
             }
@@ -191,14 +205,14 @@ fn run(cli: Cli) -> anyhow::Result<u8> {
                 force,
                 until: until.map(stage),
                 threads: threads(t)?,
-                progress: !quiet && bars,
+                progress: progress.clone(),
                 stop: StopRequest { at_hours: stop_at(sa)?, flag: Some(stop_flag()) },
                 resume: false,
                 memory_check: !no_memory_check,
             };
-            drive(&scene, opts, quiet)
+            drive(&scene, opts)
         }
-        Command::Resume { dir, mut set, stop_at: sa, threads: t, quiet, no_memory_check } => {
+        Command::Resume { dir, mut set, stop_at: sa, threads: t, quiet: _, no_memory_check } => {
             // A directory another run holds is refused first, whatever state it is in (the
             // pipeline then takes the lock for the whole run).
             if dir.join(pipeline::lock::LOCK_FILE).is_file() {
@@ -223,12 +237,12 @@ fn run(cli: Cli) -> anyhow::Result<u8> {
                 force: false,
                 until: None,
                 threads: threads(t)?,
-                progress: !quiet && bars,
+                progress: progress.clone(),
                 stop: StopRequest { at_hours: stop_at(sa)?, flag: Some(stop_flag()) },
                 resume: true,
                 memory_check: !no_memory_check,
             };
-            drive(&scene, opts, quiet)
+            drive(&scene, opts)
         }
         Command::Verify { dir } => {
             let v = pipeline::verify::verify(&dir)?;
@@ -313,8 +327,9 @@ fn run(cli: Cli) -> anyhow::Result<u8> {
 
 fn main() -> ExitCode {
     let cli = parse();
-    init_logging(cli.verbose);
-    match run(cli) {
+    let progress = progress_of(&cli);
+    init_logging(cli.verbose, &progress);
+    match run(cli, progress) {
         Ok(code) => ExitCode::from(code),
         Err(e) => {
             let code = match e.downcast_ref::<mpscreep::Error>() {

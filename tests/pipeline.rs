@@ -33,6 +33,8 @@ mod restart;
 mod issue15_digests;
 #[path = "pipeline/issue16_cli.rs"]
 mod issue16_cli;
+#[path = "pipeline/issue16_progress.rs"]
+mod issue16_progress;
 use serde::Deserialize;
 
 const BIN: &str = env!("CARGO_BIN_EXE_mpscreep");

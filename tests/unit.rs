@@ -28,3 +28,6 @@ mod amg;
 
 #[path = "unit/sparse_lu.rs"]
 mod sparse_lu;
+
+#[path = "unit/progress.rs"]
+mod progress;

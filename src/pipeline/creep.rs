@@ -119,8 +119,8 @@ fn newest_trusted(dir: &Path, log: &mut dyn FnMut(&str), untrusted: &mut dyn FnM
 
 /// The newest checkpoint that can be trusted (an untrusted newer one is skipped and reported,
 /// on stderr too: the march falls back to the previous good checkpoint).
-pub fn newest_checkpoint(dir: &Path, log: &mut dyn FnMut(&str)) -> Option<(PathBuf, FileMeta, MarchState)> {
-    newest_trusted(dir, log, &mut |m| eprintln!("warning: {m}")).map(|(p, ck)| (p, ck.meta, ck.state))
+pub fn newest_checkpoint(dir: &Path, log: &mut dyn FnMut(&str), warn: &mut dyn FnMut(&str)) -> Option<(PathBuf, FileMeta, MarchState)> {
+    newest_trusted(dir, log, warn).map(|(p, ck)| (p, ck.meta, ck.state))
 }
 
 /// What the directory's HDF5 files record about a stored scene file (`scene_yaml_sha256`).
@@ -359,13 +359,14 @@ pub fn remove_stale_temporaries(dir: &Path) {
     }
 }
 
-/// Decides how the creep stage starts in `dir`.
-pub fn plan(scene: &Scene, dir: &Path, force: bool, log: &mut dyn FnMut(&str)) -> Start {
+/// Decides how the creep stage starts in `dir`. `log` receives notes for the stage line, `warn`
+/// the warnings (an untrusted checkpoint skipped).
+pub fn plan(scene: &Scene, dir: &Path, force: bool, log: &mut dyn FnMut(&str), warn: &mut dyn FnMut(&str)) -> Start {
     if force {
         return Start::Fresh;
     }
     let hash = &stage_hashes(scene)[3];
-    let Some((path, meta, st)) = newest_checkpoint(dir, log) else { return Start::Fresh };
+    let Some((path, meta, st)) = newest_checkpoint(dir, log, warn) else { return Start::Fresh };
     if &meta.inputs_hash == hash {
         return Start::Continue { checkpoint: path, time: st.time };
     }
@@ -394,7 +395,8 @@ struct Files<'a> {
     next_frame: usize,
     /// The SHA-256 of history.csv as the rows so far make it (recorded by every checkpoint).
     csv: mpscreep_io::text::HistoryCsvDigest,
-    bar: Option<indicatif::ProgressBar>,
+    /// The run's live display (a bar of simulated time, or plain lines).
+    live: &'a mut super::progress::Live,
     stop: &'a StopRequest,
     /// The checkpoint this run started from (kept until a newer one exists).
     last_checkpoint: Option<f64>,
@@ -405,6 +407,7 @@ impl Observer for Files<'_> {
     fn output(&mut self, time: f64, fields: &Fields, creep: &CreepStrains, surface: &SurfaceStress) -> Result<()> {
         h5::write_frame(&frame_path(self.dir, self.next_frame), &self.frame_meta, time, fields, creep, surface, &self.fields)?;
         self.next_frame += 1;
+        self.live.output_written();
         Ok(())
     }
     fn history(&mut self, time: f64, values: &[f64]) -> Result<()> {
@@ -451,15 +454,7 @@ impl Observer for Files<'_> {
             state.max_creep_ratio,
             state.rejected
         );
-        if let Some(pb) = &self.bar {
-            pb.set_position((time / end.max(1e-300) * 1e6) as u64);
-            pb.set_message(format!(
-                "t = {time:.4} / {} h, {} steps, {} rejected",
-                crate::config::show_number(end),
-                state.accepted,
-                state.rejected
-            ));
-        }
+        self.live.creep_step(time, end, state.accepted, state.rejected);
     }
     fn rejected(&mut self, time: f64, step: f64, reason: Option<mpscreep_core::march::Rejection>, failure: Option<&str>) {
         use mpscreep_core::march::Rejection as R;
@@ -491,7 +486,7 @@ pub fn run_creep(
     p: &ParticleSet,
     t: &NeighborTable,
     par: faer::Par,
-    progress: bool,
+    live: &mut super::progress::Live,
     start: &Start,
     stop: &StopRequest,
     reuse: Option<mpscreep_core::system::Factored>,
@@ -567,13 +562,7 @@ pub fn run_creep(
     // A fresh march cleared restart/ of the program's files, the scene the pipeline stored
     // before its first stage included: store it again (read by `resume`).
     super::write_restart_scene(dir, &hashes[3], &yaml)?;
-    let bar = progress.then(|| {
-        let pb = indicatif::ProgressBar::new(1_000_000);
-        pb.set_style(
-            indicatif::ProgressStyle::with_template("creep [{bar:40}] {msg} (ETA {eta})").expect("valid template").progress_chars("=> "),
-        );
-        pb
-    });
+    live.creep();
     let next_frame = state.outputs;
     let mut files = Files {
         dir,
@@ -585,14 +574,11 @@ pub fn run_creep(
         chunked,
         next_frame,
         csv: mpscreep_io::text::HistoryCsvDigest::new(&HISTORY_NAMES),
-        bar,
+        live,
         stop,
         last_checkpoint: None,
     };
     let summary = march.run(state, &mut files)?;
-    if let Some(pb) = &files.bar {
-        pb.finish_and_clear();
-    }
     let line = format!(
         "{} accepted steps, {} rejected ({}), {} solves, {} h simulated (steps {:.3e} to {:.3e} h), max creep ratio {:.3}, {} output times, {:.2} s wall",
         summary.accepted,

@@ -27,6 +27,7 @@ use mpscreep_io::hdf5::{self as h5, FileMeta};
 
 pub mod creep;
 pub mod lock;
+pub mod progress;
 pub mod verify;
 
 pub use creep::StopRequest;
@@ -73,8 +74,8 @@ pub struct Options {
     pub until: Option<Stage>,
     /// Worker threads (≥ 1).
     pub threads: usize,
-    /// Show progress bars (only on a terminal, never with `--quiet`).
-    pub progress: bool,
+    /// The run's output: stage lines, warnings and the live progress display.
+    pub progress: progress::Progress,
     /// Stop the creep march early, leaving a resumable run.
     pub stop: StopRequest,
     /// `mpscreep resume`: every stage before `creep` must be up to date (no rerun).
@@ -85,7 +86,15 @@ pub struct Options {
 
 impl Default for Options {
     fn default() -> Self {
-        Options { force: false, until: None, threads: 1, progress: false, stop: StopRequest::default(), resume: false, memory_check: true }
+        Options {
+            force: false,
+            until: None,
+            threads: 1,
+            progress: progress::Progress::default(),
+            stop: StopRequest::default(),
+            resume: false,
+            memory_check: true,
+        }
     }
 }
 
@@ -249,18 +258,6 @@ pub fn file_meta(stage: Stage, inputs_hash: &str, scene_yaml: &str) -> FileMeta 
     }
 }
 
-/// A spinner on a terminal, nothing otherwise.
-fn spinner(show: bool, msg: &str) -> Option<indicatif::ProgressBar> {
-    if !show {
-        return None;
-    }
-    let pb = indicatif::ProgressBar::new_spinner();
-    pb.set_style(indicatif::ProgressStyle::with_template("{spinner} {msg} [{elapsed}]").expect("valid template"));
-    pb.set_message(msg.to_string());
-    pb.enable_steady_tick(std::time::Duration::from_millis(120));
-    Some(pb)
-}
-
 /// faer's parallelism for a thread count: always sequential. faer's parallel sparse LU
 /// changes the rounding with the number of threads (measured: 1e-12 relative differences in
 /// the stress of a 40 000-unknown plate), and results must not depend on `--threads`; the
@@ -418,7 +415,7 @@ fn run_in_pool(scene: &Scene, dir: &Path, opts: &Options, log: &mut (dyn FnMut(&
             }
             Err(Rerun { reason, untrusted }) => {
                 if let Some(e) = &untrusted {
-                    eprintln!("warning: {e}; the {} stage is rerun", stage.name());
+                    opts.progress.eline(&format!("warning: {e}; the {} stage is rerun", stage.name()));
                 }
                 (reason, untrusted.is_some())
             }
@@ -450,7 +447,7 @@ fn run_in_pool(scene: &Scene, dir: &Path, opts: &Options, log: &mut (dyn FnMut(&
             )));
         }
         let t0 = Instant::now();
-        let pb = spinner(opts.progress, &format!("{}: running ({reason})", stage.name()));
+        let mut live = opts.progress.stage(&format!("{}: running ({reason})", stage.name()));
         let meta = file_meta(stage, &hashes[k], &yaml);
         // Upstream data: in memory when it ran, else read from its checkpoint.
         if stage >= Stage::Neighbors && particles.is_none() {
@@ -556,7 +553,9 @@ fn run_in_pool(scene: &Scene, dir: &Path, opts: &Options, log: &mut (dyn FnMut(&
                 let start = if ran.is_some() {
                     creep::Start::Fresh
                 } else {
-                    creep::plan(scene, dir, opts.force, &mut |m| notes.push(m.to_string()))
+                    creep::plan(scene, dir, opts.force, &mut |m| notes.push(m.to_string()), &mut |m| {
+                        opts.progress.eline(&format!("warning: {m}"))
+                    })
                 };
                 let notes = if notes.is_empty() { String::new() } else { format!("{}; ", notes.join("; ")) };
                 let how = notes
@@ -570,8 +569,9 @@ fn run_in_pool(scene: &Scene, dir: &Path, opts: &Options, log: &mut (dyn FnMut(&
                 if factored.is_none() {
                     check_memory(scene, p, opts)?;
                 }
-                let out = creep::run_creep(scene, dir, p, t, par, opts.progress, &start, &opts.stop, factored.take())?;
+                let out = creep::run_creep(scene, dir, p, t, par, &mut live, &start, &opts.stop, factored.take())?;
                 if let Some(hours) = out.stopped {
+                    drop(live);
                     let seconds = t0.elapsed().as_secs_f64();
                     let line = format!(
                         "creep: stopped at t = {} h after {seconds:.2} s ({how}{}); continue with `mpscreep resume {}`",
@@ -586,9 +586,7 @@ fn run_in_pool(scene: &Scene, dir: &Path, opts: &Options, log: &mut (dyn FnMut(&
                 format!("{how}{}", out.summary)
             }
         };
-        if let Some(pb) = pb {
-            pb.finish_and_clear();
-        }
+        drop(live);
         if !scene_written {
             write_scene_file(dir, &yaml)?;
             scene_written = true;
@@ -602,12 +600,14 @@ fn run_in_pool(scene: &Scene, dir: &Path, opts: &Options, log: &mut (dyn FnMut(&
     let results = dir.join(RESULTS_FILE);
     if last >= Stage::Preload && (ran.is_some() || !results.exists()) {
         let t0 = Instant::now();
+        let live = opts.progress.stage(&format!("results: writing {RESULTS_FILE}"));
         let p = match particles {
             Some(p) => p,
             None => h5::read_particles(&path(Stage::Generate))?.1,
         };
         let meta = file_meta(last, &hashes[last as usize], &yaml);
         let steps = write_results(&results, &meta, &p, &path(last), last == Stage::Creep)?;
+        drop(live);
         log(&format!(
             "results: {RESULTS_FILE} ({steps} step{}, {} body particles) in {:.2} s",
             if steps == 1 { "" } else { "s" },
