@@ -132,6 +132,7 @@ impl Live {
         self.last_plain = self.started;
         if let Some(pb) = &self.bar {
             pb.disable_steady_tick();
+            pb.set_message("starting the march");
             pb.set_style(ProgressStyle::with_template("creep [{bar:30}] {msg} [{elapsed}]").expect("valid template").progress_chars("=> "));
             pb.set_length(1_000_000);
             pb.set_position(0);
