@@ -130,14 +130,14 @@ impl Live {
         self.creep = Some(SimRate::new(RATE_WINDOW));
         self.started = Instant::now();
         self.last_plain = self.started;
-        if let Some(pb) = &self.bar {
-            pb.disable_steady_tick();
-            pb.set_message("starting the march");
-            pb.set_style(ProgressStyle::with_template("creep [{bar:30}] {msg} [{elapsed}]").expect("valid template").progress_chars("=> "));
-            pb.set_length(1_000_000);
-            pb.set_position(0);
-            pb.reset_elapsed();
+        if let Some(old) = self.bar.take() {
+            // A bar of its own (restyling the spinner would draw one frame of each mix).
+            old.finish_and_clear();
+            self.progress.multi.remove(&old);
+            let style = ProgressStyle::with_template("creep [{bar:30}] {msg} [{elapsed}]").expect("valid template").progress_chars("=> ");
+            let pb = self.progress.multi.add(ProgressBar::new(1_000_000).with_style(style).with_message("starting the march"));
             pb.enable_steady_tick(Duration::from_millis(500));
+            self.bar = Some(pb);
         }
     }
 
