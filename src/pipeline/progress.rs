@@ -218,9 +218,10 @@ pub fn show_duration(seconds: f64) -> String {
 ///
 /// Keeps samples (wall seconds, simulated hours), at most one per `window / 32`, back to the
 /// newest one at or before `window` seconds ago: the rate is the simulated time between that
-/// sample and now over the wall time between them. A constant rate gives the exact remaining
-/// time; after a change of rate the estimate is the new rate once `window` (plus one sample
-/// gap) has passed. Pure: the caller gives the clock.
+/// sample and now over the wall time between them, once they are at least `window / 6` apart
+/// (the first seconds of a march, made of its smallest steps, would promise hours). A constant
+/// rate gives the exact remaining time; after a change of rate the estimate is the new rate
+/// once `window` (plus one sample gap) has passed. Pure: the caller gives the clock.
 #[derive(Debug, Clone)]
 pub struct SimRate {
     window: f64,
@@ -248,11 +249,12 @@ impl SimRate {
     }
 
     /// Simulated hours per wall second at `wall` (the simulated time then being `sim`), over
-    /// the window; `None` before the rate can be told (no time has passed, nothing advanced).
+    /// the window; `None` before the rate can be told (less than `window / 6` has passed since
+    /// the first sample, or nothing advanced).
     pub fn rate(&self, wall: f64, sim: f64) -> Option<f64> {
         let anchor = self.samples.iter().rev().find(|s| s.0 <= wall - self.window).or(self.samples.front())?;
         let (dw, ds) = (wall - anchor.0, sim - anchor.1);
-        (dw > 1e-3 && ds > 0.0).then(|| ds / dw)
+        (dw >= self.window / 6.0 && ds > 0.0).then(|| ds / dw)
     }
 
     /// The wall seconds left until `end` simulated hours at the recent rate.

@@ -19,7 +19,12 @@ fn issue16_eta_of_a_constant_simulated_rate_is_exact() {
         wall += if k % 3 == 0 { 0.05 } else { 1.7 };
         r.push(wall, 5.0 + 2.0 * wall);
         let sim = 5.0 + 2.0 * wall;
-        let eta = r.eta(wall, sim, 10_000.0).expect("a rate after two samples");
+        let eta = r.eta(wall, sim, 10_000.0);
+        if wall < RATE_WINDOW / 6.0 {
+            assert_eq!(eta, None, "at {wall} s: an ETA from less than {} s", RATE_WINDOW / 6.0);
+            continue;
+        }
+        let eta = eta.expect("a rate");
         assert!(close(eta, (10_000.0 - sim) / 2.0), "step {k}: ETA {eta} s, expected {}", (10_000.0 - sim) / 2.0);
     }
     // Between samples (the display asks at every step), the same.
@@ -36,7 +41,9 @@ fn issue16_eta_follows_a_rate_that_changed_within_the_window() {
     for k in 1..=2000 {
         let wall = k as f64 * 0.1;
         r.push(wall, sim_at(wall));
-        rate_at.push((wall, r.rate(wall, sim_at(wall)).unwrap()));
+        if wall >= RATE_WINDOW / 6.0 {
+            rate_at.push((wall, r.rate(wall, sim_at(wall)).unwrap()));
+        }
     }
     for (wall, rate) in rate_at {
         if wall <= 100.0 {
@@ -60,11 +67,15 @@ fn issue16_eta_is_unknown_until_simulated_time_has_passed() {
     assert_eq!(r.eta(0.0, 0.0, 10.0), None);
     r.push(0.0, 0.0);
     assert_eq!(r.eta(0.0, 0.0, 10.0), None, "no wall time has passed");
-    r.push(5.0, 0.0);
-    assert_eq!(r.eta(5.0, 0.0, 10.0), None, "no simulated time has passed");
-    r.push(6.0, 1.0);
-    assert!(close(r.eta(6.0, 1.0, 10.0).unwrap(), 9.0 * 6.0));
-    assert_eq!(r.eta(7.0, 10.0, 10.0), Some(0.0), "finished");
+    r.push(3.0, 0.5);
+    assert_eq!(r.eta(3.0, 0.5, 10.0), None, "less than a sixth of the window has passed");
+    r = SimRate::new(RATE_WINDOW);
+    r.push(0.0, 0.0);
+    r.push(6.0, 0.0);
+    assert_eq!(r.eta(6.0, 0.0, 10.0), None, "no simulated time has passed");
+    r.push(8.0, 1.0);
+    assert!(close(r.eta(8.0, 1.0, 10.0).unwrap(), 9.0 * 8.0));
+    assert_eq!(r.eta(9.0, 10.0, 10.0), Some(0.0), "finished");
 }
 
 #[test]
