@@ -127,7 +127,8 @@ fn tube_creep(nwall: usize, n: u32, times: &[f64]) -> Vec<(f64, [(f64, f64); 4])
 /// Issue 13 acceptance: the thick tube (plane strain, inner pressure, Norton n = 5) at 20
 /// particles across the wall: the bore and outer hoop stresses after the transient (the bore
 /// value within 0.1 % of Bailey's from 1657 h, the outer from 2293 h) and at ten times the
-/// transient time, against the 1-D reference.
+/// transient time, against the 1-D reference: every bore particle within 1 %, the means and
+/// every outer particle within 0.5 %.
 #[test]
 #[ignore = "release: long verification run (about half a minute)"]
 fn issue13_lifted_creep_tube_norton5_stays_on_bailey() {
@@ -135,7 +136,7 @@ fn issue13_lifted_creep_tube_norton5_stays_on_bailey() {
     // After the transient (2239 h) and at ten times the transient time (22 387 h).
     for (t, [bore, outer, bore_s, outer_s]) in &out[1..] {
         assert!(bore.0.abs() <= 0.005 && outer.0.abs() <= 0.005, "{t} h: mean hoop errors bore {:.4}, outer {:.4}", bore.0, outer.0);
-        assert!(bore.1 <= 0.02 && outer.1 <= 0.005, "{t} h: largest hoop errors bore {:.4}, outer {:.4}", bore.1, outer.1);
+        assert!(bore.1 <= 0.01 && outer.1 <= 0.005, "{t} h: largest hoop errors bore {:.4}, outer {:.4}", bore.1, outer.1);
         // The recovered boundary stress is the particles' (they lie on the boundary).
         assert!((bore_s.0 - bore.0).abs() <= 0.002 && (outer_s.0 - outer.0).abs() <= 0.002, "{t} h: surface {bore_s:?} {outer_s:?}");
     }
@@ -200,10 +201,10 @@ fn issue13_lifted_creep_plate_norton1_matches_fe() {
         .iter()
         .map(|&res| plate_creep(res, "{law: norton, A: 1.1329775784e-07, n: 1}", "plate_n1.csv", &[1.0e-3, 1.0, 10.0, 100.0, 1000.0], "{}"))
         .collect();
-    // a/l0 = 20: σ_yy at the hole within 0.6 % and the mean top displacement within 0.1 % at
+    // a/l0 = 20: σ_yy at the hole within 0.5 % and the mean top displacement within 0.1 % at
     // every output time; from a/l0 = 10 to 20 the hole error at 1000 h falls at order ≥ 1.5.
     for (t, e) in &runs[1] {
-        assert!(e[0].abs() <= 0.006 && e[2].abs() <= 0.001, "a/l0 = 20, {t} h: {e:?}");
+        assert!(e[0].abs() <= 0.005 && e[2].abs() <= 0.001, "a/l0 = 20, {t} h: {e:?}");
     }
     let order = (runs[0][4].1[0] / runs[1][4].1[0]).abs().log2();
     println!("lifted plate n = 1: order of the hole σ_yy error at 1000 h (a/l0 10 → 20) {order:.2}");

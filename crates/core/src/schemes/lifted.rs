@@ -45,10 +45,11 @@
 //!
 //! **Particle values.** The strain, creep strain and so the stress of a particle (its output,
 //! and the stress on the boundary when the particle lies on it) are recovered from the strain
-//! points of its patch (the cells of the particles within 2.7 l0) by a least-squares
-//! quadratic evaluated at $\mathbf x_i$ (superconvergent patch recovery). The cell's own linear
+//! points of its patch (the cells of the particles within 3.7 l0) by a least-squares
+//! quadratic evaluated at $\mathbf x_i$ (superconvergent patch recovery), each point weighted by
+//! its volume and a Gaussian of its distance (width 2.25 l0; [`recovery_weights`]). The cell's own linear
 //! field evaluated at a boundary particle is an extrapolation: at a bore 20 spacings across it
-//! is 1.5 % off Lamé's hoop stress, the recovery 0.4 % (docs/verification.md, "The lifted
+//! is 1.5 % off Lamé's hoop stress, the recovery 0.39 % (docs/verification.md, "The lifted
 //! scheme"). The march itself uses only the points' values.
 
 use super::{Reduction, RowAccumulator, Scheme, SchemeInfo, SchemeInput, StrainPoints};
@@ -141,10 +142,18 @@ pub struct Lifted {
     recovery: Vec<Vec<(u32, f64)>>,
 }
 
-/// The radius of the recovery patch (units of l0): the particles within it lend their strain
-/// points to the fit (docs/verification.md, "The lifted scheme": 2.7 l0 gave the smallest bore
-/// error among 1.6, 2.2, 2.7 and 3.2 l0).
-const PATCH: f64 = 2.7;
+/// The radius of the recovery patch (units of l0): the body particles within it lend their
+/// strain points to the fit. With the Gaussian [`WIDTH`] and volume weights of
+/// [`recovery_weights`] (docs/verification.md, "The lifted scheme", variant table): 3.7 l0
+/// and 2.25 l0 bring the largest single bore particle of the Norton n = 5 tube (20 across) from
+/// 1.52 % to 0.78 % off Bailey's stress, where wider patches (4.2–4.7 l0, widths 2–2.5 l0)
+/// smooth the bore further but blur Kirsch's steep hole stress (0.0126–0.025 σ0 against 0.0132
+/// at a/l0 = 20).
+const PATCH: f64 = 3.7;
+
+/// The width (units of l0) of the Gaussian weight of a strain point's distance in the
+/// recovery fit.
+const WIDTH: f64 = 2.25;
 
 /// Voigt stiffness [[λ+2μ, λ, 0], [λ, λ+2μ, 0], [0, 0, μ]].
 fn voigt(el: &Elastic) -> [[f64; 3]; 3] {
@@ -664,13 +673,23 @@ impl Lifted {
     }
 }
 
-/// The patch-recovery weights of body particle i: the least-squares quadratic
-/// $\hat v(\mathbf x) = \sum_{|\alpha| \le 2} c_\alpha\,((\mathbf x - \mathbf x_i)/l_0)^\alpha$ through the values at
-/// the strain points of the cells of i and of its neighbours within [`PATCH`] l0, evaluated at
-/// $\mathbf x_i$: $\hat v(\mathbf x_i) = c_0 = \sum_q \beta_q v_q$ with $\beta = e_0^\top (A^\top A)^{-1} A^\top$. It is exact
-/// for quadratic fields (superconvergent patch recovery, Zienkiewicz & Zhu 1992). Where the
-/// patch cannot carry a quadratic (fewer than 12 points, or a reciprocal condition of
-/// $A^\top A$ below 1e-10) the cell's own linear interpolation is used.
+/// The patch-recovery weights of body particle i: the weighted least-squares quadratic
+/// $\hat v(\mathbf x) = \sum_{|\alpha| \le 2} c_\alpha\,((\mathbf x - \mathbf x_i)/l_0)^\alpha$ through the values
+/// $v_q$ at the strain points of the cells of the body particles within [`PATCH`] l0 of
+/// $\mathbf x_i$ (i's own among them), evaluated at $\mathbf x_i$:
+/// $$ \min_c \sum_q \omega_q \big(\hat v(\mathbf x_q) - v_q\big)^2, \qquad
+///    \omega_q = w_q\, e^{-(d_q / \rho)^2}, \qquad d_q = |\mathbf x_q - \mathbf x_i| / l_0, $$
+/// with $w_q$ the point's volume and $\rho$ = [`WIDTH`], so that
+/// $\hat v(\mathbf x_i) = c_0 = \sum_q \beta_q v_q$, $\beta_q = \omega_q\, e_0^\top (A^\top \Omega A)^{-1} \mathbf a_q$
+/// ($\mathbf a_q$ the monomials at $\mathbf x_q$). It is exact for quadratic fields whatever the
+/// weights (superconvergent patch recovery, Zienkiewicz & Zhu 1992). The weights are what
+/// makes the value at a boundary particle, an extrapolation from a one-sided patch, smooth
+/// along the boundary: the strain points of the clipped boundary cells scatter by ±2–3 %
+/// about the exact stress (their cells' linear fields have wrong slopes where the lattice
+/// meets an arc), and the volume weight keeps the many small boundary cells from dominating
+/// the fit while the Gaussian lets a wider patch average them without the bias of its far
+/// points. Where the patch cannot carry a quadratic (fewer than 12 points, or a reciprocal
+/// condition of $A^\top \Omega A$ below 1e-10) the cell's own linear interpolation is used.
 fn recovery_weights(
     particles: &ParticleSet,
     table: &NeighborTable,
@@ -683,25 +702,42 @@ fn recovery_weights(
     let h = particles.spacing;
     let own = first[i]..first[i + 1];
     let linear = || own.clone().zip(op.alpha).collect::<Vec<_>>();
+    // The body particles within PATCH l0 of i, reached through the neighbour table (the patch
+    // is wider than the kernel), in ascending order.
+    let within = |j: usize| particles.kind[j] == Kind::Free && math::norm(math::sub(x[j], x[i])) <= PATCH * h;
+    let mut seen = std::collections::BTreeSet::from([i as u32]);
+    let mut frontier = vec![i as u32];
+    while let Some(k) = frontier.pop() {
+        for &j in table.of(k as usize) {
+            if within(j as usize) && seen.insert(j) {
+                frontier.push(j);
+            }
+        }
+    }
     let mut patch: Vec<u32> = own.clone().collect();
-    for &j in table.of(i) {
-        let j = j as usize;
-        if j != i && particles.kind[j] == Kind::Free && math::norm(math::sub(x[j], x[i])) <= PATCH * h {
-            patch.extend(first[j]..first[j + 1]);
+    for &j in &seen {
+        if j as usize != i {
+            patch.extend(first[j as usize]..first[j as usize + 1]);
         }
     }
     if patch.len() < 12 {
         return linear();
     }
-    let mut ata = nalgebra::Matrix6::<f64>::zeros();
     let basis = |q: u32| {
         let d = math::sub(points.position[q as usize], x[i]);
         let (a, b) = (d[0] / h, d[1] / h);
         nalgebra::Vector6::new(1.0, a, b, a * a, a * b, b * b)
     };
+    // ω_q, the volumes relative to those of i's own points (the fit does not depend on their scale).
+    let scale = 1.0 / (points.weight[own.start as usize].max(f64::MIN_POSITIVE));
+    let weight = |q: u32| {
+        let d = math::norm(math::sub(points.position[q as usize], x[i])) / (WIDTH * h);
+        points.weight[q as usize] * scale * (-d * d).exp()
+    };
+    let mut ata = nalgebra::Matrix6::<f64>::zeros();
     for &q in &patch {
         let r = basis(q);
-        ata += r * r.transpose();
+        ata += r * r.transpose() * weight(q);
     }
     let Some(inv) = ata.try_inverse() else { return linear() };
     let rcond = 1.0 / (ata.norm() * inv.norm());
@@ -709,7 +745,7 @@ fn recovery_weights(
         return linear();
     }
     let e0 = inv.row(0).transpose();
-    patch.into_iter().map(|q| (q, e0.dot(&basis(q)))).collect()
+    patch.into_iter().map(|q| (q, e0.dot(&basis(q)) * weight(q))).collect()
 }
 
 impl Scheme for Lifted {
