@@ -3,6 +3,7 @@
 # as creep redistributes the stress. The default scheme of a body with a hole, `lifted`, and
 # its default layer of boundary-conforming particles put particles on the hole's edge, so the
 # peak is computed there: σ_yy at the hole within 0.4 % of an FE creep reference at 1000 h
+# (measured with the earlier patch recovery; Norton n = 1 with the current one: 0.42 %)
 # (docs/verification.md, "The lifted scheme"). About 8000 steps: 15-20 min on 2 cores.
 # Units: m, MPa, h, C.
 version: 1
