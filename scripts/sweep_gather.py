@@ -34,7 +34,6 @@ import csv
 import sys
 from pathlib import Path
 
-import mpspost  # noqa: F401  (first: with the wrong interpreter it says how to run this script)
 import h5py
 import matplotlib
 
