@@ -222,6 +222,7 @@ fn put_f64(g: &Group, name: &str, data: &[f64], comps: usize) -> ::hdf5::Result<
 /// Checks a `results.vtkhdf`: every dataset under `/VTKHDF` reads back (checksums), the step
 /// count matches, and the times are `times`. Returns the problems found (empty when none).
 pub fn verify(path: &Path, times: &[f64]) -> Result<Vec<String>> {
+    crate::hdf5::helpers::check_global_heaps(path)?;
     let file = ::hdf5::File::open(path).map_err(|e| Error::io(path, format!("not a readable HDF5 file: {e}")))?;
     let mut problems = Vec::new();
     let Ok(root) = file.group("VTKHDF") else {

@@ -168,9 +168,65 @@ pub(super) fn check_signature(path: &Path) -> Result<()> {
     Err(input(path, format!("not an HDF5 file (no HDF5 signature); expected a file of schema {SCHEMA}")))
 }
 
+/// Files up to this size have their global heaps checked before libhdf5 reads them
+/// ([`check_global_heaps`]); the check reads the whole file.
+const HEAP_CHECK_MAX_BYTES: u64 = 1 << 30;
+
+/// Refuses a file whose global heap collections (where libhdf5 keeps the variable-length
+/// strings of attributes) are malformed: an object size or a collection size beyond its
+/// collection or the file. The HDF5 format has no checksum on these collections, and libhdf5
+/// 1.10 reads a damaged one out of bounds (SIGSEGV in `H5HG_read`, found by the fuzzer of
+/// issue 15); everything else of the metadata is checksummed in the format this crate writes
+/// (HDF5 1.8 and later). Files larger than [`HEAP_CHECK_MAX_BYTES`] are not scanned.
+pub(crate) fn check_global_heaps(path: &Path) -> Result<()> {
+    let len = fs::metadata(path).map_err(|e| Error::io(path, format!("cannot stat: {e}")))?.len();
+    if len > HEAP_CHECK_MAX_BYTES {
+        return Ok(());
+    }
+    let b = fs::read(path).map_err(|e| Error::io(path, format!("cannot read: {e}")))?;
+    let bad = |at: usize, what: &str| input(path, format!("damaged HDF5 file: the global heap collection at byte {at} {what}"));
+    let le64 = |i: usize| -> Option<u64> { b.get(i..i + 8).map(|s| u64::from_le_bytes(s.try_into().expect("8 bytes"))) };
+    let mut from = 0;
+    while let Some(k) = b[from..].windows(4).position(|w| w == b"GCOL") {
+        let at = from + k;
+        from = at + 4;
+        // Signature, version 1, three reserved zero bytes, the collection size (8-byte lengths).
+        if b.get(at + 4..at + 8) != Some(&[1, 0, 0, 0][..]) {
+            continue;
+        }
+        let Some(size) = le64(at + 8) else { return Err(bad(at, "is cut short")) };
+        if size < 16 || size > (b.len() - at) as u64 {
+            return Err(bad(at, &format!("has a size of {size} bytes, beyond the file")));
+        }
+        let size = size as usize;
+        let mut off = 16;
+        // Objects: index (2), reference count (2), reserved (4), size (8), data padded to 8;
+        // index 0 is free space, whose size counts its header (libhdf5 steps over it by that
+        // size: a size of 0 made it loop forever, also found by the fuzzer).
+        while off + 16 <= size {
+            let index = u16::from_le_bytes([b[at + off], b[at + off + 1]]);
+            let object = le64(at + off + 8).unwrap_or(u64::MAX);
+            if index == 0 {
+                if object < 16 || object > (size - off) as u64 {
+                    return Err(bad(at, &format!("has a free space of {object} bytes, expected 16 to {}", size - off)));
+                }
+                off += object as usize;
+                continue;
+            }
+            let padded = object.checked_add(7).map(|x| x / 8 * 8).unwrap_or(u64::MAX);
+            if padded > (size - off - 16) as u64 {
+                return Err(bad(at, &format!("holds an object of {object} bytes, beyond the collection")));
+            }
+            off += 16 + padded as usize;
+        }
+    }
+    Ok(())
+}
+
 /// Opens an existing HDF5 file (read-only, or read/write for appending).
 pub(super) fn open_h5(path: &Path, rw: bool) -> Result<File> {
     check_signature(path)?;
+    check_global_heaps(path)?;
     let r = if rw { File::open_rw(path) } else { File::open(path) };
     r.map_err(|e| Error::io(path, format!("not a readable HDF5 file (truncated or corrupt?): {e}")))
 }

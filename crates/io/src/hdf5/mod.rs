@@ -134,8 +134,12 @@ fn write_h5(path: &Path, seal: bool, write: impl FnOnce(&File) -> ::hdf5::Result
         let fail = |what: &str, e: &dyn std::fmt::Display| Error::io(path, format!("{what}: {e}"));
         // Strong close degree: closing the file closes every object the closure may still
         // hold, so that the file is complete on disk before it is fsynced and renamed.
+        // The file format of HDF5 1.8 or later: its superblock and object headers (with the
+        // attributes in them) carry checksums, so that libhdf5 refuses damaged metadata with an
+        // error; in the format of 1.0, a flipped bit in an attribute message made libhdf5
+        // 1.10 crash (SIGSEGV in H5Aiterate, found by the fuzzer of issue 15).
         let file = File::with_options()
-            .with_fapl(|p| p.fclose_degree(FileCloseDegree::Strong))
+            .with_fapl(|p| p.fclose_degree(FileCloseDegree::Strong).libver_v18())
             .create(tmp)
             .map_err(|e| fail(&format!("cannot create {}", tmp.display()), &e))?;
         write(&file).map_err(|e| fail("cannot write HDF5 file", &e))?;
