@@ -279,6 +279,7 @@ pub fn memory_model(solver: &str, dofs: usize, matrix_bytes: f64, particles: usi
 /// Generates the particles and the neighbour table in memory and estimates the size of a
 /// run; also returns them for the report.
 fn estimate_with(scene: &Scene) -> Result<(Estimate, mpscreep_core::particles::ParticleSet, mpscreep_core::neighbors::NeighborTable)> {
+    check_generation_fits(scene)?;
     let p = generate::generate(scene)?;
     mpscreep_core::system::DofMap::check_support(&p)?;
     let t = neighbors::build(&p, &scene.kernel)?;
@@ -324,6 +325,62 @@ pub fn available_memory_mib() -> Option<f64> {
         text.lines().find_map(|l| l.strip_prefix(key)).and_then(|v| v.trim().trim_end_matches("kB").trim().parse::<f64>().ok())
     };
     Some((kib("MemAvailable:")? + kib("SwapFree:").unwrap_or(0.0)) / 1024.0)
+}
+
+/// An upper bound of the particles a scene generates: the lattice points of its bounding box
+/// grown by the ghost depth and two spacings on every side (body, ghosts and mirrors), from
+/// the validated sizes alone (nothing generated).
+pub fn particles_bound(scene: &Scene) -> f64 {
+    let l0 = scene.particles.spacing;
+    let margin = scene.kernel.radius.ceil() * l0 + 2.0 * l0;
+    let size = scene.geometry.bbox().size();
+    let cell = match scene.particles.lattice {
+        crate::config::Lattice::Square => l0 * l0,
+        crate::config::Lattice::Hex => l0 * l0 * 3f64.sqrt() / 2.0,
+    };
+    // Each side over the spacing first: no product overflows for the validated sizes.
+    ((size[0] + 2.0 * margin) / l0) * ((size[1] + 2.0 * margin) * l0 / cell)
+        + 4.0 * (1.0 + scene.particles.boundary_layers as f64) * (size[0] + size[1]) / l0
+}
+
+/// Bytes per particle of a generated set (positions, volumes, kinds, partners, reflections,
+/// rollers, normals, masks, with the growth of their vectors) and of its neighbour table
+/// (offsets, inverse moment matrices, the cell lists of the search) besides its indices.
+const PARTICLE_BYTES: f64 = 400.0;
+
+/// An upper bound of the memory (MiB) that generating a scene's particles and building its
+/// neighbour table take (`check` does both, as do the first two stages of `run`), from
+/// [`particles_bound`]: [`PARTICLE_BYTES`] per particle and 8 bytes per neighbour index (the
+/// table's 4 and the buffer it is collected in).
+pub fn generation_memory_mib(scene: &Scene) -> f64 {
+    let n = particles_bound(scene);
+    let r = scene.kernel.radius;
+    let neighbours =
+        std::f64::consts::PI * r * r * if scene.particles.lattice == crate::config::Lattice::Hex { 2.0 / 3f64.sqrt() } else { 1.0 };
+    20.0 + n * (PARTICLE_BYTES + 8.0 * neighbours) / 1048576.0
+}
+
+/// Refuses a scene whose particles and neighbour table would not fit in the memory this
+/// machine has available, before anything is allocated (issue 15: `check` aborted with an
+/// allocation failure at 5·10⁷ lattice cells). No check where the memory available is unknown.
+pub fn check_generation_fits(scene: &Scene) -> Result<()> {
+    let Some(available) = available_memory_mib() else { return Ok(()) };
+    let need = generation_memory_mib(scene);
+    if need <= available {
+        return Ok(());
+    }
+    Err(crate::error::Error::Scene(crate::error::SceneError {
+        file: scene.source.clone(),
+        key: "particles.spacing".into(),
+        message: format!(
+            "{} m gives up to {:.2e} particles, whose generation and neighbour table need about {:.1} GiB, and this machine has \
+             {:.1} GiB available: use a coarser particles.spacing (the memory goes with 1/spacing^2)",
+            scene.particles.spacing,
+            particles_bound(scene),
+            need / 1024.0,
+            available / 1024.0
+        ),
+    }))
 }
 
 /// The size estimate of a scene (the numbers of `mpscreep check`), with model errors named

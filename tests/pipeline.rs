@@ -1318,3 +1318,96 @@ fn issue15_preload_that_does_not_fit_is_refused() {
     assert!(!dir.join("preload.h5").exists());
     println!("refused after {:.1} s", started.elapsed().as_secs_f64());
 }
+
+/// The memory available (GiB, MemAvailable + SwapFree), `None` without /proc/meminfo.
+fn available_gib() -> Option<f64> {
+    let meminfo = fs::read_to_string("/proc/meminfo").ok()?;
+    let kib = |key: &str| {
+        meminfo.lines().find_map(|l| l.strip_prefix(key)).and_then(|v| v.trim().trim_end_matches("kB").trim().parse::<f64>().ok())
+    };
+    Some((kib("MemAvailable:")? + kib("SwapFree:").unwrap_or(0.0)) / 1048576.0)
+}
+
+/// Issue 15, item 5: `check` (which generates the particles and the neighbour table) aborted
+/// with an allocation failure at 5·10⁷ lattice cells. It now refuses, before allocating, a
+/// scene whose particles and neighbour table cannot fit (about 60 GiB here: 4.9·10⁷ cells,
+/// r_e = 6), exit 2 at `particles.spacing`; so does `run`, before generate. (Skipped on a
+/// machine with more than 64 GiB available, where they might fit.)
+#[test]
+fn issue15_check_refuses_particles_that_cannot_fit_before_generating() {
+    let Some(avail) = available_gib() else {
+        eprintln!("no /proc/meminfo: the memory check is not made here");
+        return;
+    };
+    if avail > 64.0 {
+        eprintln!("more than 64 GiB available: the case is not run");
+        return;
+    }
+    let tmp = TempDir::new("gen-memory");
+    let dir = tmp.join("run");
+    let sets = ["--set", "geometry.rectangle.max=[1, 1]", "--set", "particles.spacing=0.000143", "--set", "kernel.radius=6"];
+    for command in ["check", "run"] {
+        let started = std::time::Instant::now();
+        let mut args = vec![command, "tests/bad_input/base_elastic_valid.yaml"];
+        args.extend(sets);
+        if command == "run" {
+            args.extend(["--out", dir.to_str().unwrap(), "--threads", "1", "--quiet"]);
+        }
+        let o = mpscreep(&args, &manifest());
+        let took = started.elapsed().as_secs_f64();
+        assert_eq!(o.code, Some(2), "{}", o.describe());
+        assert!(
+            o.stderr.contains("particles.spacing: 0.000143 m gives up to")
+                && o.stderr.contains("generation and neighbour table need about")
+                && o.stderr.contains("use a coarser particles.spacing"),
+            "{}",
+            o.describe()
+        );
+        assert!(!o.stderr.contains("panicked") && !o.stderr.contains("memory allocation"), "{}", o.describe());
+        assert!(took < 10.0, "{command}: refused after {took:.1} s, not before generating");
+        assert!(!dir.join("particles.h5").exists());
+    }
+}
+
+/// Issue 15, item 5: validating a polygon of 4000 vertices took 27-52 s (a pairwise crossing
+/// test of its edges, and the boundary pieces of `has_curved_boundary`). A half disc of 10⁵
+/// vertices now validates in well under a second (a quadtree for the crossing test) and
+/// `check` of it (coarse particles) returns in seconds; one with a crossing is still refused.
+#[test]
+fn issue15_polygon_of_1e5_vertices_validates_fast() {
+    let n = 100_000;
+    let mut pts: Vec<[f64; 2]> = (0..n)
+        .map(|k| {
+            let t = std::f64::consts::PI * k as f64 / (n - 1) as f64;
+            [0.4 * t.cos(), 0.4 * t.sin()]
+        })
+        .collect();
+    let yaml = |pts: &[[f64; 2]]| {
+        let points: Vec<String> = pts.iter().map(|p| format!("[{:?}, {:?}]", p[0], p[1])).collect();
+        format!(
+            "version: 1\ngeometry:\n  polygon:\n    points: [{}]\nparticles:\n  spacing: 0.04\nmaterial:\n  E: 200000\n  nu: 0.3\n\
+             boundary:\n  - name: base\n    edge: {{segment: [[-0.4, 0.0], [0.4, 0.0]]}}\n    clamp: true\n",
+            points.join(", ")
+        )
+    };
+    let file = Path::new("half_disc.yaml");
+    let started = std::time::Instant::now();
+    let scene = mpscreep::config::Scene::from_yaml(&yaml(&pts), file, &[]);
+    let took = started.elapsed().as_secs_f64();
+    assert!(scene.is_ok(), "{:?}", scene.err());
+    println!("10^5 vertices validated in {took:.3} s");
+    assert!(took < 1.0, "validation took {took:.2} s");
+    let tmp = TempDir::new("polygon");
+    let path = tmp.join("half_disc.yaml");
+    fs::write(&path, yaml(&pts)).unwrap();
+    let started = std::time::Instant::now();
+    let o = mpscreep(&["check", path.to_str().unwrap()], &manifest());
+    let took = started.elapsed().as_secs_f64();
+    assert_eq!(o.code, Some(0), "{}", o.describe());
+    println!("check of 10^5 vertices in {took:.2} s");
+    assert!(took < 20.0, "check took {took:.1} s");
+    // A crossing far along the outline is still found.
+    pts.swap(n / 2, n / 2 + 2);
+    let e = mpscreep::config::Scene::from_yaml(&yaml(&pts), file, &[]).unwrap_err();
+    assert!(e.key == "geometry.polygon.points" && e.message.contains("intersects itself"), "{e}");
+}

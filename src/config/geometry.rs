@@ -46,6 +46,24 @@ pub struct DifferenceRaw {
     pub minus: Option<Vec<ShapeRaw>>,
 }
 
+/// The largest coordinate (and radius) magnitude a shape may have (m): far beyond any
+/// structure, and small enough that no derived size (areas, squared distances, particle
+/// counts) overflows (issue 15: a rectangle of [1e308, 1e308] gave NaN counts).
+pub const MAX_COORDINATE: f64 = 1e12;
+
+/// Refuses a point beyond [`MAX_COORDINATE`] at the key of `c`.
+fn ordinary(c: &Ctx, x: [f64; 2]) -> Result<(), SceneError> {
+    if x.iter().all(|v| v.abs() <= MAX_COORDINATE) {
+        return Ok(());
+    }
+    Err(c.err(format!(
+        "expected coordinates of at most {} m in magnitude, got [{}, {}]",
+        super::show_number(MAX_COORDINATE),
+        super::show_number(x[0]),
+        super::show_number(x[1])
+    )))
+}
+
 /// Validates a shape tree.
 pub fn validate(ctx: &Ctx, raw: &ShapeRaw) -> Result<Shape, SceneError> {
     let mut given = Vec::new();
@@ -74,6 +92,8 @@ pub fn validate(ctx: &Ctx, raw: &ShapeRaw) -> Result<Shape, SceneError> {
         let c = ctx.key("rectangle");
         let min = c.vec2("min", r.min, "m")?;
         let max = c.vec2("max", r.max, "m")?;
+        ordinary(&c.key("min"), min)?;
+        ordinary(&c.key("max"), max)?;
         if !(max[0] > min[0] && max[1] > min[1]) {
             return Err(c.err_at("max", format!("expected max > min in both x and y, got min {min:?}, max {max:?}")));
         }
@@ -82,6 +102,17 @@ pub fn validate(ctx: &Ctx, raw: &ShapeRaw) -> Result<Shape, SceneError> {
         let c = ctx.key("circle");
         let center = c.vec2("center", c0.center, "m")?;
         let radius = c.positive("radius", c0.radius, None, "m")?;
+        ordinary(&c.key("center"), center)?;
+        if center[0].abs().max(center[1].abs()) + radius > MAX_COORDINATE {
+            return Err(c.err_at(
+                "radius",
+                format!(
+                    "expected the circle within {} m of the origin, got radius {}",
+                    super::show_number(MAX_COORDINATE),
+                    super::show_number(radius)
+                ),
+            ));
+        }
         Shape::Circle { center, radius }
     } else if let Some(p) = &raw.polygon {
         let c = ctx.key("polygon");
@@ -93,8 +124,15 @@ pub fn validate(ctx: &Ctx, raw: &ShapeRaw) -> Result<Shape, SceneError> {
             if !q[0].is_finite() || !q[1].is_finite() {
                 return Err(c.key("points").index(i).err("expected finite coordinates (m)"));
             }
+            ordinary(&c.key("points").index(i), *q)?;
         }
         let area = mpscreep_core::geometry::polygon_signed_area(&points);
+        if !area.is_finite() {
+            return Err(c.err_at(
+                "points",
+                format!("the polygon's area overflows ({}): expected coordinates of ordinary size (m)", super::show_number(area)),
+            ));
+        }
         if area.abs() < 1e-300 {
             return Err(c.err_at("points", "the polygon has zero area"));
         }
@@ -133,6 +171,20 @@ pub fn validate(ctx: &Ctx, raw: &ShapeRaw) -> Result<Shape, SceneError> {
         }
     };
     let b = shape.bbox();
+    // Coordinates near the largest double give an infinite extent (and NaN particle counts
+    // downstream): refuse them here, where they were written (issue 15).
+    let size = b.size();
+    if !(b.min.iter().chain(&b.max).chain(&size).all(|x| x.is_finite())) {
+        return Err(ctx.err(format!(
+            "the shape's extent overflows (bounding box [{}, {}] to [{}, {}] m, size [{}, {}] m): expected coordinates of ordinary size (m)",
+            super::show_number(b.min[0]),
+            super::show_number(b.min[1]),
+            super::show_number(b.max[0]),
+            super::show_number(b.max[1]),
+            super::show_number(size[0]),
+            super::show_number(size[1])
+        )));
+    }
     if !(b.max[0] > b.min[0] && b.max[1] > b.min[1]) {
         return Err(ctx.err("the shape is empty"));
     }

@@ -41,8 +41,10 @@ pub fn validate(ctx: &Ctx, raw: Option<&ParticlesRaw>, geometry: &Shape, default
             format!("expected a spacing of at most half the body's smaller extent ({:.6} m), got {spacing}", smallest / 2.0),
         ));
     }
-    let cells = size[0] * size[1] / (spacing * spacing);
-    if cells > 5.0e7 {
+    // Cells along each side, then their product: (w h) / l0² overflows to inf / inf = NaN for
+    // sizes and spacings near the largest double, and NaN passed every comparison (issue 15).
+    let cells = (size[0] / spacing) * (size[1] / spacing);
+    if !cells.is_finite() || cells > 5.0e7 {
         return Err(ctx.err_at("spacing", format!("{spacing} m gives about {cells:.2e} particles; more than 5e7 is refused")));
     }
     let lattice = match raw.lattice.as_deref() {

@@ -370,6 +370,10 @@ pub fn run(scene: &Scene, opts: &Options, log: &mut (dyn FnMut(&str) + Send)) ->
 }
 
 fn run_in_pool(scene: &Scene, dir: &Path, opts: &Options, log: &mut (dyn FnMut(&str) + Send)) -> Result<Vec<StageReport>> {
+    if opts.memory_check {
+        // Particles and neighbours that cannot fit are refused before they are generated.
+        crate::report::check_generation_fits(scene)?;
+    }
     let hashes = stage_hashes(scene);
     let yaml = scene.to_yaml();
     let par = faer_par(opts.threads);

@@ -515,3 +515,30 @@
     a particle group may take the name of a boundary condition: particles.h5's group_names then
     holds `left` twice and output.history.region `left` is ambiguous (names are checked for
     uniqueness only within boundary and within particles.groups)
+
+# --- issue 15: sizes that overflow (a rectangle of [1e308, 1e308] gave NaN particle counts
+# that passed the size check, and then an error blaming boundary[0].edge)
+- name: rectangle_1e308_spacing_1e307
+  file: base_elastic_valid.yaml
+  command: check
+  args: ["--set", "geometry.rectangle.max=[1e308, 1e308]", "--set", "particles.spacing=1e307"]
+  exit: 2
+  message: "geometry.rectangle.max: expected coordinates of at most 1e12 m in magnitude, got [1e308, 1e308]"
+- name: rectangle_min_minus_1e308
+  file: base_elastic_valid.yaml
+  command: check
+  args: ["--set", "geometry.rectangle.min=[-1e308, -1e308]"]
+  exit: 2
+  message: "geometry.rectangle.min: expected coordinates of at most 1e12 m in magnitude"
+- name: circle_radius_1e308
+  file: base_elastic_valid.yaml
+  command: check
+  args: ["--set", "geometry={circle: {center: [0, 0], radius: 1e308}}"]
+  exit: 2
+  message: "geometry.circle.radius: expected the circle within 1e12 m of the origin"
+- name: polygon_point_1e300
+  file: base_elastic_valid.yaml
+  command: check
+  args: ["--set", "geometry={polygon: {points: [[0, 0], [1e300, 0], [0, 1e300]]}}"]
+  exit: 2
+  message: "geometry.polygon.points[1]: expected coordinates of at most 1e12 m in magnitude"

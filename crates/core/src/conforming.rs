@@ -200,7 +200,17 @@ pub fn free_pieces(shape: &Shape, held: &[Held], tol: f64) -> Vec<Piece> {
 
 /// Whether the body's boundary has a circular arc anywhere (a hole, fillet, notch or bore).
 pub fn has_curved_boundary(shape: &Shape) -> bool {
-    shape.boundary_pieces().iter().any(|p| matches!(p.curve, Curve::Arc { .. }))
+    // Without a circle in the tree no piece is an arc (and the pieces of a large polygon are
+    // not cheap, issue 15).
+    fn has_circle(s: &Shape) -> bool {
+        match s {
+            Shape::Circle { .. } => true,
+            Shape::Rectangle { .. } | Shape::Polygon { .. } => false,
+            Shape::Union(parts) => parts.iter().any(has_circle),
+            Shape::Difference { base, minus } => has_circle(base) || minus.iter().any(has_circle),
+        }
+    }
+    has_circle(shape) && shape.boundary_pieces().iter().any(|p| matches!(p.curve, Curve::Arc { .. }))
 }
 
 /// Whether the free and loaded boundary has a circular arc (a hole, fillet or notch).

@@ -59,7 +59,7 @@ impl Shape {
                 let d = ((p[0] - center[0]).powi(2) + (p[1] - center[1]).powi(2)).sqrt();
                 d <= radius + eps
             }
-            Shape::Polygon { points } => point_in_polygon(points, p) || (eps > 0.0 && polygon_distance(points, p) <= eps),
+            Shape::Polygon { points } => point_in_polygon(points, p) || (eps > 0.0 && polygon_within(points, p, eps)),
             Shape::Union(parts) => parts.iter().any(|s| s.contains_eps(p, eps)),
             Shape::Difference { base, minus } => base.contains_eps(p, eps) && !minus.iter().any(|s| s.interior_contains(p, eps)),
         }
@@ -73,7 +73,7 @@ impl Shape {
                 let d = ((p[0] - center[0]).powi(2) + (p[1] - center[1]).powi(2)).sqrt();
                 d < radius - eps
             }
-            Shape::Polygon { points } => point_in_polygon(points, p) && polygon_distance(points, p) > eps,
+            Shape::Polygon { points } => point_in_polygon(points, p) && !polygon_within(points, p, eps),
             Shape::Union(parts) => parts.iter().any(|s| s.interior_contains(p, eps)),
             Shape::Difference { base, minus } => base.interior_contains(p, eps) && !minus.iter().any(|s| s.contains_eps(p, eps)),
         }
@@ -131,7 +131,7 @@ impl Shape {
 
 /// Even-odd point in polygon test (boundary points count as inside).
 pub fn point_in_polygon(points: &[[f64; 2]], p: [f64; 2]) -> bool {
-    if polygon_distance(points, p) <= 1e-14 * (1.0 + p[0].abs() + p[1].abs()) {
+    if polygon_within(points, p, 1e-14 * (1.0 + p[0].abs() + p[1].abs())) {
         return true;
     }
     let mut inside = false;
@@ -148,6 +148,20 @@ pub fn point_in_polygon(points: &[[f64; 2]], p: [f64; 2]) -> bool {
         j = i;
     }
     inside
+}
+
+/// Whether `p` is within `eps` of an edge of the polygon: [`polygon_distance`] `<= eps`, with
+/// the distance computed only for the edges whose bounding box, grown by `eps`, holds `p`.
+pub fn polygon_within(points: &[[f64; 2]], p: [f64; 2], eps: f64) -> bool {
+    let n = points.len();
+    (0..n).any(|i| {
+        let (a, b) = (points[i], points[(i + 1) % n]);
+        p[0] >= a[0].min(b[0]) - eps
+            && p[0] <= a[0].max(b[0]) + eps
+            && p[1] >= a[1].min(b[1]) - eps
+            && p[1] <= a[1].max(b[1]) + eps
+            && Curve::Segment { a, b }.distance(p) <= eps
+    })
 }
 
 /// Distance from `p` to the polygon's edges.
@@ -167,24 +181,93 @@ pub fn polygon_signed_area(points: &[[f64; 2]]) -> f64 {
         .sum::<f64>()
 }
 
-/// Whether two non-adjacent edges of the polygon cross.
+/// Whether two non-adjacent edges of the polygon cross (properly: touching and collinear
+/// edges do not count).
+///
+/// A quadtree over the edges keeps this near `O(n log n)`: a cell holding more than a few edges
+/// is split into four, an edge going to every child whose box it meets, and only the edges of
+/// one leaf are tested pairwise (10⁵ vertices in a few tens of milliseconds; the pairwise test
+/// of every edge with every other took 27-52 s at 4000 vertices, issue 15).
 pub fn polygon_self_intersects(points: &[[f64; 2]]) -> bool {
     let n = points.len();
-    let cross = |o: [f64; 2], a: [f64; 2], b: [f64; 2]| (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0]);
-    for i in 0..n {
-        for j in i + 1..n {
-            if j == i + 1 || (i == 0 && j == n - 1) {
-                continue;
+    if n < 4 {
+        return false;
+    }
+    let mut lo = [f64::INFINITY; 2];
+    let mut hi = [f64::NEG_INFINITY; 2];
+    for q in points {
+        for k in 0..2 {
+            lo[k] = lo[k].min(q[k]);
+            hi[k] = hi[k].max(q[k]);
+        }
+    }
+    let edges: Vec<u32> = (0..n as u32).collect();
+    crossing_in_cell(points, Aabb { min: lo, max: hi }, edges, 0)
+}
+
+/// The orientation of `b` seen from `o` towards `a` (twice the signed triangle area).
+fn orient(o: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
+    (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
+}
+
+/// Whether edges `i` and `j` (not adjacent) cross properly.
+fn edges_cross(points: &[[f64; 2]], i: usize, j: usize) -> bool {
+    let n = points.len();
+    let (a, b) = (points[i], points[(i + 1) % n]);
+    let (c, d) = (points[j], points[(j + 1) % n]);
+    let d1 = orient(c, d, a);
+    let d2 = orient(c, d, b);
+    let d3 = orient(a, b, c);
+    let d4 = orient(a, b, d);
+    ((d1 > 0.0) != (d2 > 0.0)) && ((d3 > 0.0) != (d4 > 0.0)) && d1 != 0.0 && d2 != 0.0 && d3 != 0.0 && d4 != 0.0
+}
+
+/// Whether edge `i` meets the closed box `b` (a conservative test: its bounding box overlaps
+/// and the box's corners are not all strictly on one side of its line).
+fn edge_meets_box(points: &[[f64; 2]], i: usize, b: &Aabb) -> bool {
+    let n = points.len();
+    let (p, q) = (points[i], points[(i + 1) % n]);
+    if p[0].max(q[0]) < b.min[0] || p[0].min(q[0]) > b.max[0] || p[1].max(q[1]) < b.min[1] || p[1].min(q[1]) > b.max[1] {
+        return false;
+    }
+    let corners = [b.min, [b.max[0], b.min[1]], b.max, [b.min[0], b.max[1]]];
+    let s = corners.map(|c| orient(p, q, c));
+    !(s.iter().all(|&v| v > 0.0) || s.iter().all(|&v| v < 0.0))
+}
+
+/// The quadtree step of [`polygon_self_intersects`]: the edges `edges` meet the cell `b`.
+fn crossing_in_cell(points: &[[f64; 2]], b: Aabb, edges: Vec<u32>, depth: u32) -> bool {
+    const LEAF: usize = 16;
+    const MAX_DEPTH: u32 = 24;
+    let n = points.len();
+    if edges.len() <= LEAF || depth >= MAX_DEPTH {
+        for (k, &i) in edges.iter().enumerate() {
+            for &j in &edges[k + 1..] {
+                let (i, j) = (i.min(j) as usize, i.max(j) as usize);
+                if j == i + 1 || (i == 0 && j == n - 1) {
+                    continue;
+                }
+                if edges_cross(points, i, j) {
+                    return true;
+                }
             }
-            let (a, b) = (points[i], points[(i + 1) % n]);
-            let (c, d) = (points[j], points[(j + 1) % n]);
-            let d1 = cross(c, d, a);
-            let d2 = cross(c, d, b);
-            let d3 = cross(a, b, c);
-            let d4 = cross(a, b, d);
-            if ((d1 > 0.0) != (d2 > 0.0)) && ((d3 > 0.0) != (d4 > 0.0)) && d1 != 0.0 && d2 != 0.0 && d3 != 0.0 && d4 != 0.0 {
-                return true;
-            }
+        }
+        return false;
+    }
+    let mid = [0.5 * (b.min[0] + b.max[0]), 0.5 * (b.min[1] + b.max[1])];
+    let children = [
+        Aabb { min: b.min, max: mid },
+        Aabb { min: [mid[0], b.min[1]], max: [b.max[0], mid[1]] },
+        Aabb { min: [b.min[0], mid[1]], max: [mid[0], b.max[1]] },
+        Aabb { min: mid, max: b.max },
+    ];
+    for c in children {
+        let inside: Vec<u32> = edges.iter().copied().filter(|&i| edge_meets_box(points, i as usize, &c)).collect();
+        // A cell whose every edge also meets each of its children does not separate them
+        // (edges through one point): test them pairwise rather than splitting forever.
+        let d = if inside.len() == edges.len() { depth + 4 } else { depth + 1 };
+        if crossing_in_cell(points, c, inside, d) {
+            return true;
         }
     }
     false
@@ -506,6 +589,18 @@ impl Shape {
     /// inside a union, inside a hole or shared by two outlines drop out), each once.
     pub fn boundary_pieces(&self) -> Vec<Piece> {
         let curves = self.outline_curves();
+        // A primitive's outline is its boundary: a validated polygon is simple and
+        // counter-clockwise, so its edges meet only at their ends and have the body on their
+        // left. (The general path below costs O(n²) contains tests for n edges: minutes at
+        // 10⁵ polygon vertices, issue 15.)
+        if matches!(self, Shape::Rectangle { .. } | Shape::Circle { .. })
+            || matches!(self, Shape::Polygon { points } if polygon_signed_area(points) > 0.0)
+        {
+            // As below: pieces no longer than 10⁴ × the tolerance are dropped.
+            let size = self.bbox().size();
+            let short = 1e-8 * size[0].max(size[1]);
+            return curves.into_iter().filter(|c| c.length() > short).map(|curve| Piece { curve, reversed: false }).collect();
+        }
         let size = self.bbox().size();
         let scale = size[0].max(size[1]);
         let (tol, h) = (1e-12 * scale, 1e-7 * scale);
