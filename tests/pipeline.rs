@@ -1391,12 +1391,17 @@ fn issue15_polygon_of_1e5_vertices_validates_fast() {
         )
     };
     let file = Path::new("half_disc.yaml");
+    // The validation alone (the YAML parser's share of `from_yaml`, 4 MB of text, is measured
+    // apart: about 0.5 s on the 2 shared cores of the CI machine).
     let started = std::time::Instant::now();
-    let scene = mpscreep::config::Scene::from_yaml(&yaml(&pts), file, &[]);
+    let raw: mpscreep::config::SceneRaw = serde_yaml::from_str(&yaml(&pts)).unwrap();
+    let parsed = started.elapsed().as_secs_f64();
+    let started = std::time::Instant::now();
+    let scene = Scene::validate(raw, file);
     let took = started.elapsed().as_secs_f64();
     assert!(scene.is_ok(), "{:?}", scene.err());
-    println!("10^5 vertices validated in {took:.3} s");
-    assert!(took < 1.0, "validation took {took:.2} s");
+    println!("10^5 vertices: parsed in {parsed:.3} s, validated in {took:.3} s");
+    assert!(took < 0.5, "validation took {took:.2} s");
     let tmp = TempDir::new("polygon");
     let path = tmp.join("half_disc.yaml");
     fs::write(&path, yaml(&pts)).unwrap();

@@ -263,6 +263,17 @@ fn issue15_global_heap_damage_is_an_error_not_a_segfault_or_a_hang() {
     }
 }
 
+/// Issue 15 regression (found by the fuzzer): a string attribute of invalid UTF-8 (a flipped
+/// bit in restart/scene.h5) made `inspect` panic formatting it (the strings were taken with
+/// hdf5's unchecked `as_str`); every reader now decodes their bytes.
+#[test]
+fn issue15_invalid_utf8_in_a_string_attribute_does_not_panic() {
+    let f = root().join("tests/fuzz/corpus/h5/issue15-invalid-utf8-string-attribute.h5");
+    let text = h5::inspect(&f).expect("inspect reads the damaged file");
+    assert!(text.contains('\u{fffd}'), "{text}");
+    read_all(&f);
+}
+
 /// `MPSCREEP_FUZZ_READ=FILE`: reads one file with every reader (to study a saved case).
 #[test]
 fn fuzz_read_one_file_from_env() {

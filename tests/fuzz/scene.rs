@@ -113,7 +113,7 @@ fn value(rng: &mut Rng, like: &Value, names: &[Value]) -> Value {
         0 => Value::Null,
         1 => Value::Bool(rng.chance(0.5)),
         2..=4 => Value::from(*rng.pick(&NUMBERS)),
-        5 => Value::from(rng.next() as i64),
+        5 => Value::from(rng.next_u64() as i64),
         6 => Value::from(u64::MAX),
         7 => Value::String(match rng.below(5) {
             0 => String::new(),
@@ -222,7 +222,7 @@ fn mutate_text(text: &str, rng: &mut Rng) -> String {
         }
         _ => {
             let i = rng.below(b.len());
-            b.insert(i, rng.next() as u8);
+            b.insert(i, rng.next_u64() as u8);
         }
     }
     String::from_utf8_lossy(&b).into_owned()

@@ -180,14 +180,14 @@ fn value(c: &Container, r: &mut Record) -> ::hdf5::Result<()> {
         TD::VarLenUnicode => {
             r.head("str", &c.shape());
             for s in c.read_raw::<VarLenUnicode>()? {
-                r.text(s.as_str());
+                r.text(&String::from_utf8_lossy(s.as_bytes()));
             }
             Ok(())
         }
         TD::VarLenAscii => {
             r.head("str", &c.shape());
             for s in c.read_raw::<VarLenAscii>()? {
-                r.text(s.as_str());
+                r.text(&String::from_utf8_lossy(s.as_bytes()));
             }
             Ok(())
         }

@@ -41,10 +41,10 @@ pub(super) fn attr_value_str(attr: &Attribute) -> String {
         TypeDescriptor::Unsigned(_) => attr.read_raw::<u64>().map(|v| list(v.iter().map(|x| x.to_string()).collect())),
         TypeDescriptor::Integer(_) => attr.read_raw::<i64>().map(|v| list(v.iter().map(|x| x.to_string()).collect())),
         TypeDescriptor::VarLenUnicode if attr.size() > 0 => {
-            attr.read_raw::<VarLenUnicode>().map(|v| list(v.iter().map(|x| format!("{:?}", x.as_str())).collect()))
+            attr.read_raw::<VarLenUnicode>().map(|v| list(v.iter().map(|x| format!("{:?}", String::from_utf8_lossy(x.as_bytes()))).collect()))
         }
         TypeDescriptor::VarLenAscii if attr.size() > 0 => {
-            attr.read_raw::<VarLenAscii>().map(|v| list(v.iter().map(|x| format!("{:?}", x.as_str())).collect()))
+            attr.read_raw::<VarLenAscii>().map(|v| list(v.iter().map(|x| format!("{:?}", String::from_utf8_lossy(x.as_bytes()))).collect()))
         }
         _ if attr.size() == 0 => Ok("[]".into()),
         d => Ok(format!("({d} {:?})", attr.shape())),
