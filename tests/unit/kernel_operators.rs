@@ -437,3 +437,81 @@ fn generated_particles_ghosts_and_mirrors() {
         }
     }
 }
+
+/// Issue 15: the boundary pieces of a lone rectangle, circle or counter-clockwise polygon are
+/// taken from its outline directly (the general path cost O(n²) for a polygon of n vertices);
+/// they are the pieces the general path finds (here through a union of the one shape).
+#[test]
+fn issue15_boundary_pieces_of_a_primitive_match_the_general_path() {
+    use mpscreep_core::geometry::{Curve, Shape};
+    let shapes = [
+        Shape::Rectangle { min: [0.0, 0.0], max: [2.0, 1.0] },
+        Shape::Circle { center: [0.5, -0.2], radius: 0.3 },
+        Shape::Polygon { points: vec![[0.0, 0.0], [2.0, 0.0], [2.0, 1.0], [1.0, 0.4], [0.0, 1.0]] },
+    ];
+    let ends = |c: &Curve| {
+        let l = c.length();
+        (c.point_at(0.0), c.point_at(l), l)
+    };
+    for s in shapes {
+        let fast = s.boundary_pieces();
+        let general = Shape::Union(vec![s.clone()]).boundary_pieces();
+        assert_eq!(fast.len(), general.len(), "{s:?}");
+        for (a, b) in fast.iter().zip(&general) {
+            let ((a0, a1, la), (b0, b1, lb)) = (ends(&a.curve), ends(&b.curve));
+            let d = |x: [f64; 2], y: [f64; 2]| (x[0] - y[0]).hypot(x[1] - y[1]);
+            assert!(d(a0, b0) < 1e-12 && d(a1, b1) < 1e-12 && (la - lb).abs() < 1e-12 && a.reversed == b.reversed, "{s:?}: {a:?} vs {b:?}");
+        }
+        assert!((s.area() - Shape::Union(vec![s.clone()]).area()).abs() < 1e-12);
+    }
+}
+
+/// Issue 15: the quadtree crossing test of `polygon_self_intersects` agrees with the pairwise
+/// test of every edge with every other on random polygons (star-shaped ones, which are simple,
+/// and random walks, which mostly cross; grid-snapped ones with touching and collinear edges).
+#[test]
+fn issue15_quadtree_crossing_test_matches_the_pairwise_test() {
+    use mpscreep_core::geometry::polygon_self_intersects;
+    let pairwise = |p: &[[f64; 2]]| {
+        let n = p.len();
+        let o = |a: [f64; 2], b: [f64; 2], c: [f64; 2]| (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]);
+        (0..n).any(|i| {
+            (i + 1..n).any(|j| {
+                if j == i + 1 || (i == 0 && j == n - 1) {
+                    return false;
+                }
+                let (a, b, c, d) = (p[i], p[(i + 1) % n], p[j], p[(j + 1) % n]);
+                let (d1, d2, d3, d4) = (o(c, d, a), o(c, d, b), o(a, b, c), o(a, b, d));
+                (d1 > 0.0) != (d2 > 0.0) && (d3 > 0.0) != (d4 > 0.0) && d1 != 0.0 && d2 != 0.0 && d3 != 0.0 && d4 != 0.0
+            })
+        })
+    };
+    let mut state = 15u64;
+    let mut rnd = || {
+        state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        (state >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let (mut crossing, mut simple) = (0, 0);
+    for case in 0..3000 {
+        let n = 4 + (rnd() * 60.0) as usize;
+        let pts: Vec<[f64; 2]> = match case % 3 {
+            0 => (0..n)
+                .map(|k| {
+                    let t = std::f64::consts::TAU * k as f64 / n as f64;
+                    let r = 0.2 + rnd();
+                    [r * t.cos(), r * t.sin()]
+                })
+                .collect(),
+            1 => (0..n).map(|_| [rnd(), rnd()]).collect(),
+            _ => (0..n).map(|_| [(rnd() * 4.0).floor(), (rnd() * 4.0).floor()]).collect(),
+        };
+        let want = pairwise(&pts);
+        assert_eq!(polygon_self_intersects(&pts), want, "case {case}: {pts:?}");
+        if want {
+            crossing += 1;
+        } else {
+            simple += 1;
+        }
+    }
+    assert!(crossing > 500 && simple > 500, "{crossing} crossing, {simple} simple");
+}

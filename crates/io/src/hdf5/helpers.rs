@@ -252,7 +252,9 @@ pub(super) fn attr_string(attr: &Attribute) -> Option<String> {
         return None;
     }
     match attr.dtype().and_then(|t| t.to_descriptor()).ok()? {
-        TypeDescriptor::VarLenUnicode => attr.read_scalar::<VarLenUnicode>().ok().map(|s| String::from_utf8_lossy(s.as_bytes()).into_owned()),
+        TypeDescriptor::VarLenUnicode => {
+            attr.read_scalar::<VarLenUnicode>().ok().map(|s| String::from_utf8_lossy(s.as_bytes()).into_owned())
+        }
         TypeDescriptor::VarLenAscii => attr.read_scalar::<VarLenAscii>().ok().map(|s| String::from_utf8_lossy(s.as_bytes()).into_owned()),
         _ => None,
     }
@@ -271,7 +273,9 @@ pub(super) fn attr_strs(path: &Path, loc: &Location, obj: &str, name: &str) -> R
         TypeDescriptor::VarLenUnicode => {
             Ok(attr.read_raw::<VarLenUnicode>().map_err(read)?.iter().map(|s| String::from_utf8_lossy(s.as_bytes()).into_owned()).collect())
         }
-        TypeDescriptor::VarLenAscii => Ok(attr.read_raw::<VarLenAscii>().map_err(read)?.iter().map(|s| String::from_utf8_lossy(s.as_bytes()).into_owned()).collect()),
+        TypeDescriptor::VarLenAscii => {
+            Ok(attr.read_raw::<VarLenAscii>().map_err(read)?.iter().map(|s| String::from_utf8_lossy(s.as_bytes()).into_owned()).collect())
+        }
         _ => Err(bad()),
     }
 }

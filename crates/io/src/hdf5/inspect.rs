@@ -40,9 +40,9 @@ pub(super) fn attr_value_str(attr: &Attribute) -> String {
         TypeDescriptor::Float(_) => attr.read_raw::<f64>().map(|v| list(v.iter().map(|x| x.to_string()).collect())),
         TypeDescriptor::Unsigned(_) => attr.read_raw::<u64>().map(|v| list(v.iter().map(|x| x.to_string()).collect())),
         TypeDescriptor::Integer(_) => attr.read_raw::<i64>().map(|v| list(v.iter().map(|x| x.to_string()).collect())),
-        TypeDescriptor::VarLenUnicode if attr.size() > 0 => {
-            attr.read_raw::<VarLenUnicode>().map(|v| list(v.iter().map(|x| format!("{:?}", String::from_utf8_lossy(x.as_bytes()))).collect()))
-        }
+        TypeDescriptor::VarLenUnicode if attr.size() > 0 => attr
+            .read_raw::<VarLenUnicode>()
+            .map(|v| list(v.iter().map(|x| format!("{:?}", String::from_utf8_lossy(x.as_bytes()))).collect())),
         TypeDescriptor::VarLenAscii if attr.size() > 0 => {
             attr.read_raw::<VarLenAscii>().map(|v| list(v.iter().map(|x| format!("{:?}", String::from_utf8_lossy(x.as_bytes()))).collect()))
         }
