@@ -252,10 +252,12 @@ fn issue15_fuzz_checkpoint_and_stage_file_readers() {
 /// object with a size beyond its collection made libhdf5 1.10 read out of bounds (SIGSEGV in
 /// `H5HG_read` while reading a string attribute). The readers now refuse it with an error.
 /// A second one (a neighbour file) had a free-space object of size 0, over which libhdf5
-/// stepped by nothing, forever (a hang in `H5HG__protect`).
+/// stepped by nothing, forever (a hang in `H5HG__protect`); a third one the object size of
+/// the first behind a flipped reserved byte of the collection header, which the first
+/// version of the check required to be zero.
 #[test]
 fn issue15_global_heap_damage_is_an_error_not_a_segfault_or_a_hang() {
-    for name in ["issue15-global-heap-object-size.h5", "issue15-global-heap-free-space-zero.h5"] {
+    for name in ["issue15-global-heap-object-size.h5", "issue15-global-heap-free-space-zero.h5", "issue15-global-heap-reserved-bytes.h5"] {
         let f = root().join("tests/fuzz/corpus/h5").join(name);
         let e = h5::read_meta(&f).expect_err("a damaged file");
         assert!(e.to_string().contains("global heap collection"), "{name}: {e}");

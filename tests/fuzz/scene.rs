@@ -245,8 +245,9 @@ fn overrides(rng: &mut Rng, names: &[Value]) -> Vec<String> {
     v
 }
 
-/// Loads, validates and (for small scenes) estimates one input; `Err` says what is wrong.
-fn one(text: &str, file: &Path, sets: &[String]) -> Result<(), String> {
+/// Loads, validates and (for small scenes) estimates one input: how far it got (0 refused,
+/// 1 valid, 2 valid and estimated); `Err` says what is wrong.
+fn one(text: &str, file: &Path, sets: &[String]) -> Result<usize, String> {
     let scene = match Scene::from_yaml(text, file, sets) {
         Ok(s) => s,
         Err(e) => {
@@ -254,7 +255,7 @@ fn one(text: &str, file: &Path, sets: &[String]) -> Result<(), String> {
             if !(e.file == file || from_set) || e.key.trim().is_empty() || e.message.trim().is_empty() {
                 return Err(format!("an error that names no file or key: {e:?}"));
             }
-            return Ok(());
+            return Ok(0);
         }
     };
     // The resolved scene parses back to itself.
@@ -270,8 +271,9 @@ fn one(text: &str, file: &Path, sets: &[String]) -> Result<(), String> {
                 return Err(format!("a check error that names no file: {t}"));
             }
         }
+        return Ok(2);
     }
-    Ok(())
+    Ok(1)
 }
 
 #[test]
@@ -283,25 +285,32 @@ fn issue15_fuzz_scene_parser_and_validator() {
             keys(&v, &mut names);
         }
     }
-    let n = cases(400);
+    let n = cases(1500);
     let mut rng = Rng::new(seed(15));
     let dog = Watchdog::new(std::time::Duration::from_secs(60));
     let mut failures = Vec::new();
+    let mut reached = [0usize; 3];
+    // The seeds that are valid scenes: half the mutants start from one of them (a single
+    // mutation of a valid scene reaches the deeper checks; most mutants of a bad one stop at
+    // its first error).
+    let valid: Vec<usize> = (0..seeds.len()).filter(|&i| Scene::from_yaml(&seeds[i].1, &seeds[i].0, &[]).is_ok()).collect();
     let started = std::time::Instant::now();
     // Every seed once as it is, then the mutants.
     for case in 0..seeds.len() + n {
-        let (file, text) = &seeds[case % seeds.len()];
+        let pick = if case < seeds.len() || valid.is_empty() || rng.chance(0.5) { case % seeds.len() } else { *rng.pick(&valid) };
+        let (file, text) = &seeds[pick];
         let (text, sets) = if case < seeds.len() {
             (text.clone(), Vec::new())
         } else {
             let mut t = text.clone();
-            if let (true, Ok(mut v)) = (rng.chance(0.8), serde_yaml::from_str::<Value>(text)) {
-                for _ in 0..1 + rng.below(4) {
+            if let (true, Ok(mut v)) = (rng.chance(0.85), serde_yaml::from_str::<Value>(text)) {
+                let times = if rng.chance(0.6) { 1 } else { 2 + rng.below(3) };
+                for _ in 0..times {
                     mutate_tree(&mut v, &mut rng, &names);
                 }
                 t = serde_yaml::to_string(&v).unwrap_or(t);
             }
-            if rng.chance(0.3) {
+            if rng.chance(0.15) {
                 t = mutate_text(&t, &mut rng);
             }
             (t, overrides(&mut rng, &names))
@@ -309,7 +318,10 @@ fn issue15_fuzz_scene_parser_and_validator() {
         dog.arm(format!("scene case {case} from {} with --set {sets:?}:\n{}", file.display(), &text[..text.len().min(4000)]));
         let outcome = catch_unwind(AssertUnwindSafe(|| one(&text, file, &sets)));
         let problem = match outcome {
-            Ok(Ok(())) => continue,
+            Ok(Ok(k)) => {
+                reached[k] += 1;
+                continue;
+            }
             Ok(Err(why)) => why,
             Err(p) => format!("panicked: {}", panic_text(&*p)),
         };
@@ -317,6 +329,14 @@ fn issue15_fuzz_scene_parser_and_validator() {
         let _ = std::fs::write(&saved, format!("# from {} with --set {sets:?}: {problem}\n{text}", file.display()));
         failures.push(format!("case {case} ({}): {problem} (input in {})", file.display(), saved.display()));
     }
-    eprintln!("scene fuzz: {} cases in {:.1} s, {} failure(s)", seeds.len() + n, started.elapsed().as_secs_f64(), failures.len());
+    eprintln!(
+        "scene fuzz: {} cases in {:.1} s ({} refused, {} valid, {} of them estimated as by check), {} failure(s)",
+        seeds.len() + n,
+        started.elapsed().as_secs_f64(),
+        reached[0],
+        reached[1] + reached[2],
+        reached[2],
+        failures.len()
+    );
     assert!(failures.is_empty(), "{} failing case(s):\n{}", failures.len(), failures.join("\n"));
 }

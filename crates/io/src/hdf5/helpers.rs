@@ -190,13 +190,17 @@ pub(crate) fn check_global_heaps(path: &Path) -> Result<()> {
     while let Some(k) = b[from..].windows(4).position(|w| w == b"GCOL") {
         let at = from + k;
         from = at + 4;
-        // Signature, version 1, three reserved zero bytes, the collection size (8-byte lengths).
-        if b.get(at + 4..at + 8) != Some(&[1, 0, 0, 0][..]) {
+        // Signature, version 1, three reserved bytes (libhdf5 does not read them: a flipped
+        // bit there hid a damaged collection from this check, found by the fuzzer), the
+        // collection size (8-byte lengths). A size beyond the end of the file is left to
+        // libhdf5, which refuses to read past it; so are the bytes `GCOL` in a dataset's
+        // data, whose "size" is all but surely beyond the file.
+        if b.get(at + 4) != Some(&1) {
             continue;
         }
-        let Some(size) = le64(at + 8) else { return Err(bad(at, "is cut short")) };
+        let Some(size) = le64(at + 8) else { continue };
         if size < 16 || size > (b.len() - at) as u64 {
-            return Err(bad(at, &format!("has a size of {size} bytes, beyond the file")));
+            continue;
         }
         let size = size as usize;
         let mut off = 16;
