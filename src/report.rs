@@ -351,7 +351,9 @@ const PARTICLE_BYTES: f64 = 400.0;
 /// An upper bound of the memory (MiB) that generating a scene's particles and building its
 /// neighbour table take (`check` does both, as do the first two stages of `run`), from
 /// [`particles_bound`]: [`PARTICLE_BYTES`] per particle and 8 bytes per neighbour index (the
-/// table's 4 and the buffer it is collected in).
+/// table's 4 and the buffer it is collected in). Against the peak RSS of `mpscreep check` at
+/// 10⁶ particles: 520 MiB estimated for 357 MiB measured at r_e = 2.1, 1.3 GiB for 1.0 GiB at
+/// r_e = 6 (an upper bound, as a refusal needs).
 pub fn generation_memory_mib(scene: &Scene) -> f64 {
     let n = particles_bound(scene);
     let r = scene.kernel.radius;
