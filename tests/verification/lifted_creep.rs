@@ -161,7 +161,8 @@ fn plate_creep(res: usize, law: &str, reference: &str, times: &[f64], time: &str
          material: {{plane: stress, E: 144199, nu: 0.3, temperature: 650, creep: {law}}}\n\
          boundary:\n  - {{name: l, edge: {{segment: [[0, {a}], [0, {w}]]}}, symmetry: true}}\n\
          \x20 - {{name: b, edge: {{segment: [[{a}, 0], [{w}, 0]]}}, symmetry: true}}\n  - {{name: top, edge: top, traction: [0, {t}]}}\n\
-         loading:\n  - load: {{factor: 1.0}}\n  - hold: {{duration: {end}}}\ntime: {time}\noutput: {{times: [{list}]}}\n",
+         loading:\n  - load: {{factor: 1.0}}\n  - hold: {{duration: {end}}}\ntime: {time}\n\
+         output: {{times: [{list}], history: {{region: body, axis: y}}}}\n",
         l0 = a / res as f64
     );
     let (obs, summary) = run(&fast_solver(yaml.clone())).unwrap_or_else(|e| panic!("march: {e}"));
@@ -171,6 +172,17 @@ fn plate_creep(res: usize, law: &str, reference: &str, times: &[f64], time: &str
     let at_a0 = (0..x.len()).find(|&i| (x[i][0] - a).abs() < 1e-9 * h && x[i][1].abs() < 1e-9 * h).expect("a particle at (a, 0)");
     let top: Vec<usize> = m.body().into_iter().filter(|&i| (x[i][1] - w).abs() < 1e-9 * h).collect();
     println!("lifted plate a/l0 = {res}, {law}: {} steps ({} rejected)", summary.accepted, summary.rejected);
+    // Issue 13 acceptance, "equilibrium does not drift": the mean σ_yy over the strain points,
+    // fixed by the traction, stays within 1e-8 relative at every accepted step; it is the
+    // closed form t W² / (W² − πa²/4) up to the area of the circular segments between the
+    // hole's chords and its arc (the cells tile the polygonal domain, crates/core/src/cells.rs:
+    // O(c²), here below 1e-4).
+    let (_, mean) = obs.series("stress_axial_mean").expect("the history's mean stress");
+    let drift = mean.iter().map(|m| (m - mean[0]).abs()).fold(0.0f64, f64::max) / mean[0].abs();
+    let exact = t * w * w / (w * w - std::f64::consts::PI * a * a / 4.0);
+    println!("  mean σ_yy {:.6} MPa (closed form {exact:.6}), largest drift {drift:.2e} over the march", mean[0]);
+    assert!(drift <= 1e-8, "a/l0 = {res}: the mean stress drifted by {drift:.2e}");
+    assert!(((mean[0] - exact) / exact).abs() <= 1e-4, "a/l0 = {res}: mean {:.9} vs {exact:.9}", mean[0]);
     times
         .iter()
         .map(|&t| {
