@@ -2,9 +2,8 @@
 # 88.263 MPa (quarter model): the elastic peak of about 3 x 88 MPa at the hole edge relaxes
 # as creep redistributes the stress. The default scheme of a body with a hole, `lifted`, and
 # its default layer of boundary-conforming particles put particles on the hole's edge, so the
-# peak is computed there: σ_yy at the hole within 0.4 % of an FE creep reference at 1000 h
-# (docs/verification.md, "The lifted scheme"; measured with the earlier patch recovery, and
-# for Norton n = 1 with the current one: 0.42 %). About 8000 steps: 15-20 min on 2 cores.
+# peak is computed there: σ_yy at the hole within 0.26 % of an FE creep reference at every
+# output time (docs/verification.md, "The lifted scheme"). About 8000 steps: 15-20 min on 2 cores.
 # Units: m, MPa, h, C.
 version: 1
 title: 304SS plate with a hole, 650 C, remote 88.263 MPa (quarter model)
