@@ -152,6 +152,8 @@ def test_issue16_scripts_py_runs_a_script_from_another_directory(tmp_path):
     assert bad.returncode == 2 and "no script 'no_such_script.py'" in bad.stderr, bad.stderr
     listed = subprocess.run([py, "--list"], capture_output=True, text=True)
     assert listed.returncode == 0 and "plot_history.py" in listed.stdout.split()
+    setup = subprocess.run([py, "--setup"], cwd=tmp_path, capture_output=True, text=True, timeout=900)
+    assert setup.returncode == 0 and (REPO / ".venv" / "bin" / "python").exists(), setup.stderr
 
 
 def test_issue16_scripts_run_installs_no_python():
