@@ -26,19 +26,16 @@ mod scene;
 
 use std::path::{Path, PathBuf};
 
-/// SplitMix64: a small seeded generator (the cases of a seed are the same on every machine).
-pub struct Rng(u64);
+/// The core's SplitMix64 (the generator of the jittered particle sets), with the draws the
+/// mutators need: the cases of a seed are the same on every machine.
+pub struct Rng(mpscreep_core::generate::SplitMix64);
 
 impl Rng {
     pub fn new(seed: u64) -> Rng {
-        Rng(seed)
+        Rng(mpscreep_core::generate::SplitMix64::new(seed))
     }
     pub fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
+        self.0.next_u64()
     }
     /// Uniform in `0..n` (`n > 0`).
     pub fn below(&mut self, n: usize) -> usize {

@@ -147,24 +147,14 @@ fn value(attr: &Attribute) -> AttrValue {
         }
     }
     // Bytes, not `as_str`: a damaged file can hold invalid UTF-8 (issue 15, the fuzzer).
-    let text = |v: Vec<String>| v;
+    let text = |v: Vec<&[u8]>| v.into_iter().map(|b| String::from_utf8_lossy(b).into_owned()).collect::<Vec<_>>();
     let read = match &desc {
-        TypeDescriptor::VarLenUnicode => attr.read_raw::<VarLenUnicode>().map(|v| {
-            pick(
-                scalar,
-                text(v.iter().map(|s| String::from_utf8_lossy(s.as_bytes()).into_owned()).collect()),
-                AttrValue::Text,
-                AttrValue::Texts,
-            )
-        }),
-        TypeDescriptor::VarLenAscii => attr.read_raw::<VarLenAscii>().map(|v| {
-            pick(
-                scalar,
-                text(v.iter().map(|s| String::from_utf8_lossy(s.as_bytes()).into_owned()).collect()),
-                AttrValue::Text,
-                AttrValue::Texts,
-            )
-        }),
+        TypeDescriptor::VarLenUnicode => attr
+            .read_raw::<VarLenUnicode>()
+            .map(|v| pick(scalar, text(v.iter().map(|s| s.as_bytes()).collect()), AttrValue::Text, AttrValue::Texts)),
+        TypeDescriptor::VarLenAscii => attr
+            .read_raw::<VarLenAscii>()
+            .map(|v| pick(scalar, text(v.iter().map(|s| s.as_bytes()).collect()), AttrValue::Text, AttrValue::Texts)),
         TypeDescriptor::Float(_) => attr.read_raw::<f64>().map(|v| pick(scalar, v, AttrValue::Float, AttrValue::Floats)),
         TypeDescriptor::Unsigned(_) => attr.read_raw::<u64>().map(|v| pick(scalar, v, AttrValue::Unsigned, AttrValue::Unsigneds)),
         TypeDescriptor::Integer(_) => attr.read_raw::<i64>().map(|v| pick(scalar, v, AttrValue::Integer, AttrValue::Integers)),
